@@ -1,0 +1,7 @@
+"""motioncore: robot motion models and rigid-body dynamics with a fast Rust core."""
+
+from motioncore import _core
+
+__version__: str = _core.__version__
+
+__all__ = ["__version__"]

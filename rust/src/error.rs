@@ -1,0 +1,100 @@
+//! The one error type of the crate.
+//!
+//! Every fallible public function returns [`Result`]. The Python bindings map
+//! [`Error::Shape`] to `TypeError`-free `ValueError`s naming the argument, so that a
+//! Rust panic never has to stand in for a bad-input report.
+
+/// Crate-wide result type.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// What went wrong, always naming the argument (or the model part) at fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// An array or slice had the wrong length or shape.
+    #[error("{arg}: expected {expected}, got {got}")]
+    Shape {
+        arg: String,
+        expected: String,
+        got: String,
+    },
+    /// A value was NaN or infinite.
+    #[error("{arg}: expected finite values, got {got}")]
+    NonFinite { arg: String, got: String },
+    /// A value was out of its admissible range or otherwise invalid.
+    #[error("{arg}: {msg}")]
+    Invalid { arg: String, msg: String },
+    /// The computation reached a singular configuration or matrix.
+    #[error("singular: {0}")]
+    Singular(String),
+    /// A feature of an input (URDF tag, joint type, method name) that is not supported.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+}
+
+impl Error {
+    /// Shorthand for [`Error::Invalid`].
+    pub fn invalid(arg: impl Into<String>, msg: impl Into<String>) -> Self {
+        Error::Invalid {
+            arg: arg.into(),
+            msg: msg.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::Shape`].
+    pub fn shape(
+        arg: impl Into<String>,
+        expected: impl Into<String>,
+        got: impl Into<String>,
+    ) -> Self {
+        Error::Shape {
+            arg: arg.into(),
+            expected: expected.into(),
+            got: got.into(),
+        }
+    }
+}
+
+/// Check that `v` has length `n`.
+pub fn check_len(arg: &str, v: &[f64], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::shape(
+            arg,
+            format!("length {n}"),
+            format!("length {}", v.len()),
+        ));
+    }
+    Ok(())
+}
+
+/// Check that every value of `v` is finite; the error names the first bad index.
+pub fn check_finite(arg: &str, v: &[f64]) -> Result<()> {
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(Error::NonFinite {
+            arg: arg.to_string(),
+            got: format!("{x} at flat index {i}"),
+        });
+    }
+    Ok(())
+}
+
+/// Check that a scalar parameter is finite and strictly positive.
+pub fn check_positive(arg: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(Error::invalid(
+            arg,
+            format!("expected a finite value > 0, got {v}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Check that a scalar parameter is finite.
+pub fn check_finite_scalar(arg: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(Error::NonFinite {
+            arg: arg.to_string(),
+            got: format!("{v}"),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,31 @@
+//! Heun's method (explicit trapezoid rule), second order:
+//! `k1 = f(x)`, `k2 = f(x + k1 dt)`, `x_t = x + (k1 + k2) dt / 2`.
+
+use crate::model::Model;
+use crate::scalar::Real;
+
+/// One Heun step.
+#[inline]
+pub fn step<M: Model + ?Sized, T: Real>(
+    model: &M,
+    x: &[T],
+    u: &[T],
+    e: &[T],
+    dt: T,
+    out: &mut [T],
+    scratch: &mut [T],
+) {
+    let n = x.len();
+    let (k1, rest) = scratch.split_at_mut(n);
+    let (k2, rest) = rest.split_at_mut(n);
+    let xt = &mut rest[..n];
+    model.rhs(x, u, e, k1);
+    for i in 0..n {
+        xt[i] = x[i] + k1[i] * dt;
+    }
+    model.rhs(xt, u, e, k2);
+    let half = T::c(0.5) * dt;
+    for i in 0..n {
+        out[i] = x[i] + (k1[i] + k2[i]) * half;
+    }
+}

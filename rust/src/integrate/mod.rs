@@ -1,0 +1,84 @@
+//! Fixed-step integrators of `xdot = f(x, u, e)` over one step, with `u` and `e` held
+//! constant over the step (zero-order hold).
+//!
+//! Each lives in its own file: [`euler`], [`semi_implicit`], [`heun`], [`rk4`].
+
+pub mod euler;
+pub mod heun;
+pub mod rk4;
+pub mod semi_implicit;
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::scalar::Real;
+
+/// A fixed-step integration method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Integrator {
+    /// Explicit Euler, the notes' finite-difference form (right-hand side at the
+    /// previous values): `x_t = x_{t-1} + f(x_{t-1}, u_t) dt` (note 000, "Linear AUV").
+    #[default]
+    Euler,
+    /// Semi-implicit (symplectic) Euler: velocity states first, then the others from
+    /// the updated velocities. Equal to [`Integrator::Euler`] for kinematic models.
+    SemiImplicitEuler,
+    /// Heun's method (explicit trapezoid), second order.
+    Heun,
+    /// The classic fourth-order Runge–Kutta method.
+    Rk4,
+}
+
+impl Integrator {
+    /// Scratch vectors of length `nx` that the most demanding method needs.
+    pub const SCRATCH: usize = 5;
+
+    /// Every method, with its name.
+    pub const ALL: [(&'static str, Integrator); 4] = [
+        ("euler", Integrator::Euler),
+        ("semi_implicit_euler", Integrator::SemiImplicitEuler),
+        ("heun", Integrator::Heun),
+        ("rk4", Integrator::Rk4),
+    ];
+
+    /// Parse a method name (`"euler"`, `"semi_implicit_euler"`, `"heun"`, `"rk4"`).
+    pub fn from_name(name: &str) -> Result<Self> {
+        Self::ALL
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, i)| *i)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|(n, _)| *n).collect();
+                Error::invalid(
+                    "integrator",
+                    format!("expected one of {names:?}, got {name:?}"),
+                )
+            })
+    }
+
+    /// The method's name.
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(_, i)| *i == self).unwrap().0
+    }
+
+    /// Integrate one step from `x` into `out`; `scratch` holds at least
+    /// `SCRATCH * nx` elements.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn integrate<M: Model + ?Sized, T: Real>(
+        self,
+        model: &M,
+        x: &[T],
+        u: &[T],
+        e: &[T],
+        dt: T,
+        out: &mut [T],
+        scratch: &mut [T],
+    ) {
+        match self {
+            Integrator::Euler => euler::step(model, x, u, e, dt, out, scratch),
+            Integrator::SemiImplicitEuler => semi_implicit::step(model, x, u, e, dt, out, scratch),
+            Integrator::Heun => heun::step(model, x, u, e, dt, out, scratch),
+            Integrator::Rk4 => rk4::step(model, x, u, e, dt, out, scratch),
+        }
+    }
+}

@@ -1,0 +1,42 @@
+//! The classic fourth-order Runge–Kutta method:
+//! `x_t = x + dt/6 (k1 + 2 k2 + 2 k3 + k4)`.
+
+use crate::model::Model;
+use crate::scalar::Real;
+
+/// One RK4 step.
+#[inline]
+pub fn step<M: Model + ?Sized, T: Real>(
+    model: &M,
+    x: &[T],
+    u: &[T],
+    e: &[T],
+    dt: T,
+    out: &mut [T],
+    scratch: &mut [T],
+) {
+    let n = x.len();
+    let (k1, rest) = scratch.split_at_mut(n);
+    let (k2, rest) = rest.split_at_mut(n);
+    let (k3, rest) = rest.split_at_mut(n);
+    let (k4, rest) = rest.split_at_mut(n);
+    let xt = &mut rest[..n];
+    let half = T::c(0.5) * dt;
+    model.rhs(x, u, e, k1);
+    for i in 0..n {
+        xt[i] = x[i] + k1[i] * half;
+    }
+    model.rhs(xt, u, e, k2);
+    for i in 0..n {
+        xt[i] = x[i] + k2[i] * half;
+    }
+    model.rhs(xt, u, e, k3);
+    for i in 0..n {
+        xt[i] = x[i] + k3[i] * dt;
+    }
+    model.rhs(xt, u, e, k4);
+    let sixth = dt / T::c(6.0);
+    for i in 0..n {
+        out[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * T::c(2.0) + k4[i]) * sixth;
+    }
+}

@@ -1,0 +1,29 @@
+//! # motioncore
+//!
+//! Robot motion models and rigid-body dynamics, with a Rust core usable on its own and
+//! Python bindings (behind the `python` cargo feature, built by maturin).
+//!
+//! - [`model::Model`]: the model contract (`xdot = f(x, u, e)`, a discrete step, exact
+//!   Jacobians by dual numbers in [`jacobian`]);
+//! - [`integrate`]: fixed-step integrators (Euler, semi-implicit Euler, Heun, RK4);
+//! - [`models`]: the catalogue (planar robots, pendulum, ...);
+//! - [`noise`] and [`rollout`]: seeded Gaussian noise and batched, parallel rollouts.
+//!
+//! Conventions: SI units, radians, `f64`; states `(nx,)`, batches `(N, nx)`,
+//! trajectories `(T+1, nx)`, batches of trajectories `(N, T+1, nx)`, all row-major.
+
+pub mod error;
+pub mod integrate;
+pub mod jacobian;
+pub mod model;
+pub mod models;
+pub mod noise;
+pub mod rollout;
+pub mod scalar;
+
+#[cfg(feature = "python")]
+mod python;
+
+pub use error::{Error, Result};
+pub use integrate::Integrator;
+pub use model::Model;

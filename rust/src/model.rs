@@ -1,0 +1,113 @@
+//! The model contract.
+//!
+//! A motion model (note 000, "Motion model"): a state `x`, inputs `u` and disturbances
+//! `e`, with continuous dynamics `xdot = f(x, u, e)` and a discrete step
+//! `x_t = F(x_{t-1}, u_t, e_t)` obtained from `f` by an [`Integrator`].
+//!
+//! The disturbance of a model enters in one or both of two ways, documented per model:
+//! - **continuously**, inside `f` (a torque disturbance on the pendulum, wind on a
+//!   vehicle): [`Model::rhs`] reads `e` and the integrator holds it constant over the step;
+//! - **before the step**, as the notes' "nonlinear disturbances" of the two-wheeled robot
+//!   (noise on speed and on heading): [`Model::perturb`] changes a copy of `(x, u)`, and the
+//!   step is then integrated from the perturbed values.
+//!
+//! The equations are written once, generic over the scalar [`Real`], so the exact
+//! Jacobians of the discrete step come from dual numbers ([`crate::jacobian`]).
+
+use crate::error::Result;
+use crate::integrate::Integrator;
+use crate::scalar::Real;
+
+/// A motion model. Implementors write [`Model::rhs`] (and, where they have one,
+/// [`Model::perturb`]) once, generic over the scalar.
+pub trait Model: Send + Sync {
+    /// Short name, e.g. `"unicycle"`.
+    fn name(&self) -> &'static str;
+    /// State dimension `nx`.
+    fn nx(&self) -> usize;
+    /// Input dimension `nu`.
+    fn nu(&self) -> usize;
+    /// Disturbance dimension `ne`.
+    fn ne(&self) -> usize;
+    /// Names of the state components, in order.
+    fn state_names(&self) -> Vec<String>;
+    /// Names of the input components, in order.
+    fn input_names(&self) -> Vec<String>;
+    /// Names of the disturbance components, in order.
+    fn disturbance_names(&self) -> Vec<String>;
+
+    /// Continuous right-hand side `xdot = f(x, u, e)`.
+    fn rhs<T: Real>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T]);
+
+    /// Disturbance applied to copies of the state and input before the step is
+    /// integrated (default: none).
+    #[inline(always)]
+    fn perturb<T: Real>(&self, _x: &mut [T], _u: &mut [T], _e: &[T]) {}
+
+    /// Indices of the states that are velocities of other states, updated first by
+    /// semi-implicit Euler (default: none, which makes it explicit Euler).
+    fn velocity_states(&self) -> &[usize] {
+        &[]
+    }
+
+    /// A model given directly in discrete time computes its step here and returns
+    /// `true`; the integrator is then not used. Default: `false` (continuous model).
+    #[inline(always)]
+    fn discrete_step<T: Real>(
+        &self,
+        _x: &[T],
+        _u: &[T],
+        _e: &[T],
+        _dt: T,
+        _out: &mut [T],
+    ) -> bool {
+        false
+    }
+
+    /// Reject states where the model is singular or undefined (finite values and the
+    /// length are checked by the caller). Default: every finite state is admissible.
+    fn check_state(&self, _x: &[f64]) -> Result<()> {
+        Ok(())
+    }
+
+    /// Reject inputs where the model is singular or undefined. Default: none.
+    fn check_input(&self, _u: &[f64]) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Length of the scratch space that [`step`] needs for a model with `nx` states and
+/// `nu` inputs.
+pub fn workspace_len(nx: usize, nu: usize) -> usize {
+    nx + nu + Integrator::SCRATCH * nx
+}
+
+/// One discrete step `out = F(x, u, e)` of `model` with `integrator` over `dt`.
+///
+/// `ws` is scratch space of at least [`workspace_len`] elements; nothing is allocated.
+/// Sizes are the caller's responsibility (the checked entry points are in
+/// [`crate::rollout`]).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn step<M: Model + ?Sized, T: Real>(
+    model: &M,
+    integrator: Integrator,
+    x: &[T],
+    u: &[T],
+    e: &[T],
+    dt: T,
+    out: &mut [T],
+    ws: &mut [T],
+) {
+    let nx = model.nx();
+    let nu = model.nu();
+    let (xp, rest) = ws.split_at_mut(nx);
+    let (up, scratch) = rest.split_at_mut(nu);
+    xp.copy_from_slice(x);
+    up.copy_from_slice(u);
+    model.perturb(xp, up, e);
+    if model.discrete_step(xp, up, e, dt, out) {
+        return;
+    }
+    integrator.integrate(model, xp, up, e, dt, out, scratch);
+}

@@ -1,0 +1,84 @@
+//! The kinematic bicycle with speed and steering-angle inputs, on the rear axle.
+//!
+//! - state `[x, y, th]` of the rear-axle centre, inputs `[v, delta]`: rear-wheel speed
+//!   (m/s) and front steering angle (rad), `|delta| < pi/2`;
+//! - note 000 ("Bicycle kinematic model", ICR: `w = v / R`, `tan delta = L / R`):
+//!   `xdot = v cos th`, `ydot = v sin th`, `thdot = v tan(delta) / L`;
+//! - disturbance `e = [e_v, e_delta]`: noise on speed and steering angle, applied before
+//!   the step.
+//!
+//! Car-like and tricycle robots are kinematically this bicycle (note 001, "Common wheeled
+//! robot configurations").
+
+use crate::error::{check_positive, Error, Result};
+use crate::model::Model;
+use crate::models::names;
+use crate::scalar::Real;
+
+/// Kinematic bicycle with wheelbase `L`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bicycle {
+    /// Wheelbase `L`, rear axle to front axle (m).
+    pub wheelbase: f64,
+}
+
+/// A car-like (Ackermann) robot, kinematically a bicycle.
+pub type CarLike = Bicycle;
+/// A tricycle robot (steered, driven front wheel), kinematically a bicycle.
+pub type Tricycle = Bicycle;
+
+impl Bicycle {
+    /// A bicycle of wheelbase `L > 0`.
+    pub fn new(wheelbase: f64) -> Result<Self> {
+        check_positive("wheelbase", wheelbase)?;
+        Ok(Self { wheelbase })
+    }
+}
+
+impl Model for Bicycle {
+    fn name(&self) -> &'static str {
+        "bicycle"
+    }
+    fn nx(&self) -> usize {
+        3
+    }
+    fn nu(&self) -> usize {
+        2
+    }
+    fn ne(&self) -> usize {
+        2
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y", "th"])
+    }
+    fn input_names(&self) -> Vec<String> {
+        names(&["v", "delta"])
+    }
+    fn disturbance_names(&self) -> Vec<String> {
+        names(&["e_v", "e_delta"])
+    }
+    #[inline(always)]
+    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (s, c) = x[2].sin_cos();
+        xdot[0] = u[0] * c;
+        xdot[1] = u[0] * s;
+        xdot[2] = u[0] * u[1].tan() / T::c(self.wheelbase);
+    }
+    #[inline(always)]
+    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        u[1] += e[1];
+    }
+    fn check_input(&self, u: &[f64]) -> Result<()> {
+        if u[1].abs() >= 0.5 * std::f64::consts::PI - 1e-9 {
+            return Err(Error::invalid(
+                "u",
+                format!(
+                    "steering angle delta must satisfy |delta| < pi/2 (tan delta is singular), got {}",
+                    u[1]
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

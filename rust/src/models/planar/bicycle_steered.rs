@@ -1,0 +1,123 @@
+//! The kinematic bicycle with the steering angle as a state (note 001, 11.2.2).
+//!
+//! - state `q = [x, y, th, phi]`: rear-wheel contact point, heading, steering angle;
+//! - inputs `[v, w_s]`: driving speed and steering rate;
+//! - front-wheel drive (eq. 11.18), `v` the front-wheel speed:
+//!   `xdot = v cos th cos phi`, `ydot = v sin th cos phi`, `thdot = v sin(phi) / l`,
+//!   `phidot = w_s`;
+//! - rear-wheel drive (eq. 11.19), `v` the rear-wheel speed:
+//!   `xdot = v cos th`, `ydot = v sin th`, `thdot = v tan(phi) / l`, `phidot = w_s`
+//!   (singular at `phi = ±pi/2`);
+//! - disturbance `e = [e_v, e_w]`: noise on the two inputs, applied before the step.
+
+use crate::error::{check_positive, Error, Result};
+use crate::model::Model;
+use crate::models::names;
+use crate::scalar::Real;
+
+/// Which wheel drives the bicycle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drive {
+    /// Front-wheel drive (11.18).
+    Front,
+    /// Rear-wheel drive (11.19).
+    Rear,
+}
+
+impl Drive {
+    /// Parse `"front"` or `"rear"`.
+    pub fn from_name(s: &str) -> Result<Self> {
+        match s {
+            "front" => Ok(Drive::Front),
+            "rear" => Ok(Drive::Rear),
+            _ => Err(Error::invalid(
+                "drive",
+                format!("expected \"front\" or \"rear\", got {s:?}"),
+            )),
+        }
+    }
+    /// `"front"` or `"rear"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Drive::Front => "front",
+            Drive::Rear => "rear",
+        }
+    }
+}
+
+/// Bicycle with steering state, wheelbase `l`, front- or rear-wheel drive.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BicycleSteered {
+    /// Wheelbase `l` (m).
+    pub wheelbase: f64,
+    /// Driven wheel.
+    pub drive: Drive,
+}
+
+impl BicycleSteered {
+    /// A bicycle of wheelbase `l > 0` with the given drive.
+    pub fn new(wheelbase: f64, drive: Drive) -> Result<Self> {
+        check_positive("wheelbase", wheelbase)?;
+        Ok(Self { wheelbase, drive })
+    }
+}
+
+impl Model for BicycleSteered {
+    fn name(&self) -> &'static str {
+        "bicycle_steered"
+    }
+    fn nx(&self) -> usize {
+        4
+    }
+    fn nu(&self) -> usize {
+        2
+    }
+    fn ne(&self) -> usize {
+        2
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y", "th", "phi"])
+    }
+    fn input_names(&self) -> Vec<String> {
+        names(&["v", "w_s"])
+    }
+    fn disturbance_names(&self) -> Vec<String> {
+        names(&["e_v", "e_w"])
+    }
+    #[inline(always)]
+    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (s, c) = x[2].sin_cos();
+        let l = T::c(self.wheelbase);
+        match self.drive {
+            Drive::Front => {
+                let (sp, cp) = x[3].sin_cos();
+                xdot[0] = u[0] * c * cp;
+                xdot[1] = u[0] * s * cp;
+                xdot[2] = u[0] * sp / l;
+            }
+            Drive::Rear => {
+                xdot[0] = u[0] * c;
+                xdot[1] = u[0] * s;
+                xdot[2] = u[0] * x[3].tan() / l;
+            }
+        }
+        xdot[3] = u[1];
+    }
+    #[inline(always)]
+    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        u[1] += e[1];
+    }
+    fn check_state(&self, x: &[f64]) -> Result<()> {
+        if self.drive == Drive::Rear && x[3].abs() >= 0.5 * std::f64::consts::PI - 1e-9 {
+            return Err(Error::invalid(
+                "x",
+                format!(
+                    "rear-wheel-drive bicycle: steering angle phi must satisfy |phi| < pi/2 (tan phi is singular), got {}",
+                    x[3]
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,101 @@
+//! Differential drive from wheel speeds.
+//!
+//! - state `[x, y, th]`, inputs `[w_r, w_l]`: right and left wheel angular speeds (rad/s);
+//! - body velocities, in both conventions of the notes, which agree when `d = 2 l`:
+//!   - note 000 ("Two-wheeled kinematic model"), half-track `l` (wheel to centre):
+//!     `v = r (w_1 + w_2) / 2`, `w = r (w_1 - w_2) / (2 l)`, with wheel 1 the one whose
+//!     forward spin turns the robot counter-clockwise, i.e. the right wheel;
+//!   - note 001 (eq. 11.14), track `d` (distance between the wheels), right wheel first:
+//!     `v = r (w_R + w_L) / 2`, `w = r (w_R - w_L) / d`;
+//! - then the unicycle: `xdot = v cos th`, `ydot = v sin th`, `thdot = w`;
+//! - disturbance `e = [e_r, e_l]`: noise on the wheel speeds, applied before the step.
+
+use crate::error::{check_positive, Result};
+use crate::model::Model;
+use crate::models::names;
+use crate::scalar::Real;
+
+/// Differential-drive robot with wheel radius `r` and half-track `l` (track `d = 2 l`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiffDrive {
+    /// Wheel radius `r` (m).
+    pub wheel_radius: f64,
+    /// Half-track `l`: distance from each wheel to the centre (m).
+    pub half_track: f64,
+}
+
+impl DiffDrive {
+    /// From wheel radius and half-track `l` (note 000).
+    pub fn with_half_track(wheel_radius: f64, half_track: f64) -> Result<Self> {
+        check_positive("wheel_radius", wheel_radius)?;
+        check_positive("half_track", half_track)?;
+        Ok(Self {
+            wheel_radius,
+            half_track,
+        })
+    }
+
+    /// From wheel radius and track `d`, the distance between the wheels (note 001).
+    pub fn with_track(wheel_radius: f64, track: f64) -> Result<Self> {
+        check_positive("track", track)?;
+        Self::with_half_track(wheel_radius, 0.5 * track)
+    }
+
+    /// Track `d = 2 l` (m).
+    pub fn track(&self) -> f64 {
+        2.0 * self.half_track
+    }
+
+    /// Body speed and turn rate `(v, w)` from wheel speeds `(w_r, w_l)` (eq. 11.14).
+    #[inline(always)]
+    pub fn body_twist<T: Real>(&self, w_r: T, w_l: T) -> (T, T) {
+        let r = T::c(self.wheel_radius);
+        let v = r * (w_r + w_l) * T::c(0.5);
+        let w = r * (w_r - w_l) / T::c(2.0 * self.half_track);
+        (v, w)
+    }
+
+    /// Wheel speeds `(w_r, w_l)` that produce body speed `v` and turn rate `w`.
+    pub fn wheel_speeds(&self, v: f64, w: f64) -> (f64, f64) {
+        let r = self.wheel_radius;
+        let l = self.half_track;
+        ((v + w * l) / r, (v - w * l) / r)
+    }
+}
+
+impl Model for DiffDrive {
+    fn name(&self) -> &'static str {
+        "diff_drive"
+    }
+    fn nx(&self) -> usize {
+        3
+    }
+    fn nu(&self) -> usize {
+        2
+    }
+    fn ne(&self) -> usize {
+        2
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y", "th"])
+    }
+    fn input_names(&self) -> Vec<String> {
+        names(&["w_r", "w_l"])
+    }
+    fn disturbance_names(&self) -> Vec<String> {
+        names(&["e_r", "e_l"])
+    }
+    #[inline(always)]
+    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (v, w) = self.body_twist(u[0], u[1]);
+        let (s, c) = x[2].sin_cos();
+        xdot[0] = v * c;
+        xdot[1] = v * s;
+        xdot[2] = w;
+    }
+    #[inline(always)]
+    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        u[1] += e[1];
+    }
+}

@@ -1,0 +1,227 @@
+//! Omnidirectional robots with Swedish wheels (notes 000 "Swedish wheels", 001 Fig. 1.17,
+//! 002 "Omni-directional"): wheel speeds to body twist and back.
+//!
+//! Both models: state `[x, y, th]`, body twist `(v_x, v_y, w)` in the body frame, and
+//! `xdot = v_x cos th - v_y sin th`, `ydot = v_x sin th + v_y cos th`, `thdot = w`.
+//! Disturbance: noise on each wheel speed, applied before the step.
+
+use crate::error::{check_positive, Error, Result};
+use crate::model::Model;
+use crate::models::names;
+use crate::scalar::Real;
+use nalgebra::{Matrix3, Vector3};
+
+#[inline(always)]
+fn body_to_world<T: Real>(x: &[T], vx: T, vy: T, w: T, xdot: &mut [T]) {
+    let (s, c) = x[2].sin_cos();
+    xdot[0] = vx * c - vy * s;
+    xdot[1] = vx * s + vy * c;
+    xdot[2] = w;
+}
+
+/// Three omni wheels at angles `alpha_i` around the centre, at distance `R` (the base
+/// radius), each driving perpendicular to its radius. Wheel `i` then turns at
+/// `r w_i = -sin(alpha_i) v_x + cos(alpha_i) v_y + R w` (the `H(0)` matrix of Lynch and
+/// Park, *Modern Robotics*, sec. 13.2, with `beta_i = alpha_i + pi/2`, `gamma_i = 0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Omni3 {
+    /// Wheel radius `r` (m).
+    pub wheel_radius: f64,
+    /// Distance `R` from the centre to each wheel (m).
+    pub base_radius: f64,
+    /// Wheel angles `alpha_i` from the body x axis (rad).
+    pub wheel_angles: [f64; 3],
+    /// Body twist from `r w`: the inverse of `H` (without the `1/r`).
+    h_inv: Matrix3<f64>,
+}
+
+impl Omni3 {
+    /// A 3-wheel omni robot; the default angles are `[pi/3, pi, -pi/3]`.
+    pub fn new(wheel_radius: f64, base_radius: f64, wheel_angles: [f64; 3]) -> Result<Self> {
+        check_positive("wheel_radius", wheel_radius)?;
+        check_positive("base_radius", base_radius)?;
+        let h = Self::h_matrix(base_radius, &wheel_angles);
+        let h_inv = h.try_inverse().ok_or_else(|| {
+            Error::invalid(
+                "wheel_angles",
+                format!("the wheel layout {wheel_angles:?} cannot produce every body twist (singular wheel matrix)"),
+            )
+        })?;
+        if h_inv.iter().any(|v| !v.is_finite()) || (h.determinant().abs() < 1e-9 * base_radius) {
+            return Err(Error::invalid(
+                "wheel_angles",
+                format!("the wheel layout {wheel_angles:?} is singular"),
+            ));
+        }
+        Ok(Self {
+            wheel_radius,
+            base_radius,
+            wheel_angles,
+            h_inv,
+        })
+    }
+
+    /// Default wheel angles `[pi/3, pi, -pi/3]` (one wheel at the back, two in front).
+    pub const DEFAULT_ANGLES: [f64; 3] = [
+        std::f64::consts::FRAC_PI_3,
+        std::f64::consts::PI,
+        -std::f64::consts::FRAC_PI_3,
+    ];
+
+    fn h_matrix(base_radius: f64, a: &[f64; 3]) -> Matrix3<f64> {
+        Matrix3::from_fn(|i, j| match j {
+            0 => -a[i].sin(),
+            1 => a[i].cos(),
+            _ => base_radius,
+        })
+    }
+
+    /// Wheel speeds (rad/s) that produce the body twist `(v_x, v_y, w)`.
+    pub fn wheel_speeds(&self, twist: [f64; 3]) -> [f64; 3] {
+        let h = Self::h_matrix(self.base_radius, &self.wheel_angles);
+        let w = h * Vector3::from(twist) / self.wheel_radius;
+        [w[0], w[1], w[2]]
+    }
+
+    /// Body twist `(v_x, v_y, w)` from wheel speeds.
+    #[inline(always)]
+    pub fn body_twist<T: Real>(&self, u: &[T]) -> [T; 3] {
+        let r = T::c(self.wheel_radius);
+        let mut out = [T::zero(); 3];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = (T::c(self.h_inv[(i, 0)]) * u[0]
+                + T::c(self.h_inv[(i, 1)]) * u[1]
+                + T::c(self.h_inv[(i, 2)]) * u[2])
+                * r;
+        }
+        out
+    }
+}
+
+impl Model for Omni3 {
+    fn name(&self) -> &'static str {
+        "omni3"
+    }
+    fn nx(&self) -> usize {
+        3
+    }
+    fn nu(&self) -> usize {
+        3
+    }
+    fn ne(&self) -> usize {
+        3
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y", "th"])
+    }
+    fn input_names(&self) -> Vec<String> {
+        names(&["w_1", "w_2", "w_3"])
+    }
+    fn disturbance_names(&self) -> Vec<String> {
+        names(&["e_1", "e_2", "e_3"])
+    }
+    #[inline(always)]
+    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let [vx, vy, w] = self.body_twist(u);
+        body_to_world(x, vx, vy, w, xdot);
+    }
+    #[inline(always)]
+    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        for i in 0..3 {
+            u[i] += e[i];
+        }
+    }
+}
+
+/// Four mecanum wheels with 45-degree rollers in the X arrangement, wheel order
+/// `[front-left, front-right, rear-left, rear-right]`, wheel centres at `(±a, ±b)`
+/// (half wheelbase `a`, half track `b`). Inverse kinematics (Taheri, Qiao and Ghaeminezhad,
+/// "Kinematic model of a four mecanum wheeled mobile robot", IJCA 113(3), 2015):
+/// `w_fl = (v_x - v_y - (a+b) w)/r`, `w_fr = (v_x + v_y + (a+b) w)/r`,
+/// `w_rl = (v_x + v_y - (a+b) w)/r`, `w_rr = (v_x - v_y + (a+b) w)/r`;
+/// the forward map is its least-squares inverse:
+/// `v_x = r/4 (w_fl + w_fr + w_rl + w_rr)`, `v_y = r/4 (-w_fl + w_fr + w_rl - w_rr)`,
+/// `w = r / (4 (a+b)) (-w_fl + w_fr - w_rl + w_rr)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mecanum {
+    /// Wheel radius `r` (m).
+    pub wheel_radius: f64,
+    /// Half the distance between front and rear axles `a` (m).
+    pub half_wheelbase: f64,
+    /// Half the distance between left and right wheels `b` (m).
+    pub half_track: f64,
+}
+
+impl Mecanum {
+    /// A mecanum robot.
+    pub fn new(wheel_radius: f64, half_wheelbase: f64, half_track: f64) -> Result<Self> {
+        check_positive("wheel_radius", wheel_radius)?;
+        check_positive("half_wheelbase", half_wheelbase)?;
+        check_positive("half_track", half_track)?;
+        Ok(Self {
+            wheel_radius,
+            half_wheelbase,
+            half_track,
+        })
+    }
+
+    /// Wheel speeds `[fl, fr, rl, rr]` (rad/s) for the body twist `(v_x, v_y, w)`.
+    pub fn wheel_speeds(&self, twist: [f64; 3]) -> [f64; 4] {
+        let [vx, vy, w] = twist;
+        let k = self.half_wheelbase + self.half_track;
+        let r = self.wheel_radius;
+        [
+            (vx - vy - k * w) / r,
+            (vx + vy + k * w) / r,
+            (vx + vy - k * w) / r,
+            (vx - vy + k * w) / r,
+        ]
+    }
+
+    /// Body twist `(v_x, v_y, w)` from wheel speeds `[fl, fr, rl, rr]`.
+    #[inline(always)]
+    pub fn body_twist<T: Real>(&self, u: &[T]) -> [T; 3] {
+        let q = T::c(0.25 * self.wheel_radius);
+        let k = T::c(self.half_wheelbase + self.half_track);
+        [
+            (u[0] + u[1] + u[2] + u[3]) * q,
+            (-u[0] + u[1] + u[2] - u[3]) * q,
+            (-u[0] + u[1] - u[2] + u[3]) * q / k,
+        ]
+    }
+}
+
+impl Model for Mecanum {
+    fn name(&self) -> &'static str {
+        "mecanum"
+    }
+    fn nx(&self) -> usize {
+        3
+    }
+    fn nu(&self) -> usize {
+        4
+    }
+    fn ne(&self) -> usize {
+        4
+    }
+    fn state_names(&self) -> Vec<String> {
+        names(&["x", "y", "th"])
+    }
+    fn input_names(&self) -> Vec<String> {
+        names(&["w_fl", "w_fr", "w_rl", "w_rr"])
+    }
+    fn disturbance_names(&self) -> Vec<String> {
+        names(&["e_fl", "e_fr", "e_rl", "e_rr"])
+    }
+    #[inline(always)]
+    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let [vx, vy, w] = self.body_twist(u);
+        body_to_world(x, vx, vy, w, xdot);
+    }
+    #[inline(always)]
+    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        for i in 0..4 {
+            u[i] += e[i];
+        }
+    }
+}

@@ -1,0 +1,182 @@
+//! Gaussian noise: validated covariances, their square-root factors, and seeded
+//! per-particle random streams.
+//!
+//! Reproducibility does not depend on the thread count: particle `i` of a run with seed
+//! `s` draws from its own generator, seeded from `(s, i)` alone ([`particle_rng`]), so
+//! the same seed gives the same numbers whatever the scheduling and however a batch is
+//! split into chunks (particle indices are global, see
+//! [`crate::rollout::RolloutArgs::first_particle`]).
+
+use crate::error::{Error, Result};
+use nalgebra::{DMatrix, SymmetricEigen};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
+
+/// The generator of one particle.
+pub type ParticleRng = Xoshiro256PlusPlus;
+
+#[inline(always)]
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The generator of particle `index` in a run seeded with `seed`: xoshiro256++ whose
+/// 256-bit state is built by SplitMix64 from the pair `(seed, index)`.
+#[inline]
+pub fn particle_rng(seed: u64, index: u64) -> ParticleRng {
+    let a = splitmix64(seed);
+    let b = splitmix64(a ^ splitmix64(index.wrapping_add(0x6A09_E667_F3BC_C909)));
+    let words = [
+        splitmix64(a.wrapping_add(1)),
+        splitmix64(b.wrapping_add(2)),
+        splitmix64(a ^ b.rotate_left(17)),
+        splitmix64(b.wrapping_add(index).wrapping_add(3)) | 1,
+    ];
+    let mut bytes = [0u8; 32];
+    for (k, w) in words.iter().enumerate() {
+        bytes[8 * k..8 * k + 8].copy_from_slice(&w.to_le_bytes());
+    }
+    Xoshiro256PlusPlus::from_seed(bytes)
+}
+
+/// One standard normal draw (ziggurat).
+#[inline(always)]
+pub fn std_normal(rng: &mut ParticleRng) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+/// A zero-mean Gaussian `N(0, C)`, stored as a factor `S` with `S S^T = C`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gaussian {
+    dim: usize,
+    /// Row-major `dim x dim` factor (lower triangular when `C` is positive definite).
+    factor: Vec<f64>,
+    /// `C` is diagonal: the factor is the diagonal of standard deviations.
+    diagonal: bool,
+    cov: Vec<f64>,
+}
+
+impl Gaussian {
+    /// From a row-major `dim x dim` covariance that is symmetric positive semi-definite.
+    ///
+    /// The factor is the Cholesky factor where `C` is positive definite, else
+    /// `V diag(sqrt(lambda))` from the symmetric eigendecomposition (so singular
+    /// covariances, e.g. noise on some states only, are accepted).
+    pub fn new(arg: &str, cov: &[f64], dim: usize) -> Result<Self> {
+        if cov.len() != dim * dim {
+            return Err(Error::shape(
+                arg,
+                format!("a {dim}x{dim} covariance ({} values)", dim * dim),
+                format!("{} values", cov.len()),
+            ));
+        }
+        crate::error::check_finite(arg, cov)?;
+        let scale = cov.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        for i in 0..dim {
+            for j in 0..i {
+                let (a, b) = (cov[i * dim + j], cov[j * dim + i]);
+                if (a - b).abs() > 1e-10 * scale {
+                    return Err(Error::invalid(
+                        arg,
+                        format!("covariance must be symmetric, but C[{i},{j}] = {a} != C[{j},{i}] = {b}"),
+                    ));
+                }
+            }
+        }
+        let c = DMatrix::from_row_slice(dim, dim, cov);
+        let diagonal = (0..dim).all(|i| (0..dim).all(|j| i == j || cov[i * dim + j] == 0.0));
+        let mut factor = vec![0.0; dim * dim];
+        if diagonal {
+            for i in 0..dim {
+                let v = cov[i * dim + i];
+                if v < 0.0 {
+                    return Err(Error::invalid(
+                        arg,
+                        format!("covariance must be positive semi-definite, but C[{i},{i}] = {v} < 0"),
+                    ));
+                }
+                factor[i * dim + i] = v.sqrt();
+            }
+        } else if let Some(ch) = c.clone().cholesky() {
+            let l = ch.l();
+            for i in 0..dim {
+                for j in 0..dim {
+                    factor[i * dim + j] = l[(i, j)];
+                }
+            }
+        } else {
+            let eig = SymmetricEigen::new(c);
+            let min = eig.eigenvalues.min();
+            if min < -1e-10 * scale {
+                return Err(Error::invalid(
+                    arg,
+                    format!("covariance must be positive semi-definite, but it has the eigenvalue {min}"),
+                ));
+            }
+            for i in 0..dim {
+                for j in 0..dim {
+                    factor[i * dim + j] =
+                        eig.eigenvectors[(i, j)] * eig.eigenvalues[j].max(0.0).sqrt();
+                }
+            }
+        }
+        Ok(Self {
+            dim,
+            factor,
+            diagonal,
+            cov: cov.to_vec(),
+        })
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The covariance, row-major.
+    pub fn cov(&self) -> &[f64] {
+        &self.cov
+    }
+
+    /// The factor `S` (`S S^T = C`), row-major.
+    pub fn factor(&self) -> &[f64] {
+        &self.factor
+    }
+
+    /// Add one draw of `N(0, C)` to `out` (length `dim`), using `z` (length `dim`) as
+    /// scratch for the standard normals.
+    #[inline(always)]
+    pub fn add_sample(&self, rng: &mut ParticleRng, z: &mut [f64], out: &mut [f64]) {
+        let d = self.dim;
+        if self.diagonal {
+            for i in 0..d {
+                out[i] += self.factor[i * d + i] * std_normal(rng);
+            }
+            return;
+        }
+        for zi in z.iter_mut().take(d) {
+            *zi = std_normal(rng);
+        }
+        for i in 0..d {
+            let row = &self.factor[i * d..(i + 1) * d];
+            let mut acc = 0.0;
+            for j in 0..d {
+                acc += row[j] * z[j];
+            }
+            out[i] += acc;
+        }
+    }
+
+    /// Write one draw of `N(0, C)` into `out`.
+    #[inline(always)]
+    pub fn sample(&self, rng: &mut ParticleRng, z: &mut [f64], out: &mut [f64]) {
+        for o in out.iter_mut().take(self.dim) {
+            *o = 0.0;
+        }
+        self.add_sample(rng, z, out);
+    }
+}

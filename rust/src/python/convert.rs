@@ -1,0 +1,105 @@
+//! Array conversion and error mapping shared by the bindings.
+
+use crate::error::Error;
+use numpy::ndarray::IxDyn;
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// A crate error as a Python `ValueError` (the message names the argument).
+pub fn to_py(e: Error) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Any array-like as a C-contiguous float64 array (zero-copy when it already is one).
+pub fn f64_array<'py>(
+    py: Python<'py>,
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if a.is_c_contiguous() {
+            return Ok(a.readonly());
+        }
+    }
+    let np = py.import("numpy")?;
+    let conv = np
+        .call_method1("ascontiguousarray", (obj, "float64"))
+        .map_err(|e| {
+            PyTypeError::new_err(format!(
+                "{name}: expected an array of float64 (or convertible to one), got {} ({e})",
+                obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?;
+    let a = conv.cast::<PyArrayDyn<f64>>().map_err(|_| {
+        PyTypeError::new_err(format!("{name}: could not convert to a float64 array"))
+    })?;
+    Ok(a.readonly())
+}
+
+/// Shape of an array as a string like `(3, 2)`.
+pub fn shape_str(shape: &[usize]) -> String {
+    match shape.len() {
+        1 => format!("({},)", shape[0]),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// A shape error as a `ValueError`.
+pub fn shape_err(name: &str, expected: &str, got: &[usize]) -> PyErr {
+    PyValueError::new_err(format!(
+        "{name}: expected shape {expected}, got {}",
+        shape_str(got)
+    ))
+}
+
+/// A new, uninitialized float64 array of `shape`. The caller writes every element.
+pub fn new_array<'py>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+    // SAFETY: every caller writes every element before handing the array to Python.
+    unsafe { PyArrayDyn::<f64>::new(py, IxDyn(shape), false) }
+}
+
+/// A mutable view of a freshly created array (no other reference to it exists yet).
+pub fn slice_mut<'a>(a: &'a Bound<'_, PyArrayDyn<f64>>) -> &'a mut [f64] {
+    // SAFETY: the array was just created by `new_array`, is C-contiguous, and no
+    // other view of it exists while the returned slice lives.
+    unsafe { a.as_slice_mut().expect("new arrays are contiguous") }
+}
+
+/// Run `f` with the GIL released; a panic becomes a `RuntimeError` instead of
+/// crossing into Python.
+pub fn detached<T: Send, F: FnOnce() -> crate::error::Result<T> + Send>(
+    py: Python<'_>,
+    f: F,
+) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
+        .map_err(|p| {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            PyRuntimeError::new_err(format!(
+                "motioncore internal error (please report): {msg}"
+            ))
+        })?
+        .map_err(to_py)
+}
+
+/// A non-negative integer argument.
+pub fn positive_dt(dt: f64) -> PyResult<f64> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "dt: expected a finite value > 0, got {dt}"
+        )));
+    }
+    Ok(dt)
+}

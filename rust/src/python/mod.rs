@@ -1,0 +1,19 @@
+//! Python bindings (cargo feature `python`): arrays in, errors out, no numerics.
+//!
+//! The module is `motioncore._core`; the public Python API lives in `python/motioncore`.
+
+mod convert;
+mod models;
+mod noise;
+
+use pyo3::prelude::*;
+
+/// The compiled core of motioncore (private; use the `motioncore` package).
+#[pymodule]
+#[pyo3(name = "_core")]
+fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    models::register(m)?;
+    noise::register(m)?;
+    Ok(())
+}

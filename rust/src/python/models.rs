@@ -1,0 +1,511 @@
+//! `_core.Model`: every model of the catalogue behind one Python class, dispatched by a
+//! Rust enum so that each call runs fully monomorphized code.
+
+use super::convert::{detached, f64_array, new_array, positive_dt, shape_err, slice_mut, to_py};
+use crate::integrate::Integrator;
+use crate::jacobian::Target;
+use crate::model::Model;
+use crate::models::*;
+use crate::noise::Gaussian;
+use crate::rollout::{jacobians_batch, rhs_batch, rollout, step_batch, RolloutArgs, Rows};
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::collections::BTreeSet;
+
+/// Every model reachable from Python.
+#[derive(Clone, Debug)]
+pub enum AnyModel {
+    Unicycle(Unicycle),
+    DiffDrive(DiffDrive),
+    Bicycle(Bicycle),
+    BicycleSteered(BicycleSteered),
+    Omni3(Omni3),
+    Mecanum(Mecanum),
+    Pendulum(Pendulum),
+}
+
+/// `with_model!(model, m => expr)` runs `expr` with `m` bound to the concrete model.
+macro_rules! with_model {
+    ($any:expr, $m:ident => $body:expr) => {
+        match $any {
+            AnyModel::Unicycle($m) => $body,
+            AnyModel::DiffDrive($m) => $body,
+            AnyModel::Bicycle($m) => $body,
+            AnyModel::BicycleSteered($m) => $body,
+            AnyModel::Omni3($m) => $body,
+            AnyModel::Mecanum($m) => $body,
+            AnyModel::Pendulum($m) => $body,
+        }
+    };
+}
+
+/// Keyword parameters of a model, with unknown keys rejected.
+struct Params<'a, 'py> {
+    kind: &'a str,
+    dict: Option<&'a Bound<'py, PyDict>>,
+    used: BTreeSet<String>,
+}
+
+impl<'a, 'py> Params<'a, 'py> {
+    fn get(&mut self, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.used.insert(name.to_string());
+        match self.dict {
+            Some(d) => match d.get_item(name)? {
+                Some(v) if !v.is_none() => Ok(Some(v)),
+                _ => Ok(None),
+            },
+            None => Ok(None),
+        }
+    }
+    fn f64_opt(&mut self, name: &str) -> PyResult<Option<f64>> {
+        match self.get(name)? {
+            Some(v) => v.extract::<f64>().map(Some).map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{}: parameter {name}: expected a number, got {}",
+                    self.kind,
+                    v.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                ))
+            }),
+            None => Ok(None),
+        }
+    }
+    fn f64_or(&mut self, name: &str, default: f64) -> PyResult<f64> {
+        Ok(self.f64_opt(name)?.unwrap_or(default))
+    }
+    fn string_or(&mut self, name: &str, default: &str) -> PyResult<String> {
+        match self.get(name)? {
+            Some(v) => v.extract::<String>().map_err(|_| {
+                PyTypeError::new_err(format!("{}: parameter {name}: expected a string", self.kind))
+            }),
+            None => Ok(default.to_string()),
+        }
+    }
+    fn vec_opt(&mut self, name: &str) -> PyResult<Option<Vec<f64>>> {
+        match self.get(name)? {
+            Some(v) => v.extract::<Vec<f64>>().map(Some).map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "{}: parameter {name}: expected a sequence of numbers",
+                    self.kind
+                ))
+            }),
+            None => Ok(None),
+        }
+    }
+    fn finish(self) -> PyResult<()> {
+        if let Some(d) = self.dict {
+            for k in d.keys() {
+                let k: String = k.extract()?;
+                if !self.used.contains(&k) {
+                    return Err(PyValueError::new_err(format!(
+                        "{}: unknown parameter {k:?}; expected some of {:?}",
+                        self.kind, self.used
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The model kinds, each with its parameters (for `motioncore models`).
+pub const KINDS: &[&str] = &[
+    "unicycle",
+    "diff_drive",
+    "bicycle",
+    "bicycle_steered",
+    "omni3",
+    "mecanum",
+    "pendulum",
+];
+
+fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
+    let mut p = Params {
+        kind,
+        dict,
+        used: BTreeSet::new(),
+    };
+    let m = match kind {
+        "unicycle" => AnyModel::Unicycle(Unicycle),
+        "diff_drive" => {
+            let r = p.f64_or("wheel_radius", 0.1)?;
+            let l = p.f64_opt("half_track")?;
+            let d = p.f64_opt("track")?;
+            AnyModel::DiffDrive(match (l, d) {
+                (Some(_), Some(_)) => {
+                    return Err(PyValueError::new_err(
+                        "diff_drive: give either half_track (l, note 000) or track (d = 2 l, note 001), not both",
+                    ))
+                }
+                (None, Some(d)) => DiffDrive::with_track(r, d),
+                (l, None) => DiffDrive::with_half_track(r, l.unwrap_or(0.25)),
+            }
+            .map_err(to_py)?)
+        }
+        "bicycle" => AnyModel::Bicycle(Bicycle::new(p.f64_or("wheelbase", 1.0)?).map_err(to_py)?),
+        "bicycle_steered" => {
+            let l = p.f64_or("wheelbase", 1.0)?;
+            let drive = Drive::from_name(&p.string_or("drive", "rear")?).map_err(to_py)?;
+            AnyModel::BicycleSteered(BicycleSteered::new(l, drive).map_err(to_py)?)
+        }
+        "omni3" => {
+            let r = p.f64_or("wheel_radius", 0.05)?;
+            let big_r = p.f64_or("base_radius", 0.2)?;
+            let a = match p.vec_opt("wheel_angles")? {
+                None => Omni3::DEFAULT_ANGLES,
+                Some(v) if v.len() == 3 => [v[0], v[1], v[2]],
+                Some(v) => {
+                    return Err(PyValueError::new_err(format!(
+                        "omni3: wheel_angles: expected 3 angles, got {}",
+                        v.len()
+                    )))
+                }
+            };
+            AnyModel::Omni3(Omni3::new(r, big_r, a).map_err(to_py)?)
+        }
+        "mecanum" => AnyModel::Mecanum(
+            Mecanum::new(
+                p.f64_or("wheel_radius", 0.05)?,
+                p.f64_or("half_wheelbase", 0.2)?,
+                p.f64_or("half_track", 0.2)?,
+            )
+            .map_err(to_py)?,
+        ),
+        "pendulum" => AnyModel::Pendulum(
+            Pendulum::new(
+                p.f64_or("mass", 1.0)?,
+                p.f64_or("length", 1.0)?,
+                p.f64_or("gravity", 9.81)?,
+                p.f64_or("damping", 0.0)?,
+            )
+            .map_err(to_py)?,
+        ),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "kind: unknown model {kind:?}; expected one of {KINDS:?}"
+            )))
+        }
+    };
+    p.finish()?;
+    Ok(m)
+}
+
+/// A motion model of the catalogue (base class of the models in `motioncore.models`).
+#[pyclass(name = "Model", module = "motioncore._core", subclass, frozen)]
+pub struct PyModel {
+    model: AnyModel,
+    integrator: Integrator,
+}
+
+/// Rows of `arr` as a batch of `len`-vectors: `Shared` when `arr` is 1-D, else one per
+/// row of the `n` rows.
+fn rows_of<'a>(
+    name: &str,
+    arr: &'a [f64],
+    shape: &[usize],
+    n: usize,
+    batched: bool,
+    len: usize,
+) -> PyResult<Rows<'a>> {
+    match shape {
+        [l] if *l == len => Ok(Rows::Shared(arr)),
+        [m, l] if *l == len && batched && *m == n => Ok(Rows::PerParticle(arr)),
+        _ => {
+            let exp = if batched {
+                format!("({len},) or ({n}, {len})")
+            } else {
+                format!("({len},)")
+            };
+            Err(shape_err(name, &exp, shape))
+        }
+    }
+}
+
+impl PyModel {
+    fn dims(&self) -> (usize, usize, usize) {
+        with_model!(&self.model, m => (m.nx(), m.nu(), Model::ne(m)))
+    }
+
+    /// Parse `x` of shape `(nx,)` or `(N, nx)`: returns (batched, N).
+    fn x_rows(&self, name: &str, shape: &[usize]) -> PyResult<(bool, usize)> {
+        let nx = self.dims().0;
+        match shape {
+            [l] if *l == nx => Ok((false, 1)),
+            [n, l] if *l == nx => Ok((true, *n)),
+            _ => Err(shape_err(name, &format!("({nx},) or (N, {nx})"), shape)),
+        }
+    }
+}
+
+#[pymethods]
+impl PyModel {
+    #[new]
+    #[pyo3(signature = (kind, params=None, integrator="euler"))]
+    fn new(kind: &str, params: Option<&Bound<'_, PyDict>>, integrator: &str) -> PyResult<Self> {
+        let model = build(kind, params)?;
+        let integrator = Integrator::from_name(integrator).map_err(to_py)?;
+        Ok(Self { model, integrator })
+    }
+
+    /// The model's kind, e.g. `"unicycle"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        with_model!(&self.model, m => m.name())
+    }
+    /// State dimension.
+    #[getter]
+    fn nx(&self) -> usize {
+        self.dims().0
+    }
+    /// Input dimension.
+    #[getter]
+    fn nu(&self) -> usize {
+        self.dims().1
+    }
+    /// Disturbance dimension.
+    #[getter]
+    fn ne(&self) -> usize {
+        self.dims().2
+    }
+    /// Names of the state components.
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        with_model!(&self.model, m => m.state_names())
+    }
+    /// Names of the input components.
+    #[getter]
+    fn input_names(&self) -> Vec<String> {
+        with_model!(&self.model, m => m.input_names())
+    }
+    /// Names of the disturbance components.
+    #[getter]
+    fn disturbance_names(&self) -> Vec<String> {
+        with_model!(&self.model, m => m.disturbance_names())
+    }
+    /// The integrator used by `step`, `jacobians` and `rollout`.
+    #[getter]
+    fn integrator(&self) -> &'static str {
+        self.integrator.name()
+    }
+
+    /// One discrete step `x_t = F(x, u, e)` over `dt`. `x` is `(nx,)` or `(N, nx)`; `u`
+    /// and `e` are one row shared by all or one row per state. `e=None` is zero.
+    #[pyo3(signature = (x, u, dt, e=None))]
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        e: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (_, nu, ne) = self.dims();
+        let xa = f64_array(py, x, "x")?;
+        let (batched, n) = self.x_rows("x", xa.shape())?;
+        let ua = f64_array(py, u, "u")?;
+        let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
+        let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
+        let erows = match &ea {
+            Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
+            None => None,
+        };
+        let out = new_array(py, xa.shape());
+        let o = slice_mut(&out);
+        let xs = xa.as_slice()?;
+        let integ = self.integrator;
+        let model = &self.model;
+        if n < 256 {
+            with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)).map_err(to_py)?;
+        } else {
+            detached(py, || with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)))?;
+        }
+        Ok(out)
+    }
+
+    /// The continuous right-hand side `xdot = f(x, u, e)`, shapes as in `step`.
+    #[pyo3(signature = (x, u, e=None))]
+    fn deriv<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        e: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (_, nu, ne) = self.dims();
+        let xa = f64_array(py, x, "x")?;
+        let (batched, n) = self.x_rows("x", xa.shape())?;
+        let ua = f64_array(py, u, "u")?;
+        let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
+        let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
+        let erows = match &ea {
+            Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
+            None => None,
+        };
+        let out = new_array(py, xa.shape());
+        let o = slice_mut(&out);
+        let xs = xa.as_slice()?;
+        let model = &self.model;
+        detached(py, || with_model!(model, m => rhs_batch(m, xs, urows, erows, o)))?;
+        Ok(out)
+    }
+
+    /// Exact Jacobians `(F_x, F_u, F_e)` of the discrete step at `(x, u, e)`:
+    /// `(nx, nx)`, `(nx, nu)`, `(nx, ne)`, or with a leading `N` for a batch.
+    #[pyo3(signature = (x, u, dt, e=None))]
+    fn jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        e: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        self.jac_impl(py, Target::Step(self.integrator), x, u, dt, e)
+    }
+
+    /// Exact Jacobians `(A, B, G)` of the continuous right-hand side `f(x, u, e)`.
+    #[pyo3(signature = (x, u, e=None))]
+    fn deriv_jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        e: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        self.jac_impl(py, Target::Rhs, x, u, 0.0, e)
+    }
+
+    /// Roll out particles; the public, documented wrapper is `rollout` in Python.
+    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=0, first_particle=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn _rollout<'py>(
+        &self,
+        py: Python<'py>,
+        x0: &Bound<'py, PyAny>,
+        inputs: &Bound<'py, PyAny>,
+        dt: f64,
+        additive: Option<&Bound<'py, PyAny>>,
+        disturbance: Option<&Bound<'py, PyAny>>,
+        n: Option<usize>,
+        seed: u64,
+        first_particle: u64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nx, nu, ne) = self.dims();
+        let dt = positive_dt(dt)?;
+        let xa = f64_array(py, x0, "x0")?;
+        let (single, n, x0rows) = match (xa.shape(), n) {
+            ([l], None) if *l == nx => (true, 1, Rows::Shared(xa.as_slice()?)),
+            ([l], Some(n)) if *l == nx => (false, n, Rows::Shared(xa.as_slice()?)),
+            ([m, l], nn) if *l == nx => {
+                if let Some(nn) = nn {
+                    if nn != *m {
+                        return Err(PyValueError::new_err(format!(
+                            "n: x0 has {m} rows but n = {nn}; give n only with a single x0 of shape ({nx},)"
+                        )));
+                    }
+                }
+                (false, *m, Rows::PerParticle(xa.as_slice()?))
+            }
+            (s, _) => return Err(shape_err("x0", &format!("({nx},) or (N, {nx})"), s)),
+        };
+        let ua = f64_array(py, inputs, "U")?;
+        let (t, urows) = match ua.shape() {
+            [t, l] if *l == nu => (*t, Rows::Shared(ua.as_slice()?)),
+            [m, t, l] if *l == nu && *m == n && !single => (*t, Rows::PerParticle(ua.as_slice()?)),
+            s => {
+                return Err(shape_err(
+                    "U",
+                    &format!("(T, {nu}) shared by every particle, or ({n}, T, {nu}) per particle"),
+                    s,
+                ))
+            }
+        };
+        let add = additive
+            .map(|c| -> PyResult<Gaussian> {
+                let a = f64_array(py, c, "noise")?;
+                Gaussian::new("noise (additive covariance)", a.as_slice()?, nx).map_err(to_py)
+            })
+            .transpose()?;
+        let dist = disturbance
+            .map(|c| -> PyResult<Gaussian> {
+                let a = f64_array(py, c, "noise")?;
+                Gaussian::new("noise (disturbance covariance)", a.as_slice()?, ne).map_err(to_py)
+            })
+            .transpose()?;
+        let shape: Vec<usize> = if single { vec![t + 1, nx] } else { vec![n, t + 1, nx] };
+        let out = new_array(py, &shape);
+        let o = slice_mut(&out);
+        let args = RolloutArgs {
+            x0: x0rows,
+            inputs: urows,
+            n,
+            steps: t,
+            dt,
+            additive: add.as_ref(),
+            disturbance: dist.as_ref(),
+            seed,
+            first_particle,
+        };
+        let integ = self.integrator;
+        let model = &self.model;
+        detached(py, || with_model!(model, m => rollout(m, integ, &args, o)))?;
+        Ok(out)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Model({:?}, integrator={:?})", self.kind(), self.integrator.name())
+    }
+}
+
+impl PyModel {
+    fn jac_impl<'py>(
+        &self,
+        py: Python<'py>,
+        target: Target,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        e: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let (nx, nu, ne) = self.dims();
+        let xa = f64_array(py, x, "x")?;
+        let (batched, n) = self.x_rows("x", xa.shape())?;
+        let ua = f64_array(py, u, "u")?;
+        let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
+        let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
+        let erows = match &ea {
+            Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
+            None => None,
+        };
+        let lead: Vec<usize> = if batched { vec![n] } else { vec![] };
+        let mk = |c: usize| {
+            let mut s = lead.clone();
+            s.extend([nx, c]);
+            new_array(py, &s)
+        };
+        let (fx, fu, fe) = (mk(nx), mk(nu), mk(ne));
+        let (a, b, c) = (slice_mut(&fx), slice_mut(&fu), slice_mut(&fe));
+        let xs = xa.as_slice()?;
+        let model = &self.model;
+        if n < 64 {
+            with_model!(model, m => jacobians_batch(m, target, xs, urows, erows, dt, a, b, c))
+                .map_err(to_py)?;
+        } else {
+            detached(py, || with_model!(model, m => jacobians_batch(m, target, xs, urows, erows, dt, a, b, c)))?;
+        }
+        PyTuple::new(py, [fx, fu, fe])
+    }
+}
+
+/// `model_kinds()`: the model kinds known to the core.
+#[pyfunction]
+fn model_kinds() -> Vec<&'static str> {
+    KINDS.to_vec()
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyModel>()?;
+    m.add_function(wrap_pyfunction!(model_kinds, m)?)?;
+    Ok(())
+}
