@@ -1,0 +1,289 @@
+"""Typed model configurations: validated dataclasses, loaded from and saved to TOML.
+
+A model file is a TOML table::
+
+    model = "diff_drive"          # the model kind (see ``motioncore models``)
+    integrator = "rk4"            # optional: euler (default), semi_implicit_euler, heun, rk4
+    source = "..."                # optional: where the numbers come from
+
+    [params]                      # the fields of the model's config dataclass
+    wheel_radius = 0.033
+    track = 0.160
+
+Unknown keys are errors, never silently ignored.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, ClassVar
+
+PRESET_DIR = Path(__file__).parent / "presets"
+
+
+def _check_positive(obj: Any, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if v is None:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise TypeError(f"{type(obj).__name__}.{n}: expected a number, got {type(v).__name__}")
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{type(obj).__name__}.{n}: expected a finite value > 0, got {v}")
+
+
+def _check_finite(obj: Any, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise TypeError(f"{type(obj).__name__}.{n}: expected a number, got {type(v).__name__}")
+        if not math.isfinite(v):
+            raise ValueError(f"{type(obj).__name__}.{n}: expected a finite value, got {v}")
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Base of the model configs. ``kind`` names the model in the core."""
+
+    kind: ClassVar[str] = ""
+
+    def params(self) -> dict[str, Any]:
+        """The parameters as passed to the core (``None`` fields left out)."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if v is None:
+                continue
+            out[f.name] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> ModelConfig:
+        """Build from a dict of fields; unknown keys raise ``ValueError``."""
+        known = {f.name for f in fields(cls)}
+        unknown = set(d) - known
+        if unknown:
+            raise ValueError(
+                f"{cls.__name__}: unknown parameter(s) {sorted(unknown)}; "
+                f"expected some of {sorted(known)}"
+            )
+        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+        return cls(**kw)
+
+
+@dataclass(frozen=True)
+class UnicycleConfig(ModelConfig):
+    """The unicycle has no parameters."""
+
+    kind: ClassVar[str] = "unicycle"
+
+
+@dataclass(frozen=True)
+class DiffDriveConfig(ModelConfig):
+    """Differential drive: wheel radius ``r`` and either ``half_track`` ``l`` (note 000)
+    or ``track`` ``d = 2 l`` (note 001). Defaults: TurtleBot3 Burger (r = 0.033 m,
+    d = 0.160 m)."""
+
+    kind: ClassVar[str] = "diff_drive"
+    wheel_radius: float = 0.033
+    half_track: float | None = None
+    track: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheel_radius", "half_track", "track")
+        if self.half_track is not None and self.track is not None:
+            raise ValueError(
+                "DiffDriveConfig: give either half_track (l) or track (d = 2 l), not both"
+            )
+        if self.half_track is None and self.track is None:
+            object.__setattr__(self, "track", 0.160)
+
+    @property
+    def effective_half_track(self) -> float:
+        """Half-track ``l`` whichever way it was given."""
+        if self.half_track is not None:
+            return self.half_track
+        assert self.track is not None
+        return 0.5 * self.track
+
+
+@dataclass(frozen=True)
+class BicycleConfig(ModelConfig):
+    """Kinematic bicycle on the rear axle: wheelbase ``L`` (m)."""
+
+    kind: ClassVar[str] = "bicycle"
+    wheelbase: float = 2.5
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheelbase")
+
+
+@dataclass(frozen=True)
+class BicycleSteeredConfig(ModelConfig):
+    """Bicycle with steering state: wheelbase ``l`` (m) and ``drive`` "front" or "rear"."""
+
+    kind: ClassVar[str] = "bicycle_steered"
+    wheelbase: float = 2.5
+    drive: str = "rear"
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheelbase")
+        if self.drive not in ("front", "rear"):
+            raise ValueError(
+                f'BicycleSteeredConfig.drive: expected "front" or "rear", got {self.drive!r}'
+            )
+
+
+@dataclass(frozen=True)
+class Omni3Config(ModelConfig):
+    """Three omni wheels at ``wheel_angles`` (rad from body x) on a circle of
+    ``base_radius`` (m), wheel radius ``wheel_radius`` (m)."""
+
+    kind: ClassVar[str] = "omni3"
+    wheel_radius: float = 0.05
+    base_radius: float = 0.2
+    wheel_angles: tuple[float, float, float] = (math.pi / 3, math.pi, -math.pi / 3)
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheel_radius", "base_radius")
+        if len(self.wheel_angles) != 3 or not all(math.isfinite(a) for a in self.wheel_angles):
+            raise ValueError(
+                f"Omni3Config.wheel_angles: expected 3 finite angles, got {self.wheel_angles}"
+            )
+
+
+@dataclass(frozen=True)
+class MecanumConfig(ModelConfig):
+    """Four mecanum wheels: radius, half wheelbase ``a`` and half track ``b`` (m)."""
+
+    kind: ClassVar[str] = "mecanum"
+    wheel_radius: float = 0.05
+    half_wheelbase: float = 0.2
+    half_track: float = 0.2
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheel_radius", "half_wheelbase", "half_track")
+
+
+@dataclass(frozen=True)
+class PendulumConfig(ModelConfig):
+    """Pendulum ``m l^2 thdd + m g l sin th = T + e`` (note 000), optional damping."""
+
+    kind: ClassVar[str] = "pendulum"
+    mass: float = 1.0
+    length: float = 1.0
+    gravity: float = 9.81
+    damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "length")
+        _check_finite(self, "gravity", "damping")
+        if self.damping < 0:
+            raise ValueError(f"PendulumConfig.damping: expected >= 0, got {self.damping}")
+
+
+CONFIGS: dict[str, type[ModelConfig]] = {
+    c.kind: c
+    for c in (
+        UnicycleConfig,
+        DiffDriveConfig,
+        BicycleConfig,
+        BicycleSteeredConfig,
+        Omni3Config,
+        MecanumConfig,
+        PendulumConfig,
+    )
+}
+
+
+@dataclass(frozen=True)
+class ModelFile:
+    """A model file: the config, the integrator and where the numbers come from."""
+
+    config: ModelConfig
+    integrator: str = "euler"
+    source: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+_TOP_KEYS = {"model", "integrator", "source", "params"}
+
+
+def parse_model_table(d: dict[str, Any], where: str = "config", extra_keys=()) -> ModelFile:
+    """Parse a model table (as from TOML). ``extra_keys`` are other allowed top keys."""
+    unknown = set(d) - _TOP_KEYS - set(extra_keys)
+    if unknown:
+        raise ValueError(
+            f"{where}: unknown key(s) {sorted(unknown)}; expected some of "
+            f"{sorted(_TOP_KEYS | set(extra_keys))}"
+        )
+    kind = d.get("model")
+    if kind not in CONFIGS:
+        raise ValueError(f"{where}: model: expected one of {sorted(CONFIGS)}, got {kind!r}")
+    params = d.get("params", {})
+    if not isinstance(params, dict):
+        raise ValueError(f"{where}: params must be a table")
+    cfg = CONFIGS[kind].from_dict(params)
+    integrator = d.get("integrator", "euler")
+    extra = {k: d[k] for k in extra_keys if k in d}
+    return ModelFile(cfg, integrator, str(d.get("source", "")), extra)
+
+
+def load_toml(path: str | Path, extra_keys=()) -> ModelFile:
+    """Load a model file."""
+    p = Path(path)
+    try:
+        with p.open("rb") as f:
+            d = tomllib.load(f)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{p}: malformed TOML: {e}") from None
+    return parse_model_table(d, str(p), extra_keys)
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"cannot write non-finite value {v} to TOML")
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def dump_toml(mf: ModelFile) -> str:
+    """The TOML text of a model file (the inverse of ``load_toml``)."""
+    lines = [f"model = {_toml_value(mf.config.kind)}", f"integrator = {_toml_value(mf.integrator)}"]
+    if mf.source:
+        lines.append(f"source = {_toml_value(mf.source)}")
+    lines.append("")
+    lines.append("[params]")
+    for k, v in mf.config.params().items():
+        lines.append(f"{k} = {_toml_value(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def save_toml(mf: ModelFile, path: str | Path) -> None:
+    """Write a model file."""
+    Path(path).write_text(dump_toml(mf))
+
+
+def presets(kind: str | None = None) -> dict[str, Path]:
+    """The shipped preset files (name -> path), optionally only of one model kind."""
+    out = {}
+    for p in sorted(PRESET_DIR.glob("*.toml")):
+        if kind is None or load_toml(p).config.kind == kind:
+            out[p.stem] = p
+    return out
+
+
+def replace(cfg: ModelConfig, **changes: Any) -> ModelConfig:
+    """A copy of ``cfg`` with some fields changed (validated again)."""
+    return dataclasses.replace(cfg, **changes)

@@ -1,0 +1,388 @@
+"""The model catalogue.
+
+Every model has a state ``x`` (``(nx,)``), inputs ``u`` (``(nu,)``) and a disturbance ``e``
+(``(ne,)``), with the methods
+
+- ``step(x, u, dt, e=None)``: the discrete step ``x_t = F(x_{t-1}, u_t, e_t)`` with the
+  model's integrator; ``x`` of shape ``(nx,)`` or ``(N, nx)``;
+- ``deriv(x, u, e=None)``: the continuous right-hand side ``xdot = f(x, u, e)``;
+- ``jacobians(x, u, dt, e=None)`` -> ``(F_x, F_u, F_e)``: exact Jacobians of the step
+  (forward-mode dual numbers in Rust), and ``deriv_jacobians(x, u, e=None)`` -> ``(A, B, G)``
+  of the right-hand side;
+- ``rollout(x0, U, dt, noise=None, n=None, seed=None)``: ``N`` particles for ``T`` steps in
+  one Rust call -> ``(N, T+1, nx)`` (``(T+1, nx)`` for a single ``x0`` without ``n``).
+
+Models are built from keyword parameters (validated by a config dataclass of
+:mod:`motioncore.config`), from a config, a TOML file or a named preset, and choose their
+integrator: ``"euler"`` (the notes' form, default), ``"semi_implicit_euler"``, ``"heun"``,
+``"rk4"``.
+"""
+
+from __future__ import annotations
+
+import secrets
+import sys
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from motioncore import _core
+from motioncore import config as _cfg
+from motioncore import noise as _noise
+
+
+def _rebuild(cls: type[MotionModel], cfg: _cfg.ModelConfig, integrator: str) -> MotionModel:
+    return cls.from_config(cfg, integrator=integrator)
+
+
+class MotionModel(_core.Model):
+    """Base class of the models (see the module docstring for the methods)."""
+
+    config_class: ClassVar[type[_cfg.ModelConfig]] = _cfg.ModelConfig
+    _config: _cfg.ModelConfig
+
+    def __new__(cls, config: _cfg.ModelConfig | None = None, /, *, integrator: str = "euler",
+                **params: Any) -> MotionModel:
+        if config is None:
+            config = cls.config_class.from_dict(params)
+        elif params:
+            raise TypeError(f"{cls.__name__}: give a config or keyword parameters, not both")
+        if not isinstance(config, cls.config_class):
+            raise TypeError(
+                f"{cls.__name__}: expected a {cls.config_class.__name__}, "
+                f"got {type(config).__name__}"
+            )
+        obj = super().__new__(cls, config.kind, config.params(), integrator)
+        obj._config = config
+        return obj
+
+    @property
+    def config(self) -> _cfg.ModelConfig:
+        """The model's validated configuration."""
+        return self._config
+
+    @classmethod
+    def from_config(cls, config: _cfg.ModelConfig, *, integrator: str = "euler") -> Any:
+        """Build from a config dataclass."""
+        return cls(config, integrator=integrator)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Any:
+        """Build from a model file (see :mod:`motioncore.config`)."""
+        mf = _cfg.load_toml(path)
+        if mf.config.kind != cls.config_class.kind:
+            raise ValueError(
+                f"{path}: is a {mf.config.kind!r} model, not {cls.config_class.kind!r}"
+            )
+        return cls(mf.config, integrator=mf.integrator)
+
+    @classmethod
+    def preset(cls, name: str) -> Any:
+        """A shipped preset by name (``presets()`` lists them)."""
+        avail = cls.presets()
+        if name not in avail:
+            raise ValueError(
+                f"{cls.__name__}.preset: unknown preset {name!r}; available: {sorted(avail)}"
+            )
+        return cls.from_toml(avail[name])
+
+    @classmethod
+    def presets(cls) -> dict[str, Path]:
+        """Names and files of this model's presets."""
+        return _cfg.presets(cls.config_class.kind)
+
+    def with_integrator(self, integrator: str) -> Any:
+        """The same model with another integrator."""
+        return type(self)(self._config, integrator=integrator)
+
+    def to_toml(self, path: str | Path | None = None) -> str:
+        """The model file text; also written to ``path`` if given."""
+        text = _cfg.dump_toml(_cfg.ModelFile(self._config, self.integrator))
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+    def rollout(
+        self,
+        x0: ArrayLike,
+        U: ArrayLike,
+        dt: float,
+        noise: _noise.Noise = None,
+        n: int | None = None,
+        seed: int | None = None,
+        *,
+        progress: bool = False,
+    ) -> NDArray[np.float64]:
+        """Propagate particles for ``T`` steps in one Rust call (parallel, GIL released).
+
+        - ``x0``: ``(nx,)`` (with ``n`` particles, or one trajectory if ``n`` is None) or
+          ``(N, nx)``;
+        - ``U``: ``(T, nu)`` shared by every particle, or ``(N, T, nu)`` per particle;
+        - ``noise``: ``Additive``, ``Disturbance``, a list of both, or None;
+        - ``seed``: the run's seed (random if None); particle ``i`` draws from its own
+          stream seeded by ``(seed, i)``, so results do not depend on the thread count;
+        - ``progress``: show a progress bar on stderr (the run is then split into chunks,
+          which gives the same numbers).
+
+        Returns ``(N, T+1, nx)`` (or ``(T+1, nx)``), starting with ``x0``.
+        """
+        add, dist = _noise.split(noise)
+        if seed is None:
+            seed = secrets.randbits(63)
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+        if n is not None and (isinstance(n, bool) or not isinstance(n, (int, np.integer))
+                              or n < 0):
+            raise ValueError(f"n: expected a non-negative integer, got {n!r}")
+        if not progress:
+            return self._rollout(x0, U, dt, add, dist, n, int(seed))
+        return _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild, (type(self), self._config, self.integrator))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self._config!r}, integrator={self.integrator!r})"
+
+
+def _chunked_rollout(model: MotionModel, x0: ArrayLike, U: ArrayLike, dt: float, add: Any,
+                     dist: Any, n: int | None, seed: int) -> NDArray[np.float64]:
+    from motioncore.progress import ProgressBar
+
+    x0a = np.ascontiguousarray(x0, dtype=np.float64)
+    Ua = np.ascontiguousarray(U, dtype=np.float64)
+    if x0a.ndim == 1 and n is None:
+        return model._rollout(x0a, Ua, dt, add, dist, None, seed)
+    total = x0a.shape[0] if x0a.ndim == 2 else int(n or 0)
+    chunks = max(1, min(50, total // 1000))
+    bounds = np.linspace(0, total, chunks + 1).astype(int)
+    parts = []
+    with ProgressBar(total, "rollout", stream=sys.stderr) as bar:
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+            xs = x0a[a:b] if x0a.ndim == 2 else x0a
+            us = Ua[a:b] if Ua.ndim == 3 else Ua
+            nn = None if x0a.ndim == 2 else int(b - a)
+            parts.append(model._rollout(xs, us, dt, add, dist, nn, seed, int(a)))
+            bar.update(int(b - a))
+    return np.concatenate(parts, axis=0)
+
+
+class Unicycle(MotionModel):
+    """Unicycle / two-wheeled robot (note 001 eq. 11.13; note 000).
+
+    State ``[x, y, th]``, inputs ``[v, w]`` (m/s, rad/s), disturbance ``[e_v, e_th]``: the
+    notes' nonlinear speed and heading disturbances, applied before the step, so that with
+    Euler ``x_t = x + (v + e_v) cos(th + e_th) dt``, ``y_t = y + (v + e_v) sin(th + e_th) dt``,
+    ``th_t = th + e_th + w dt``.
+    """
+
+    config_class = _cfg.UnicycleConfig
+
+
+class SynchroDrive(Unicycle):
+    """Synchro-drive robot: kinematically the unicycle (note 001)."""
+
+
+class DiffDrive(MotionModel):
+    """Differential drive from wheel speeds (note 000; note 001 eq. 11.14).
+
+    State ``[x, y, th]``, inputs ``[w_r, w_l]`` (rad/s, right wheel first), disturbance
+    noise on both wheel speeds. ``v = r (w_r + w_l) / 2``, ``w = r (w_r - w_l) / d``, with
+    ``d = 2 l``: give ``half_track=l`` (note 000) or ``track=d`` (note 001).
+    """
+
+    config_class = _cfg.DiffDriveConfig
+
+    @property
+    def wheel_radius(self) -> float:
+        """Wheel radius ``r`` (m)."""
+        return self._config.wheel_radius  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def half_track(self) -> float:
+        """Half-track ``l`` (m), wheel to centre."""
+        return self._config.effective_half_track  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def track(self) -> float:
+        """Track ``d = 2 l`` (m)."""
+        return 2.0 * self.half_track
+
+    def body_twist(self, w: ArrayLike) -> NDArray[np.float64]:
+        """``[v, omega]`` from wheel speeds ``[w_r, w_l]`` (``(..., 2)``)."""
+        w = np.asarray(w, dtype=np.float64)
+        r, d = self.wheel_radius, self.track
+        return np.stack([r * (w[..., 0] + w[..., 1]) / 2, r * (w[..., 0] - w[..., 1]) / d], -1)
+
+    def wheel_speeds(self, twist: ArrayLike) -> NDArray[np.float64]:
+        """``[w_r, w_l]`` from ``[v, omega]`` (``(..., 2)``)."""
+        t = np.asarray(twist, dtype=np.float64)
+        r, l_ = self.wheel_radius, self.half_track
+        return np.stack([(t[..., 0] + t[..., 1] * l_) / r, (t[..., 0] - t[..., 1] * l_) / r], -1)
+
+
+class Bicycle(MotionModel):
+    """Kinematic bicycle on the rear axle (note 000): state ``[x, y, th]``, inputs
+    ``[v, delta]``, ``thdot = v tan(delta) / L``; disturbance noise on ``v`` and ``delta``.
+    """
+
+    config_class = _cfg.BicycleConfig
+
+    @property
+    def wheelbase(self) -> float:
+        """Wheelbase ``L`` (m)."""
+        return self._config.wheelbase  # type: ignore[attr-defined,no-any-return]
+
+
+class CarLike(Bicycle):
+    """Car-like (Ackermann) robot: kinematically the bicycle (note 001)."""
+
+
+class Tricycle(Bicycle):
+    """Tricycle robot: kinematically the bicycle (note 001)."""
+
+
+class BicycleSteered(MotionModel):
+    """Bicycle with steering state (note 001, 11.18 front-wheel / 11.19 rear-wheel drive).
+
+    State ``[x, y, th, phi]``, inputs ``[v, w_s]`` (driving speed, steering rate).
+    """
+
+    config_class = _cfg.BicycleSteeredConfig
+
+    @property
+    def wheelbase(self) -> float:
+        """Wheelbase ``l`` (m)."""
+        return self._config.wheelbase  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def drive(self) -> str:
+        """``"front"`` or ``"rear"``."""
+        return self._config.drive  # type: ignore[attr-defined,no-any-return]
+
+
+class Omni3(MotionModel):
+    """Three-wheel omnidirectional robot: state ``[x, y, th]``, inputs the wheel speeds.
+
+    Wheel ``i`` at angle ``alpha_i`` on a circle of radius ``R``, driving perpendicular to
+    its radius: ``r w_i = -sin(alpha_i) v_x + cos(alpha_i) v_y + R omega`` (body twist).
+    """
+
+    config_class = _cfg.Omni3Config
+
+    @property
+    def wheel_radius(self) -> float:
+        """Wheel radius (m)."""
+        return self._config.wheel_radius  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def base_radius(self) -> float:
+        """Centre-to-wheel distance ``R`` (m)."""
+        return self._config.base_radius  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def wheel_angles(self) -> tuple[float, float, float]:
+        """Wheel angles ``alpha_i`` (rad)."""
+        return self._config.wheel_angles  # type: ignore[attr-defined,no-any-return]
+
+    def _h(self) -> NDArray[np.float64]:
+        a = np.asarray(self.wheel_angles)
+        return np.stack([-np.sin(a), np.cos(a), np.full(3, self.base_radius)], 1)
+
+    def wheel_speeds(self, twist: ArrayLike) -> NDArray[np.float64]:
+        """Wheel speeds from body twists ``[v_x, v_y, omega]`` (``(..., 3)``)."""
+        return np.asarray(twist, dtype=np.float64) @ self._h().T / self.wheel_radius
+
+    def body_twist(self, w: ArrayLike) -> NDArray[np.float64]:
+        """Body twists ``[v_x, v_y, omega]`` from wheel speeds (``(..., 3)``)."""
+        hinv = np.linalg.inv(self._h())
+        return np.asarray(w, dtype=np.float64) @ hinv.T * self.wheel_radius
+
+
+class Mecanum(MotionModel):
+    """Four-wheel mecanum robot, wheels ``[fl, fr, rl, rr]``: state ``[x, y, th]``.
+
+    ``w_fl = (v_x - v_y - (a+b) omega)/r``, ``w_fr = (v_x + v_y + (a+b) omega)/r``,
+    ``w_rl = (v_x + v_y - (a+b) omega)/r``, ``w_rr = (v_x - v_y + (a+b) omega)/r``.
+    """
+
+    config_class = _cfg.MecanumConfig
+
+    @property
+    def wheel_radius(self) -> float:
+        """Wheel radius (m)."""
+        return self._config.wheel_radius  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def half_wheelbase(self) -> float:
+        """Half wheelbase ``a`` (m)."""
+        return self._config.half_wheelbase  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def half_track(self) -> float:
+        """Half track ``b`` (m)."""
+        return self._config.half_track  # type: ignore[attr-defined,no-any-return]
+
+    def _j(self) -> NDArray[np.float64]:
+        k = self.half_wheelbase + self.half_track
+        return np.array([[1, -1, -k], [1, 1, k], [1, 1, -k], [1, -1, k]]) / self.wheel_radius
+
+    def wheel_speeds(self, twist: ArrayLike) -> NDArray[np.float64]:
+        """Wheel speeds ``[fl, fr, rl, rr]`` from body twists (``(..., 3)``)."""
+        return np.asarray(twist, dtype=np.float64) @ self._j().T
+
+    def body_twist(self, w: ArrayLike) -> NDArray[np.float64]:
+        """Body twists (least squares) from wheel speeds (``(..., 4)``)."""
+        return np.asarray(w, dtype=np.float64) @ np.linalg.pinv(self._j()).T
+
+
+class Pendulum(MotionModel):
+    """Pendulum ``m l^2 thdd + m g l sin th = T + e`` (note 000): state ``[th, thd]``,
+    input ``[T]``, disturbance a torque ``e`` inside the dynamics."""
+
+    config_class = _cfg.PendulumConfig
+
+    @property
+    def mass(self) -> float:
+        """Mass ``m`` (kg)."""
+        return self._config.mass  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def length(self) -> float:
+        """Length ``l`` (m)."""
+        return self._config.length  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def gravity(self) -> float:
+        """Gravity ``g`` (m/s^2)."""
+        return self._config.gravity  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def damping(self) -> float:
+        """Viscous damping ``b`` (N m s/rad)."""
+        return self._config.damping  # type: ignore[attr-defined,no-any-return]
+
+
+MODELS: dict[str, type[MotionModel]] = {
+    "unicycle": Unicycle,
+    "diff_drive": DiffDrive,
+    "bicycle": Bicycle,
+    "bicycle_steered": BicycleSteered,
+    "omni3": Omni3,
+    "mecanum": Mecanum,
+    "pendulum": Pendulum,
+}
+"""Model kind -> class (aliases such as ``CarLike`` map to the same kinds)."""
+
+
+def from_config(config: _cfg.ModelConfig, *, integrator: str = "euler") -> MotionModel:
+    """The model of a config, whatever its kind."""
+    return MODELS[config.kind](config, integrator=integrator)
+
+
+def from_toml(path: str | Path) -> MotionModel:
+    """The model of a model file, whatever its kind."""
+    mf = _cfg.load_toml(path)
+    return from_config(mf.config, integrator=mf.integrator)
