@@ -13,6 +13,7 @@
 //! trajectories `(T+1, nx)`, batches of trajectories `(N, T+1, nx)`, all row-major.
 
 pub mod error;
+pub mod fastmath;
 pub mod integrate;
 pub mod jacobian;
 pub mod model;
@@ -20,6 +21,8 @@ pub mod models;
 pub mod noise;
 pub mod rollout;
 pub mod scalar;
+#[cfg(test)]
+pub(crate) mod testing;
 
 #[cfg(feature = "python")]
 mod python;

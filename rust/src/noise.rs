@@ -9,9 +9,9 @@
 
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, SymmetricEigen};
-use rand::SeedableRng;
-use rand_distr::{Distribution, StandardNormal};
+use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use std::sync::OnceLock;
 
 /// The generator of one particle.
 pub type ParticleRng = Xoshiro256PlusPlus;
@@ -43,10 +43,83 @@ pub fn particle_rng(seed: u64, index: u64) -> ParticleRng {
     Xoshiro256PlusPlus::from_seed(bytes)
 }
 
-/// One standard normal draw (ziggurat).
+/// Layers of the ziggurat.
+const ZIG_N: usize = 256;
+/// Start of the tail, and the common area of the layers, for 256 layers
+/// (Marsaglia and Tsang, "The ziggurat method for generating random variables",
+/// J. Stat. Softw. 5(8), 2000).
+const ZIG_R: f64 = 3.654_152_885_361_009;
+const ZIG_V: f64 = 0.004_928_673_233_992_336;
+
+/// Layer edges `x[i]` (decreasing, `x[1] = r`, `x[256] = 0`) and `f(x[i])`.
+struct Ziggurat {
+    x: [f64; ZIG_N + 1],
+    f: [f64; ZIG_N + 1],
+}
+
+fn ziggurat() -> &'static Ziggurat {
+    static Z: OnceLock<Ziggurat> = OnceLock::new();
+    Z.get_or_init(|| {
+        let f = |x: f64| (-0.5 * x * x).exp();
+        let mut x = [0.0; ZIG_N + 1];
+        x[0] = ZIG_V / f(ZIG_R);
+        x[1] = ZIG_R;
+        for i in 2..ZIG_N {
+            x[i] = (-2.0 * (ZIG_V / x[i - 1] + f(x[i - 1])).ln()).sqrt();
+        }
+        x[ZIG_N] = 0.0;
+        let mut fx = [0.0; ZIG_N + 1];
+        for i in 0..=ZIG_N {
+            fx[i] = f(x[i]);
+        }
+        Ziggurat { x, f: fx }
+    })
+}
+
+#[inline(always)]
+fn unit_open(bits: u64) -> f64 {
+    // (0, 1]: 53 random bits, never 0 (for logarithms).
+    ((bits >> 11) as f64 + 1.0) * (1.0 / 9_007_199_254_740_992.0)
+}
+
+/// One standard normal draw: the ziggurat of Marsaglia and Tsang with 256 layers, one
+/// 64-bit draw in the common case (low 8 bits choose the layer, the top 53 the abscissa).
 #[inline(always)]
 pub fn std_normal(rng: &mut ParticleRng) -> f64 {
-    StandardNormal.sample(rng)
+    let z = ziggurat();
+    loop {
+        let bits = rng.next_u64();
+        let i = (bits & 0xff) as usize;
+        let u = ((bits >> 11) as f64) * (2.0 / 9_007_199_254_740_992.0) - 1.0;
+        let x = u * z.x[i];
+        if x.abs() < z.x[i + 1] {
+            return x;
+        }
+        if let Some(v) = std_normal_slow(rng, z, i, x, u) {
+            return v;
+        }
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn std_normal_slow(rng: &mut ParticleRng, z: &Ziggurat, i: usize, x: f64, u: f64) -> Option<f64> {
+    if i == 0 {
+        // The tail beyond r (Marsaglia 1964).
+        loop {
+            let a = -unit_open(rng.next_u64()).ln() / ZIG_R;
+            let b = -unit_open(rng.next_u64()).ln();
+            if 2.0 * b > a * a {
+                return Some(if u < 0.0 { -(ZIG_R + a) } else { ZIG_R + a });
+            }
+        }
+    }
+    let y = z.f[i] + unit_open(rng.next_u64()) * (z.f[i + 1] - z.f[i]);
+    if y < (-0.5 * x * x).exp() {
+        Some(x)
+    } else {
+        None
+    }
 }
 
 /// A zero-mean Gaussian `N(0, C)`, stored as a factor `S` with `S S^T = C`.

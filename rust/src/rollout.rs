@@ -10,12 +10,15 @@ use crate::error::{check_finite, check_positive, Error, Result};
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
 use crate::model::{step, workspace_len, Model};
-use crate::noise::{particle_rng, Gaussian};
+use crate::noise::{particle_rng, Gaussian, ParticleRng};
 use crate::scalar::Dual8;
 use rayon::prelude::*;
 
 /// Below this many rows, batched calls run on the calling thread.
 const PAR_MIN: usize = 2048;
+
+/// Particles advanced together by one worker in [`rollout`].
+const BLOCK: usize = 16;
 
 /// An array that is either one row shared by every particle, or one row per particle.
 #[derive(Clone, Copy, Debug)]
@@ -146,36 +149,51 @@ pub fn rollout<M: Model>(
     }
     let dt = args.dt;
     let wlen = workspace_len(nx, nu);
-    let run = |ws: &mut Vec<f64>, (i, traj): (usize, &mut [f64])| {
-        let x0 = args.x0.row(i, nx);
-        let useq = args.inputs.row(i, t * nu);
-        traj[..nx].copy_from_slice(x0);
+    // Particles are advanced a block at a time, step-major within the block: the steps
+    // of different particles are independent, so their (latency-bound) transcendental
+    // functions and normal draws overlap in the pipeline instead of forming one long
+    // dependency chain per particle.
+    let run = |ws: &mut Vec<f64>, (b, chunk): (usize, &mut [f64])| {
+        let np = chunk.len() / block;
+        let first = b * BLOCK;
         let (wstep, rest) = ws.split_at_mut(wlen);
         let (e, z) = rest.split_at_mut(ne.max(1));
+        let e = &mut e[..ne];
         let noisy = args.additive.is_some() || args.disturbance.is_some();
-        let mut rng = particle_rng(args.seed, args.first_particle + i as u64);
+        let mut rngs: [ParticleRng; BLOCK] = std::array::from_fn(|p| {
+            particle_rng(args.seed, args.first_particle + (first + p) as u64)
+        });
+        for p in 0..np {
+            chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
+        }
+        e.fill(0.0);
         for k in 0..t {
-            let (prev, next) = traj[k * nx..(k + 2) * nx].split_at_mut(nx);
-            let u = &useq[k * nu..(k + 1) * nu];
-            let e = &mut e[..ne];
-            match args.disturbance {
-                Some(g) if noisy => g.sample(&mut rng, z, e),
-                _ => e.fill(0.0),
-            }
-            step(model, integrator, prev, u, e, dt, next, wstep);
-            if let Some(g) = args.additive {
-                g.add_sample(&mut rng, z, next);
+            for (p, rng) in rngs.iter_mut().enumerate().take(np) {
+                let traj = &mut chunk[p * block..(p + 1) * block];
+                let (prev, next) = traj[k * nx..(k + 2) * nx].split_at_mut(nx);
+                let u = &args.inputs.row(first + p, t * nu)[k * nu..(k + 1) * nu];
+                if noisy {
+                    if let Some(g) = args.disturbance {
+                        g.sample(rng, z, e);
+                    }
+                }
+                step(model, integrator, prev, u, e, dt, next, wstep);
+                if let Some(g) = args.additive {
+                    g.add_sample(rng, z, next);
+                }
             }
         }
     };
     let init = || vec![0.0; wlen + ne.max(1) + nx.max(ne).max(1)];
-    if n < PAR_MIN / (t + 1).max(1) {
+    if n * (t + 1) < PAR_MIN {
         let mut ws = init();
-        out.chunks_mut(block).enumerate().for_each(|p| run(&mut ws, p));
-    } else {
-        out.par_chunks_mut(block)
+        out.chunks_mut(BLOCK * block)
             .enumerate()
-            .with_min_len(64)
+            .for_each(|p| run(&mut ws, p));
+    } else {
+        out.par_chunks_mut(BLOCK * block)
+            .enumerate()
+            .with_min_len(4)
             .for_each_init(init, run);
     }
     if let Some(i) = out
@@ -356,4 +374,131 @@ pub fn jacobians_batch<M: Model>(
             .for_each_init(init, run);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::{Pendulum, Unicycle};
+
+    fn args<'a>(x0: &'a [f64], u: &'a [f64], n: usize, t: usize, add: Option<&'a Gaussian>, dist: Option<&'a Gaussian>) -> RolloutArgs<'a> {
+        RolloutArgs {
+            x0: Rows::Shared(x0),
+            inputs: Rows::Shared(u),
+            n,
+            steps: t,
+            dt: 0.1,
+            additive: add,
+            disturbance: dist,
+            seed: 42,
+            first_particle: 0,
+        }
+    }
+
+    #[test]
+    fn same_numbers_for_any_thread_count_and_chunking() {
+        let (n, t) = (5000, 20);
+        let u: Vec<f64> = (0..t).flat_map(|k| [1.0, 0.1 * k as f64]).collect();
+        let add = Gaussian::new("a", &[0.05, 0.01, 0.0, 0.01, 0.05, 0.0, 0.0, 0.0, 0.1], 3).unwrap();
+        let dist = Gaussian::new("d", &[0.001, 0.0, 0.0, 0.0005], 2).unwrap();
+        let a = args(&[0.0, 0.0, 0.0], &u, n, t, Some(&add), Some(&dist));
+        let mut one = vec![0.0; n * (t + 1) * 3];
+        let mut two = vec![0.0; n * (t + 1) * 3];
+        rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap()
+            .install(|| rollout(&Unicycle, Integrator::Rk4, &a, &mut one)).unwrap();
+        rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap()
+            .install(|| rollout(&Unicycle, Integrator::Rk4, &a, &mut two)).unwrap();
+        assert_eq!(one, two);
+        // Split into chunks of uneven size: the same numbers again.
+        let block = (t + 1) * 3;
+        let mut start = 0;
+        for len in [7, 993, 1000, 3000] {
+            let mut part = vec![0.0; len * block];
+            let mut b = a;
+            b.n = len;
+            b.first_particle = start as u64;
+            rollout(&Unicycle, Integrator::Rk4, &b, &mut part).unwrap();
+            assert_eq!(&part[..], &one[start * block..(start + len) * block]);
+            start += len;
+        }
+        // Another seed gives other numbers.
+        let mut other = vec![0.0; n * block];
+        let mut c = a;
+        c.seed = 43;
+        rollout(&Unicycle, Integrator::Rk4, &c, &mut other).unwrap();
+        assert_ne!(one, other);
+    }
+
+    #[test]
+    fn one_step_noise_statistics() {
+        // x_1 = F(x_0, u) + eps: sample mean and covariance of eps within confidence bounds.
+        let n = 200_000;
+        let cov = [0.05, 0.02, 0.0, 0.02, 0.04, -0.01, 0.0, -0.01, 0.1];
+        let add = Gaussian::new("a", &cov, 3).unwrap();
+        let x0 = [1.0, 2.0, 0.5];
+        let u = [1.0, 0.3];
+        let a = args(&x0, &u, n, 1, Some(&add), None);
+        let mut out = vec![0.0; n * 2 * 3];
+        rollout(&Unicycle, Integrator::Euler, &a, &mut out).unwrap();
+        let mean_f = [1.0 + 0.1 * 0.5f64.cos(), 2.0 + 0.1 * 0.5f64.sin(), 0.5 + 0.03];
+        let res: Vec<[f64; 3]> = out.chunks(6).map(|c| [c[3] - mean_f[0], c[4] - mean_f[1], c[5] - mean_f[2]]).collect();
+        for i in 0..3 {
+            let m = res.iter().map(|r| r[i]).sum::<f64>() / n as f64;
+            let se = (cov[4 * i] / n as f64).sqrt();
+            assert!(m.abs() < 4.0 * se, "mean {i}: {m} (se {se})");
+            for j in 0..3 {
+                let c = res.iter().map(|r| r[i] * r[j]).sum::<f64>() / n as f64;
+                // se of a sample covariance: sqrt((C_ii C_jj + C_ij^2) / n)
+                let se = ((cov[4 * i] * cov[4 * j] + cov[3 * i + j].powi(2)) / n as f64).sqrt();
+                assert!((c - cov[3 * i + j]).abs() < 4.5 * se, "cov {i}{j}: {c} vs {}", cov[3 * i + j]);
+            }
+        }
+        // Standard normal tails: the fraction beyond 2 sigma is 4.55 %.
+        let beyond = res.iter().filter(|r| r[2].abs() > 2.0 * 0.1f64.sqrt()).count() as f64 / n as f64;
+        assert!((beyond - 0.0455).abs() < 0.003, "{beyond}");
+    }
+
+    #[test]
+    fn disturbance_noise_enters_the_model() {
+        // The pendulum's torque disturbance: one Euler step from rest at th = 0 gives
+        // thd_1 = e dt / (m l^2), so Var(thd_1) = R (dt / (m l^2))^2.
+        let m = Pendulum::new(2.0, 0.5, 9.81, 0.0).unwrap();
+        let n = 100_000;
+        let dist = Gaussian::new("d", &[0.3], 1).unwrap();
+        let a = RolloutArgs { dt: 0.01, ..args(&[0.0, 0.0], &[0.0], n, 1, None, Some(&dist)) };
+        let mut out = vec![0.0; n * 2 * 2];
+        rollout(&m, Integrator::Euler, &a, &mut out).unwrap();
+        let var = out.chunks(4).map(|c| c[3] * c[3]).sum::<f64>() / n as f64;
+        let want = 0.3 * (0.01f64 / 0.5).powi(2);
+        assert!((var / want - 1.0).abs() < 0.02, "{var} vs {want}");
+        assert!(out.chunks(4).all(|c| c[2] == 0.0));
+    }
+
+    #[test]
+    fn bad_input_is_reported() {
+        let u = [1.0, 0.0, 1.0, 0.0];
+        let mut out = vec![0.0; 3 * 3];
+        let ok = args(&[0.0, 0.0, 0.0], &u, 1, 2, None, None);
+        assert!(rollout(&Unicycle, Integrator::Euler, &ok, &mut out).is_ok());
+        let e = rollout(&Unicycle, Integrator::Euler, &RolloutArgs { dt: 0.0, ..ok }, &mut out).unwrap_err();
+        assert!(e.to_string().contains("dt"), "{e}");
+        let e = rollout(&Unicycle, Integrator::Euler, &args(&[0.0, f64::NAN, 0.0], &u, 1, 2, None, None), &mut out).unwrap_err();
+        assert!(e.to_string().contains("x0"), "{e}");
+        let e = rollout(&Unicycle, Integrator::Euler, &args(&[0.0, 0.0], &u, 1, 2, None, None), &mut out).unwrap_err();
+        assert!(e.to_string().contains("x0"), "{e}");
+        let g = Gaussian::new("noise", &[1.0, 0.0, 0.0, 1.0], 2).unwrap();
+        let e = rollout(&Unicycle, Integrator::Euler, &args(&[0.0; 3], &u, 1, 2, Some(&g), None), &mut out).unwrap_err();
+        assert!(e.to_string().contains("noise"), "{e}");
+        assert!(Gaussian::new("c", &[1.0, 2.0, 0.0, 1.0], 2).unwrap_err().to_string().contains("symmetric"));
+        assert!(Gaussian::new("c", &[1.0, 2.0, 2.0, 1.0], 2).unwrap_err().to_string().contains("semi-definite"));
+        assert!(Gaussian::new("c", &[-1.0], 1).is_err());
+        // Positive semi-definite (singular) covariances are accepted and reproduced.
+        let g = Gaussian::new("c", &[1.0, 1.0, 1.0, 1.0], 2).unwrap();
+        let f = g.factor();
+        assert!((f[0] * f[0] + f[1] * f[1] - 1.0).abs() < 1e-12 && (f[0] * f[2] + f[1] * f[3] - 1.0).abs() < 1e-12);
+        // A trajectory that diverges is reported, not returned silently.
+        let big = [1e308, 0.0, 1e308, 0.0];
+        let e = rollout(&Unicycle, Integrator::Euler, &RolloutArgs { dt: 1e10, ..args(&[0.0; 3], &big, 1, 2, None, None) }, &mut out).unwrap_err();
+        assert!(e.to_string().contains("non-finite"), "{e}");
+    }
 }

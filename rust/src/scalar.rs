@@ -23,6 +23,11 @@ pub trait Real: RealField + Copy {
     fn c(v: f64) -> Self;
     /// The value part (for `f64`, itself).
     fn re(&self) -> f64;
+    /// `(sin x, cos x)`; for `f64` the fast version of [`crate::fastmath`].
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        self.sin_cos()
+    }
 }
 
 impl Real for f64 {
@@ -33,6 +38,10 @@ impl Real for f64 {
     #[inline(always)]
     fn re(&self) -> f64 {
         *self
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        crate::fastmath::sin_cos(self)
     }
 }
 

@@ -83,3 +83,60 @@ impl Model for Pendulum {
         &[1]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Integrator;
+    use crate::testing::{check_jacobians, simulate, Lcg};
+
+    #[test]
+    fn small_angle_period_and_energy() {
+        let m = Pendulum::new(2.0, 0.5, 9.81, 0.0).unwrap();
+        let wn = (9.81f64 / 0.5).sqrt();
+        let t = 2.0;
+        let th0 = 1e-4;
+        let x = simulate(&m, Integrator::Rk4, &[th0, 0.0], &[0.0], t / 2000.0, 2000);
+        assert!((x[0] - th0 * (wn * t).cos()).abs() < 1e-9 * th0 * 1e4);
+        // Large swing: RK4 conserves energy to high order, semi-implicit Euler bounds it.
+        let x0 = [2.0, 0.0];
+        let e0 = m.energy(&x0);
+        let x = simulate(&m, Integrator::Rk4, &x0, &[0.0], 1e-3, 5000);
+        assert!((m.energy(&x) - e0).abs() < 1e-8 * e0);
+        let x = simulate(&m, Integrator::SemiImplicitEuler, &x0, &[0.0], 1e-3, 5000);
+        assert!((m.energy(&x) - e0).abs() < 1e-2 * e0);
+        // Static torque balance: T = m g l sin(th) holds the pendulum.
+        let th: f64 = 0.4;
+        let torque = 2.0 * 9.81 * 0.5 * th.sin();
+        let x = simulate(&m, Integrator::Rk4, &[th, 0.0], &[torque], 0.01, 100);
+        assert!((x[0] - th).abs() < 1e-12 && x[1].abs() < 1e-12);
+        assert!(Pendulum::new(-1.0, 1.0, 9.81, 0.0).is_err());
+        assert!(Pendulum::new(1.0, 1.0, 9.81, -0.1).is_err());
+    }
+
+    #[test]
+    fn integrator_orders() {
+        // Error ratio on halving dt: ~2 (Euler), ~4 (Heun), ~16 (RK4).
+        let m = Pendulum::new(1.0, 1.0, 9.81, 0.3).unwrap();
+        let x0 = [1.0, 0.0];
+        let reference = simulate(&m, Integrator::Rk4, &x0, &[0.2], 1e-4, 10000);
+        for (integ, order) in [(Integrator::Euler, 1.0), (Integrator::Heun, 2.0), (Integrator::Rk4, 4.0)] {
+            let err = |n: usize| {
+                let x = simulate(&m, integ, &x0, &[0.2], 1.0 / n as f64, n);
+                ((x[0] - reference[0]).powi(2) + (x[1] - reference[1]).powi(2)).sqrt()
+            };
+            let ratio = err(50) / err(100);
+            let want = 2f64.powf(order);
+            assert!(ratio > 0.8 * want && ratio < 1.25 * want, "{integ:?}: ratio {ratio}, want {want}");
+        }
+    }
+
+    #[test]
+    fn jacobians() {
+        let m = Pendulum::new(1.5, 0.8, 9.81, 0.1).unwrap();
+        let mut r = Lcg(6);
+        for _ in 0..20 {
+            check_jacobians(&m, &r.vec(2, -3.0, 3.0), &r.vec(1, -2.0, 2.0), &r.vec(1, -0.5, 0.5), 0.05, 1e-6);
+        }
+    }
+}

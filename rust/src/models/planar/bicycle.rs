@@ -59,7 +59,7 @@ impl Model for Bicycle {
     }
     #[inline(always)]
     fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let (s, c) = x[2].sin_cos();
+        let (s, c) = x[2].sincos();
         xdot[0] = u[0] * c;
         xdot[1] = u[0] * s;
         xdot[2] = u[0] * u[1].tan() / T::c(self.wheelbase);
@@ -80,5 +80,35 @@ impl Model for Bicycle {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Integrator;
+    use crate::testing::{check_jacobians, simulate, Lcg};
+
+    #[test]
+    fn circle_of_radius_l_over_tan_delta() {
+        let m = Bicycle::new(2.5).unwrap();
+        let (v, delta, t) = (3.0, 0.2, 2.0);
+        let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0], &[v, delta], t / 200.0, 200);
+        let r = 2.5 / delta.tan();
+        let th = v * t / r;
+        assert!((x[2] - th).abs() < 1e-12);
+        assert!((x[0] - r * th.sin()).abs() < 1e-9);
+        assert!((x[1] - r * (1.0 - th.cos())).abs() < 1e-9);
+        assert!(m.check_input(&[1.0, 1.6]).is_err());
+        assert!(Bicycle::new(0.0).is_err());
+    }
+
+    #[test]
+    fn jacobians() {
+        let m = Bicycle::new(1.7).unwrap();
+        let mut r = Lcg(3);
+        for _ in 0..20 {
+            check_jacobians(&m, &r.vec(3, -3.0, 3.0), &[r.uniform(-3.0, 3.0), r.uniform(-0.6, 0.6)], &r.vec(2, -0.1, 0.1), 0.1, 1e-6);
+        }
     }
 }

@@ -86,11 +86,11 @@ impl Model for BicycleSteered {
     }
     #[inline(always)]
     fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let (s, c) = x[2].sin_cos();
+        let (s, c) = x[2].sincos();
         let l = T::c(self.wheelbase);
         match self.drive {
             Drive::Front => {
-                let (sp, cp) = x[3].sin_cos();
+                let (sp, cp) = x[3].sincos();
                 xdot[0] = u[0] * c * cp;
                 xdot[1] = u[0] * s * cp;
                 xdot[2] = u[0] * sp / l;
@@ -119,5 +119,50 @@ impl Model for BicycleSteered {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Integrator;
+    use crate::testing::{check_jacobians, simulate, Lcg};
+
+    #[test]
+    fn fixed_steering_circles() {
+        // With w_s = 0 the steering stays put and the rear wheel turns on a circle:
+        // rear drive radius l / tan(phi) at speed v; front drive: rear speed v cos(phi),
+        // turn rate v sin(phi) / l, so the same radius.
+        let (l, phi, v, t) = (2.0, 0.3, 1.5, 3.0);
+        for drive in [Drive::Front, Drive::Rear] {
+            let m = BicycleSteered::new(l, drive).unwrap();
+            let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0, phi], &[v, 0.0], t / 300.0, 300);
+            let rate = match drive {
+                Drive::Front => v * phi.sin() / l,
+                Drive::Rear => v * phi.tan() / l,
+            };
+            let r = l / phi.tan();
+            assert!((x[2] - rate * t).abs() < 1e-12);
+            assert!((x[0] - r * x[2].sin()).abs() < 1e-9);
+            assert!((x[1] - r * (1.0 - x[2].cos())).abs() < 1e-9);
+            assert_eq!(x[3], phi);
+        }
+        let m = BicycleSteered::new(l, Drive::Rear).unwrap();
+        assert!(m.check_state(&[0.0, 0.0, 0.0, 1.5708]).is_err());
+        assert!(BicycleSteered::new(l, Drive::Front).unwrap().check_state(&[0.0, 0.0, 0.0, 1.5708]).is_ok());
+        assert!(Drive::from_name("all").is_err());
+    }
+
+    #[test]
+    fn jacobians() {
+        let mut r = Lcg(4);
+        for drive in [Drive::Front, Drive::Rear] {
+            let m = BicycleSteered::new(1.3, drive).unwrap();
+            for _ in 0..10 {
+                let mut x = r.vec(4, -3.0, 3.0);
+                x[3] = r.uniform(-1.0, 1.0);
+                check_jacobians(&m, &x, &r.vec(2, -2.0, 2.0), &r.vec(2, -0.1, 0.1), 0.05, 1e-6);
+            }
+        }
     }
 }

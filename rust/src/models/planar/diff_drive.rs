@@ -88,7 +88,7 @@ impl Model for DiffDrive {
     #[inline(always)]
     fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
         let (v, w) = self.body_twist(u[0], u[1]);
-        let (s, c) = x[2].sin_cos();
+        let (s, c) = x[2].sincos();
         xdot[0] = v * c;
         xdot[1] = v * s;
         xdot[2] = w;
@@ -97,5 +97,52 @@ impl Model for DiffDrive {
     fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
         u[0] += e[0];
         u[1] += e[1];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Integrator;
+    use crate::testing::{check_jacobians, simulate, Lcg};
+
+    #[test]
+    fn conventions_agree_and_wheels_round_trip() {
+        let a = DiffDrive::with_half_track(0.1, 0.25).unwrap();
+        let b = DiffDrive::with_track(0.1, 0.5).unwrap();
+        assert_eq!(a, b);
+        // 000: w = r (w1 - w2) / (2 l); 001: w = r (w_R - w_L) / d.
+        let (v, w) = a.body_twist(3.0, 1.0);
+        assert!((v - 0.1 * 4.0 / 2.0).abs() < 1e-15);
+        assert!((w - 0.1 * 2.0 / 0.5).abs() < 1e-15);
+        let (wr, wl) = a.wheel_speeds(v, w);
+        assert!((wr - 3.0).abs() < 1e-12 && (wl - 1.0).abs() < 1e-12);
+        assert!(DiffDrive::with_track(0.1, -1.0).is_err());
+        assert!(DiffDrive::with_half_track(0.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn pure_rotation_and_arc() {
+        let m = DiffDrive::with_track(0.05, 0.4).unwrap();
+        // Opposite wheel speeds: pure rotation in place at w = 2 r w_r / d.
+        let x = simulate(&m, Integrator::Rk4, &[0.3, 0.2, 0.0], &[2.0, -2.0], 0.01, 100);
+        assert!((x[0] - 0.3).abs() < 1e-15 && (x[1] - 0.2).abs() < 1e-15);
+        assert!((x[2] - 2.0 * 0.05 * 2.0 / 0.4).abs() < 1e-12);
+        // The left wheel still: an arc about it of radius d/2 for the centre.
+        let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0], &[4.0, 0.0], 0.001, 1000);
+        let (v, w) = m.body_twist(4.0, 0.0);
+        let r = v / w;
+        assert!((r - 0.2).abs() < 1e-12);
+        assert!((x[0] - r * x[2].sin()).abs() < 1e-10);
+        assert!((x[1] - r * (1.0 - x[2].cos())).abs() < 1e-10);
+    }
+
+    #[test]
+    fn jacobians() {
+        let m = DiffDrive::with_half_track(0.07, 0.2).unwrap();
+        let mut r = Lcg(2);
+        for _ in 0..20 {
+            check_jacobians(&m, &r.vec(3, -3.0, 3.0), &r.vec(2, -5.0, 5.0), &r.vec(2, -0.2, 0.2), 0.1, 1e-6);
+        }
     }
 }

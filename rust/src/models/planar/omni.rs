@@ -13,7 +13,7 @@ use nalgebra::{Matrix3, Vector3};
 
 #[inline(always)]
 fn body_to_world<T: Real>(x: &[T], vx: T, vy: T, w: T, xdot: &mut [T]) {
-    let (s, c) = x[2].sin_cos();
+    let (s, c) = x[2].sincos();
     xdot[0] = vx * c - vy * s;
     xdot[1] = vx * s + vy * c;
     xdot[2] = w;
@@ -222,6 +222,61 @@ impl Model for Mecanum {
     fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
         for i in 0..4 {
             u[i] += e[i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::Integrator;
+    use crate::testing::{check_jacobians, simulate, Lcg};
+
+    #[test]
+    fn omni3_round_trip_and_translation() {
+        let m = Omni3::new(0.05, 0.2, Omni3::DEFAULT_ANGLES).unwrap();
+        let twist = [0.3, -0.4, 0.7];
+        let w = m.wheel_speeds(twist);
+        let back = m.body_twist(&w);
+        for i in 0..3 {
+            assert!((back[i] - twist[i]).abs() < 1e-12);
+        }
+        // Pure sideways translation at th = 0: no rotation, y moves.
+        let w = m.wheel_speeds([0.0, 0.5, 0.0]);
+        let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0], &w, 0.01, 200);
+        assert!(x[0].abs() < 1e-12 && (x[1] - 1.0).abs() < 1e-12 && x[2].abs() < 1e-12);
+        assert!(Omni3::new(0.05, 0.2, [0.0, 0.0, 0.0]).is_err());
+    }
+
+    #[test]
+    fn mecanum_round_trip_and_directions() {
+        let m = Mecanum::new(0.05, 0.2, 0.15).unwrap();
+        let twist = [0.3, -0.4, 0.7];
+        let w = m.wheel_speeds(twist);
+        let back = m.body_twist(&w);
+        for i in 0..3 {
+            assert!((back[i] - twist[i]).abs() < 1e-12);
+        }
+        // Sideways (left): front-left and rear-right spin backwards.
+        let w = m.wheel_speeds([0.0, 1.0, 0.0]);
+        assert!(w[0] < 0.0 && w[1] > 0.0 && w[2] > 0.0 && w[3] < 0.0);
+        // Turning left in place: left wheels backwards, right forwards.
+        let w = m.wheel_speeds([0.0, 0.0, 1.0]);
+        assert!(w[0] < 0.0 && w[1] > 0.0 && w[2] < 0.0 && w[3] > 0.0);
+        // Rotated body: a body-x twist moves along the heading.
+        let w = m.wheel_speeds([1.0, 0.0, 0.0]);
+        let x = simulate(&m, Integrator::Euler, &[0.0, 0.0, 0.5], &w, 0.1, 10);
+        assert!((x[0] - 0.5f64.cos()).abs() < 1e-12 && (x[1] - 0.5f64.sin()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn jacobians() {
+        let mut r = Lcg(5);
+        let o = Omni3::new(0.05, 0.2, Omni3::DEFAULT_ANGLES).unwrap();
+        let m = Mecanum::new(0.05, 0.2, 0.15).unwrap();
+        for _ in 0..10 {
+            check_jacobians(&o, &r.vec(3, -3.0, 3.0), &r.vec(3, -5.0, 5.0), &r.vec(3, -0.2, 0.2), 0.1, 1e-6);
+            check_jacobians(&m, &r.vec(3, -3.0, 3.0), &r.vec(4, -5.0, 5.0), &r.vec(4, -0.2, 0.2), 0.1, 1e-6);
         }
     }
 }

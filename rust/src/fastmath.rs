@@ -1,0 +1,93 @@
+//! A fast `sin_cos` for `f64`, accurate to about one ulp.
+//!
+//! Simulation hot loops are bound by `sin_cos` of headings (libm's takes ~12 ns here).
+//! This version reduces the argument by `pi/2` in three parts (Cody and Waite), then
+//! evaluates the Taylor series of `sin` (to `r^15`) and `cos` (to `r^16`) on
+//! `|r| <= pi/4`, where their truncation errors are below `1e-16` and `3e-18`; it is
+//! branch-free apart from the range check, so several calls overlap in the pipeline.
+//! Outside `|x| < 1e5` (and for non-finite input) it falls back to the standard library.
+//! Measured error against libm: below `4e-16` absolute over `|x| < 1e5` (tested).
+
+/// `pi/2` split in three parts; the first two have trailing zero bits, so `k * P1` and
+/// `k * P2` are exact for `|k| < 2^20`.
+const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
+const P3: f64 = f64::from_bits(0x3BA3_198A_2E03_7073);
+
+/// `1/n!` for the series.
+const S3: f64 = -1.0 / 6.0;
+const S5: f64 = 1.0 / 120.0;
+const S7: f64 = -1.0 / 5040.0;
+const S9: f64 = 1.0 / 362_880.0;
+const S11: f64 = -1.0 / 39_916_800.0;
+const S13: f64 = 1.0 / 6_227_020_800.0;
+const S15: f64 = -1.0 / 1_307_674_368_000.0;
+const C2: f64 = -0.5;
+const C4: f64 = 1.0 / 24.0;
+const C6: f64 = -1.0 / 720.0;
+const C8: f64 = 1.0 / 40_320.0;
+const C10: f64 = -1.0 / 3_628_800.0;
+const C12: f64 = 1.0 / 479_001_600.0;
+const C14: f64 = -1.0 / 87_178_291_200.0;
+const C16: f64 = 1.0 / 20_922_789_888_000.0;
+
+/// `(sin x, cos x)`.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() >= 1e5 || x.is_nan() {
+        return x.sin_cos();
+    }
+    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    let r = ((x - k * P1) - k * P2) - k * P3;
+    let r2 = r * r;
+    let ps = S13 + r2 * S15;
+    let ps = S11 + r2 * ps;
+    let ps = S9 + r2 * ps;
+    let ps = S7 + r2 * ps;
+    let ps = S5 + r2 * ps;
+    let ps = S3 + r2 * ps;
+    let s = r + r * r2 * ps;
+    let pc = C14 + r2 * C16;
+    let pc = C12 + r2 * pc;
+    let pc = C10 + r2 * pc;
+    let pc = C8 + r2 * pc;
+    let pc = C6 + r2 * pc;
+    let pc = C4 + r2 * pc;
+    let pc = C2 + r2 * pc;
+    let c = 1.0 + r2 * pc;
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_libm() {
+        let mut worst: f64 = 0.0;
+        let mut x = -1e5;
+        while x < 1e5 {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            x += 0.37;
+        }
+        for i in 0..200_000 {
+            let x = -7.0 + 14.0 * (i as f64) / 200_000.0;
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        }
+        assert!(worst < 4e-16, "worst error {worst:e}");
+        assert_eq!(sin_cos(0.0), (0.0, 1.0));
+        assert!(sin_cos(f64::NAN).0.is_nan());
+        assert!(sin_cos(f64::INFINITY).1.is_nan());
+        let (s, c) = sin_cos(1e7);
+        assert_eq!((s, c), 1e7f64.sin_cos());
+    }
+}
