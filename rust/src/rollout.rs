@@ -42,12 +42,16 @@ impl<'a> Rows<'a> {
             Rows::Shared(s) | Rows::PerParticle(s) => s,
         }
     }
-    fn check(&self, arg: &str, n: usize, len: usize, what: &str) -> Result<()> {
-        let (want, expected) = match self {
-            Rows::Shared(_) => (len, what.to_string()),
-            Rows::PerParticle(_) => (n * len, format!("{n} x {what}")),
+    fn check<W: Fn() -> String>(&self, arg: &str, n: usize, len: usize, what: W) -> Result<()> {
+        let want = match self {
+            Rows::Shared(_) => len,
+            Rows::PerParticle(_) => n * len,
         };
         if self.data().len() != want {
+            let expected = match self {
+                Rows::Shared(_) => what(),
+                Rows::PerParticle(_) => format!("{n} x {}", what()),
+            };
             return Err(Error::shape(
                 arg,
                 format!("{expected} ({want} values)"),
@@ -111,9 +115,9 @@ pub fn rollout<M: Model>(
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
     let (n, t) = (args.n, args.steps);
     check_positive("dt", args.dt)?;
-    args.x0.check("x0", n, nx, &format!("({nx},)"))?;
+    args.x0.check("x0", n, nx, || format!("({nx},)"))?;
     args.inputs
-        .check("U", n, t * nu, &format!("({t}, {nu})"))?;
+        .check("U", n, t * nu, || format!("({t}, {nu})"))?;
     check_rows_with(&args.x0, n, nx, |r| model.check_state(r).map_err(|e| rename(e, "x0")))?;
     check_rows_with(&args.inputs, n * t, nu, |r| {
         model.check_input(r).map_err(|e| rename(e, "U"))
@@ -240,9 +244,9 @@ pub fn step_batch<M: Model>(
     }
     let n = x.len() / nx;
     check_finite("x", x)?;
-    u.check("u", n, nu, &format!("({nu},)"))?;
+    u.check("u", n, nu, || format!("({nu},)"))?;
     if let Some(e) = &e {
-        e.check("e", n, ne, &format!("({ne},)"))?;
+        e.check("e", n, ne, || format!("({ne},)"))?;
     }
     x.chunks_exact(nx)
         .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
@@ -286,9 +290,9 @@ pub fn rhs_batch<M: Model>(
     }
     let n = x.len() / nx;
     check_finite("x", x)?;
-    u.check("u", n, nu, &format!("({nu},)"))?;
+    u.check("u", n, nu, || format!("({nu},)"))?;
     if let Some(e) = &e {
-        e.check("e", n, ne, &format!("({ne},)"))?;
+        e.check("e", n, ne, || format!("({ne},)"))?;
     }
     x.chunks_exact(nx)
         .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
@@ -331,9 +335,9 @@ pub fn jacobians_batch<M: Model>(
     }
     let n = x.len() / nx;
     check_finite("x", x)?;
-    u.check("u", n, nu, &format!("({nu},)"))?;
+    u.check("u", n, nu, || format!("({nu},)"))?;
     if let Some(e) = &e {
-        e.check("e", n, ne, &format!("({ne},)"))?;
+        e.check("e", n, ne, || format!("({ne},)"))?;
     }
     x.chunks_exact(nx)
         .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
