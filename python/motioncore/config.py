@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
+
+import tomllib
 
 PRESET_DIR = Path(__file__).parent / "presets"
 

@@ -12,6 +12,9 @@
 //! Conventions: SI units, radians, `f64`; states `(nx,)`, batches `(N, nx)`,
 //! trajectories `(T+1, nx)`, batches of trajectories `(N, T+1, nx)`, all row-major.
 
+// Index loops read like the equations they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod error;
 pub mod fastmath;
 pub mod integrate;

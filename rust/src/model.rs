@@ -53,14 +53,7 @@ pub trait Model: Send + Sync {
     /// A model given directly in discrete time computes its step here and returns
     /// `true`; the integrator is then not used. Default: `false` (continuous model).
     #[inline(always)]
-    fn discrete_step<T: Real>(
-        &self,
-        _x: &[T],
-        _u: &[T],
-        _e: &[T],
-        _dt: T,
-        _out: &mut [T],
-    ) -> bool {
+    fn discrete_step<T: Real>(&self, _x: &[T], _u: &[T], _e: &[T], _dt: T, _out: &mut [T]) -> bool {
         false
     }
 

@@ -169,7 +169,9 @@ impl Gaussian {
                 if v < 0.0 {
                     return Err(Error::invalid(
                         arg,
-                        format!("covariance must be positive semi-definite, but C[{i},{i}] = {v} < 0"),
+                        format!(
+                            "covariance must be positive semi-definite, but C[{i},{i}] = {v} < 0"
+                        ),
                     ));
                 }
                 factor[i * dim + i] = v.sqrt();

@@ -118,7 +118,9 @@ pub fn rollout<M: Model>(
     args.x0.check("x0", n, nx, || format!("({nx},)"))?;
     args.inputs
         .check("U", n, t * nu, || format!("({t}, {nu})"))?;
-    check_rows_with(&args.x0, n, nx, |r| model.check_state(r).map_err(|e| rename(e, "x0")))?;
+    check_rows_with(&args.x0, n, nx, |r| {
+        model.check_state(r).map_err(|e| rename(e, "x0"))
+    })?;
     check_rows_with(&args.inputs, n * t, nu, |r| {
         model.check_input(r).map_err(|e| rename(e, "U"))
     })?;
@@ -250,15 +252,30 @@ pub fn step_batch<M: Model>(
     }
     x.chunks_exact(nx)
         .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
-    check_rows_with(&u, n, nu, |r| model.check_input(r).map_err(|er| rename(er, "u")))?;
+    check_rows_with(&u, n, nu, |r| {
+        model.check_input(r).map_err(|er| rename(er, "u"))
+    })?;
     if out.len() != n * nx {
-        return Err(Error::shape("out", format!("{} values", n * nx), format!("{}", out.len())));
+        return Err(Error::shape(
+            "out",
+            format!("{} values", n * nx),
+            format!("{}", out.len()),
+        ));
     }
     let zeros = vec![0.0; ne];
     let wlen = workspace_len(nx, nu);
     let run = |ws: &mut Vec<f64>, (i, o): (usize, &mut [f64])| {
         let ei = e.as_ref().map_or(&zeros[..], |e| e.row(i, ne));
-        step(model, integrator, &x[i * nx..(i + 1) * nx], u.row(i, nu), ei, dt, o, ws);
+        step(
+            model,
+            integrator,
+            &x[i * nx..(i + 1) * nx],
+            u.row(i, nu),
+            ei,
+            dt,
+            o,
+            ws,
+        );
     };
     if n < PAR_MIN {
         let mut ws = vec![0.0; wlen];
@@ -296,7 +313,9 @@ pub fn rhs_batch<M: Model>(
     }
     x.chunks_exact(nx)
         .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
-    check_rows_with(&u, n, nu, |r| model.check_input(r).map_err(|er| rename(er, "u")))?;
+    check_rows_with(&u, n, nu, |r| {
+        model.check_input(r).map_err(|er| rename(er, "u"))
+    })?;
     let zeros = vec![0.0; ne];
     let body = |(i, o): (usize, &mut [f64])| {
         let ei = e.as_ref().map_or(&zeros[..], |e| e.row(i, ne));
@@ -309,6 +328,9 @@ pub fn rhs_batch<M: Model>(
     }
     Ok(())
 }
+
+/// One row of [`jacobians_batch`]'s output: index and the `F_x`, `F_u`, `F_e` blocks.
+type JacItem<'a> = (usize, ((&'a mut [f64], &'a mut [f64]), &'a mut [f64]));
 
 /// Jacobians of the step (or of the right-hand side) for a batch of `N` rows, written
 /// row-major into `fx` (`N nx nx`), `fu` (`N nx nu`), `fe` (`N nx ne`).
@@ -341,14 +363,28 @@ pub fn jacobians_batch<M: Model>(
     }
     x.chunks_exact(nx)
         .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
-    check_rows_with(&u, n, nu, |r| model.check_input(r).map_err(|er| rename(er, "u")))?;
+    check_rows_with(&u, n, nu, |r| {
+        model.check_input(r).map_err(|er| rename(er, "u"))
+    })?;
     let zeros = vec![0.0; ne];
     let dlen = jacobian_workspace_len(nx, nu, ne);
     let init = || (vec![Dual8::from(0.0); dlen], vec![0.0; nx]);
-    let run = |ws: &mut (Vec<Dual8>, Vec<f64>), (i, ((a, b), c)): (usize, ((&mut [f64], &mut [f64]), &mut [f64]))| {
+    let run = |ws: &mut (Vec<Dual8>, Vec<f64>), (i, ((a, b), c)): JacItem| {
         let ei = e.as_ref().map_or(&zeros[..], |e| e.row(i, ne));
         let (dws, val) = ws;
-        jacobians(model, target, &x[i * nx..(i + 1) * nx], u.row(i, nu), ei, dt, val, a, b, c, dws);
+        jacobians(
+            model,
+            target,
+            &x[i * nx..(i + 1) * nx],
+            u.row(i, nu),
+            ei,
+            dt,
+            val,
+            a,
+            b,
+            c,
+            dws,
+        );
     };
     // Zero-width blocks (nu = 0 or ne = 0) still need one (empty) slot per row.
     let mut dummy_u = vec![0.0; if nu == 0 { n } else { 0 }];
@@ -364,7 +400,11 @@ pub fn jacobians_batch<M: Model>(
         fe.chunks_mut(nx * ne).collect()
     };
     if fx.len() != n * nx * nx || fu_chunks.len() != n || fe_chunks.len() != n {
-        return Err(Error::shape("out", "Jacobian buffers of N rows", "other lengths"));
+        return Err(Error::shape(
+            "out",
+            "Jacobian buffers of N rows",
+            "other lengths",
+        ));
     }
     let items = fx.chunks_mut(nx * nx).zip(fu_chunks).zip(fe_chunks);
     if n < PAR_MIN / 8 {
@@ -385,7 +425,14 @@ mod tests {
     use super::*;
     use crate::models::{Pendulum, Unicycle};
 
-    fn args<'a>(x0: &'a [f64], u: &'a [f64], n: usize, t: usize, add: Option<&'a Gaussian>, dist: Option<&'a Gaussian>) -> RolloutArgs<'a> {
+    fn args<'a>(
+        x0: &'a [f64],
+        u: &'a [f64],
+        n: usize,
+        t: usize,
+        add: Option<&'a Gaussian>,
+        dist: Option<&'a Gaussian>,
+    ) -> RolloutArgs<'a> {
         RolloutArgs {
             x0: Rows::Shared(x0),
             inputs: Rows::Shared(u),
@@ -403,15 +450,24 @@ mod tests {
     fn same_numbers_for_any_thread_count_and_chunking() {
         let (n, t) = (5000, 20);
         let u: Vec<f64> = (0..t).flat_map(|k| [1.0, 0.1 * k as f64]).collect();
-        let add = Gaussian::new("a", &[0.05, 0.01, 0.0, 0.01, 0.05, 0.0, 0.0, 0.0, 0.1], 3).unwrap();
+        let add =
+            Gaussian::new("a", &[0.05, 0.01, 0.0, 0.01, 0.05, 0.0, 0.0, 0.0, 0.1], 3).unwrap();
         let dist = Gaussian::new("d", &[0.001, 0.0, 0.0, 0.0005], 2).unwrap();
         let a = args(&[0.0, 0.0, 0.0], &u, n, t, Some(&add), Some(&dist));
         let mut one = vec![0.0; n * (t + 1) * 3];
         let mut two = vec![0.0; n * (t + 1) * 3];
-        rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap()
-            .install(|| rollout(&Unicycle, Integrator::Rk4, &a, &mut one)).unwrap();
-        rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap()
-            .install(|| rollout(&Unicycle, Integrator::Rk4, &a, &mut two)).unwrap();
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| rollout(&Unicycle, Integrator::Rk4, &a, &mut one))
+            .unwrap();
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| rollout(&Unicycle, Integrator::Rk4, &a, &mut two))
+            .unwrap();
         assert_eq!(one, two);
         // Split into chunks of uneven size: the same numbers again.
         let block = (t + 1) * 3;
@@ -444,8 +500,15 @@ mod tests {
         let a = args(&x0, &u, n, 1, Some(&add), None);
         let mut out = vec![0.0; n * 2 * 3];
         rollout(&Unicycle, Integrator::Euler, &a, &mut out).unwrap();
-        let mean_f = [1.0 + 0.1 * 0.5f64.cos(), 2.0 + 0.1 * 0.5f64.sin(), 0.5 + 0.03];
-        let res: Vec<[f64; 3]> = out.chunks(6).map(|c| [c[3] - mean_f[0], c[4] - mean_f[1], c[5] - mean_f[2]]).collect();
+        let mean_f = [
+            1.0 + 0.1 * 0.5f64.cos(),
+            2.0 + 0.1 * 0.5f64.sin(),
+            0.5 + 0.03,
+        ];
+        let res: Vec<[f64; 3]> = out
+            .chunks(6)
+            .map(|c| [c[3] - mean_f[0], c[4] - mean_f[1], c[5] - mean_f[2]])
+            .collect();
         for i in 0..3 {
             let m = res.iter().map(|r| r[i]).sum::<f64>() / n as f64;
             let se = (cov[4 * i] / n as f64).sqrt();
@@ -454,11 +517,19 @@ mod tests {
                 let c = res.iter().map(|r| r[i] * r[j]).sum::<f64>() / n as f64;
                 // se of a sample covariance: sqrt((C_ii C_jj + C_ij^2) / n)
                 let se = ((cov[4 * i] * cov[4 * j] + cov[3 * i + j].powi(2)) / n as f64).sqrt();
-                assert!((c - cov[3 * i + j]).abs() < 4.5 * se, "cov {i}{j}: {c} vs {}", cov[3 * i + j]);
+                assert!(
+                    (c - cov[3 * i + j]).abs() < 4.5 * se,
+                    "cov {i}{j}: {c} vs {}",
+                    cov[3 * i + j]
+                );
             }
         }
         // Standard normal tails: the fraction beyond 2 sigma is 4.55 %.
-        let beyond = res.iter().filter(|r| r[2].abs() > 2.0 * 0.1f64.sqrt()).count() as f64 / n as f64;
+        let beyond = res
+            .iter()
+            .filter(|r| r[2].abs() > 2.0 * 0.1f64.sqrt())
+            .count() as f64
+            / n as f64;
         assert!((beyond - 0.0455).abs() < 0.003, "{beyond}");
     }
 
@@ -469,7 +540,10 @@ mod tests {
         let m = Pendulum::new(2.0, 0.5, 9.81, 0.0).unwrap();
         let n = 100_000;
         let dist = Gaussian::new("d", &[0.3], 1).unwrap();
-        let a = RolloutArgs { dt: 0.01, ..args(&[0.0, 0.0], &[0.0], n, 1, None, Some(&dist)) };
+        let a = RolloutArgs {
+            dt: 0.01,
+            ..args(&[0.0, 0.0], &[0.0], n, 1, None, Some(&dist))
+        };
         let mut out = vec![0.0; n * 2 * 2];
         rollout(&m, Integrator::Euler, &a, &mut out).unwrap();
         let var = out.chunks(4).map(|c| c[3] * c[3]).sum::<f64>() / n as f64;
@@ -484,25 +558,67 @@ mod tests {
         let mut out = vec![0.0; 3 * 3];
         let ok = args(&[0.0, 0.0, 0.0], &u, 1, 2, None, None);
         assert!(rollout(&Unicycle, Integrator::Euler, &ok, &mut out).is_ok());
-        let e = rollout(&Unicycle, Integrator::Euler, &RolloutArgs { dt: 0.0, ..ok }, &mut out).unwrap_err();
+        let e = rollout(
+            &Unicycle,
+            Integrator::Euler,
+            &RolloutArgs { dt: 0.0, ..ok },
+            &mut out,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("dt"), "{e}");
-        let e = rollout(&Unicycle, Integrator::Euler, &args(&[0.0, f64::NAN, 0.0], &u, 1, 2, None, None), &mut out).unwrap_err();
+        let e = rollout(
+            &Unicycle,
+            Integrator::Euler,
+            &args(&[0.0, f64::NAN, 0.0], &u, 1, 2, None, None),
+            &mut out,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("x0"), "{e}");
-        let e = rollout(&Unicycle, Integrator::Euler, &args(&[0.0, 0.0], &u, 1, 2, None, None), &mut out).unwrap_err();
+        let e = rollout(
+            &Unicycle,
+            Integrator::Euler,
+            &args(&[0.0, 0.0], &u, 1, 2, None, None),
+            &mut out,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("x0"), "{e}");
         let g = Gaussian::new("noise", &[1.0, 0.0, 0.0, 1.0], 2).unwrap();
-        let e = rollout(&Unicycle, Integrator::Euler, &args(&[0.0; 3], &u, 1, 2, Some(&g), None), &mut out).unwrap_err();
+        let e = rollout(
+            &Unicycle,
+            Integrator::Euler,
+            &args(&[0.0; 3], &u, 1, 2, Some(&g), None),
+            &mut out,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("noise"), "{e}");
-        assert!(Gaussian::new("c", &[1.0, 2.0, 0.0, 1.0], 2).unwrap_err().to_string().contains("symmetric"));
-        assert!(Gaussian::new("c", &[1.0, 2.0, 2.0, 1.0], 2).unwrap_err().to_string().contains("semi-definite"));
+        assert!(Gaussian::new("c", &[1.0, 2.0, 0.0, 1.0], 2)
+            .unwrap_err()
+            .to_string()
+            .contains("symmetric"));
+        assert!(Gaussian::new("c", &[1.0, 2.0, 2.0, 1.0], 2)
+            .unwrap_err()
+            .to_string()
+            .contains("semi-definite"));
         assert!(Gaussian::new("c", &[-1.0], 1).is_err());
         // Positive semi-definite (singular) covariances are accepted and reproduced.
         let g = Gaussian::new("c", &[1.0, 1.0, 1.0, 1.0], 2).unwrap();
         let f = g.factor();
-        assert!((f[0] * f[0] + f[1] * f[1] - 1.0).abs() < 1e-12 && (f[0] * f[2] + f[1] * f[3] - 1.0).abs() < 1e-12);
+        assert!(
+            (f[0] * f[0] + f[1] * f[1] - 1.0).abs() < 1e-12
+                && (f[0] * f[2] + f[1] * f[3] - 1.0).abs() < 1e-12
+        );
         // A trajectory that diverges is reported, not returned silently.
         let big = [1e308, 0.0, 1e308, 0.0];
-        let e = rollout(&Unicycle, Integrator::Euler, &RolloutArgs { dt: 1e10, ..args(&[0.0; 3], &big, 1, 2, None, None) }, &mut out).unwrap_err();
+        let e = rollout(
+            &Unicycle,
+            Integrator::Euler,
+            &RolloutArgs {
+                dt: 1e10,
+                ..args(&[0.0; 3], &big, 1, 2, None, None)
+            },
+            &mut out,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("non-finite"), "{e}");
     }
 }

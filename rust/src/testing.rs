@@ -6,7 +6,14 @@ use crate::model::{step, workspace_len, Model};
 use crate::scalar::Dual8;
 
 /// The discrete step in `f64`.
-pub fn step_f64<M: Model>(m: &M, integ: Integrator, x: &[f64], u: &[f64], e: &[f64], dt: f64) -> Vec<f64> {
+pub fn step_f64<M: Model>(
+    m: &M,
+    integ: Integrator,
+    x: &[f64],
+    u: &[f64],
+    e: &[f64],
+    dt: f64,
+) -> Vec<f64> {
     let mut out = vec![0.0; m.nx()];
     let mut ws = vec![0.0; workspace_len(m.nx(), m.nu())];
     step(m, integ, x, u, e, dt, &mut out, &mut ws);
@@ -14,7 +21,14 @@ pub fn step_f64<M: Model>(m: &M, integ: Integrator, x: &[f64], u: &[f64], e: &[f
 }
 
 /// Roll a model forward `steps` times with constant input and no disturbance.
-pub fn simulate<M: Model>(m: &M, integ: Integrator, x0: &[f64], u: &[f64], dt: f64, steps: usize) -> Vec<f64> {
+pub fn simulate<M: Model>(
+    m: &M,
+    integ: Integrator,
+    x0: &[f64],
+    u: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Vec<f64> {
     let e = vec![0.0; m.ne()];
     let mut x = x0.to_vec();
     for _ in 0..steps {
@@ -48,27 +62,34 @@ pub fn check_jacobians<M: Model>(m: &M, x: &[f64], u: &[f64], e: &[f64], dt: f64
         };
         let mut val = vec![0.0; nx];
         let (mut fx, mut fu, mut fe) = (vec![0.0; nx * nx], vec![0.0; nx * nu], vec![0.0; nx * ne]);
-        jacobians(m, target, x, u, e, dt, &mut val, &mut fx, &mut fu, &mut fe, &mut dws);
+        jacobians(
+            m, target, x, u, e, dt, &mut val, &mut fx, &mut fu, &mut fe, &mut dws,
+        );
         let v0 = f(x, u, e);
         for i in 0..nx {
-            assert!((val[i] - v0[i]).abs() <= 1e-12 * (1.0 + v0[i].abs()), "{} {target:?}: value", m.name());
+            assert!(
+                (val[i] - v0[i]).abs() <= 1e-12 * (1.0 + v0[i].abs()),
+                "{} {target:?}: value",
+                m.name()
+            );
         }
-        let mut check = |which: &str, n: usize, jac: &[f64], perturb: &dyn Fn(usize, f64) -> Vec<f64>| {
-            for j in 0..n {
-                let h = 1e-6;
-                let (p, q) = (perturb(j, h), perturb(j, -h));
-                for i in 0..nx {
-                    let fd = (p[i] - q[i]) / (2.0 * h);
-                    let ad = jac[i * n + j];
-                    let scale = 1.0 + fd.abs().max(ad.abs());
-                    assert!(
-                        (fd - ad).abs() <= tol * scale,
-                        "{} {target:?}: d{which}[{i},{j}] dual {ad} vs finite difference {fd}",
-                        m.name()
-                    );
+        let check =
+            |which: &str, n: usize, jac: &[f64], perturb: &dyn Fn(usize, f64) -> Vec<f64>| {
+                for j in 0..n {
+                    let h = 1e-6;
+                    let (p, q) = (perturb(j, h), perturb(j, -h));
+                    for i in 0..nx {
+                        let fd = (p[i] - q[i]) / (2.0 * h);
+                        let ad = jac[i * n + j];
+                        let scale = 1.0 + fd.abs().max(ad.abs());
+                        assert!(
+                            (fd - ad).abs() <= tol * scale,
+                            "{} {target:?}: d{which}[{i},{j}] dual {ad} vs finite difference {fd}",
+                            m.name()
+                        );
+                    }
                 }
-            }
-        };
+            };
         check("x", nx, &fx, &|j, h| {
             let mut xx = x.to_vec();
             xx[j] += h;
@@ -93,7 +114,10 @@ pub struct Lcg(pub u64);
 impl Lcg {
     /// Next number in `[lo, hi)`.
     pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
     }
     /// A vector of `n` numbers in `[lo, hi)`.

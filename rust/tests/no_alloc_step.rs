@@ -48,11 +48,22 @@ fn steps_allocate_nothing<M: Model>(m: &M, x: &[f64], u: &[f64]) {
 #[test]
 fn hot_paths_allocate_nothing() {
     steps_allocate_nothing(&Unicycle, &[0.0, 0.0, 0.1], &[1.0, 0.2]);
-    steps_allocate_nothing(&Pendulum::new(1.0, 1.0, 9.81, 0.0).unwrap(), &[0.1, 0.0], &[0.0]);
-    steps_allocate_nothing(&BicycleSteered::new(2.0, Drive::Rear).unwrap(), &[0.0, 0.0, 0.1, 0.2], &[1.0, 0.1]);
+    steps_allocate_nothing(
+        &Pendulum::new(1.0, 1.0, 9.81, 0.0).unwrap(),
+        &[0.1, 0.0],
+        &[0.0],
+    );
+    steps_allocate_nothing(
+        &BicycleSteered::new(2.0, Drive::Rear).unwrap(),
+        &[0.0, 0.0, 0.1, 0.2],
+        &[1.0, 0.1],
+    );
 
     // Single-threaded so that the counts do not include rayon's own bookkeeping.
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let add = Gaussian::new("a", &[0.05, 0.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.1], 3).unwrap();
     let allocs_for = |t: usize| {
         let u: Vec<f64> = (0..t).flat_map(|_| [1.0, 0.3]).collect();
@@ -71,5 +82,8 @@ fn hot_paths_allocate_nothing() {
         pool.install(|| count(|| rollout(&Unicycle, Integrator::Rk4, &args, &mut out).unwrap()))
     };
     let (short, long) = (allocs_for(40), allocs_for(1000));
-    assert_eq!(short, long, "allocations grow with the number of steps: {short} vs {long}");
+    assert_eq!(
+        short, long,
+        "allocations grow with the number of steps: {short} vs {long}"
+    );
 }

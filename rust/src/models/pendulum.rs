@@ -30,10 +30,16 @@ impl Pendulum {
         check_positive("mass", mass)?;
         check_positive("length", length)?;
         if !gravity.is_finite() {
-            return Err(Error::invalid("gravity", format!("expected a finite value, got {gravity}")));
+            return Err(Error::invalid(
+                "gravity",
+                format!("expected a finite value, got {gravity}"),
+            ));
         }
         if !(damping.is_finite() && damping >= 0.0) {
-            return Err(Error::invalid("damping", format!("expected a finite value >= 0, got {damping}")));
+            return Err(Error::invalid(
+                "damping",
+                format!("expected a finite value >= 0, got {damping}"),
+            ));
         }
         Ok(Self {
             mass,
@@ -120,14 +126,21 @@ mod tests {
         let m = Pendulum::new(1.0, 1.0, 9.81, 0.3).unwrap();
         let x0 = [1.0, 0.0];
         let reference = simulate(&m, Integrator::Rk4, &x0, &[0.2], 1e-4, 10000);
-        for (integ, order) in [(Integrator::Euler, 1.0), (Integrator::Heun, 2.0), (Integrator::Rk4, 4.0)] {
+        for (integ, order) in [
+            (Integrator::Euler, 1.0),
+            (Integrator::Heun, 2.0),
+            (Integrator::Rk4, 4.0),
+        ] {
             let err = |n: usize| {
                 let x = simulate(&m, integ, &x0, &[0.2], 1.0 / n as f64, n);
                 ((x[0] - reference[0]).powi(2) + (x[1] - reference[1]).powi(2)).sqrt()
             };
             let ratio = err(50) / err(100);
             let want = 2f64.powf(order);
-            assert!(ratio > 0.8 * want && ratio < 1.25 * want, "{integ:?}: ratio {ratio}, want {want}");
+            assert!(
+                ratio > 0.8 * want && ratio < 1.25 * want,
+                "{integ:?}: ratio {ratio}, want {want}"
+            );
         }
     }
 
@@ -136,7 +149,14 @@ mod tests {
         let m = Pendulum::new(1.5, 0.8, 9.81, 0.1).unwrap();
         let mut r = Lcg(6);
         for _ in 0..20 {
-            check_jacobians(&m, &r.vec(2, -3.0, 3.0), &r.vec(1, -2.0, 2.0), &r.vec(1, -0.5, 0.5), 0.05, 1e-6);
+            check_jacobians(
+                &m,
+                &r.vec(2, -3.0, 3.0),
+                &r.vec(1, -2.0, 2.0),
+                &r.vec(1, -0.5, 0.5),
+                0.05,
+                1e-6,
+            );
         }
     }
 }

@@ -29,7 +29,10 @@ pub fn f64_array<'py>(
         .map_err(|e| {
             PyTypeError::new_err(format!(
                 "{name}: expected an array of float64 (or convertible to one), got {} ({e})",
-                obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                obj.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
             ))
         })?;
     let a = conv.cast::<PyArrayDyn<f64>>().map_err(|_| {
@@ -68,6 +71,7 @@ pub fn new_array<'py>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyArrayDyn
 }
 
 /// A mutable view of a freshly created array (no other reference to it exists yet).
+#[allow(clippy::mut_from_ref)]
 pub fn slice_mut<'a>(a: &'a Bound<'_, PyArrayDyn<f64>>) -> &'a mut [f64] {
     // SAFETY: the array was just created by `new_array`, is C-contiguous, and no
     // other view of it exists while the returned slice lives.
@@ -87,9 +91,7 @@ pub fn detached<T: Send, F: FnOnce() -> crate::error::Result<T> + Send>(
                 .cloned()
                 .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_default();
-            PyRuntimeError::new_err(format!(
-                "motioncore internal error (please report): {msg}"
-            ))
+            PyRuntimeError::new_err(format!("motioncore internal error (please report): {msg}"))
         })?
         .map_err(to_py)
 }

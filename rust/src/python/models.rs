@@ -65,7 +65,10 @@ impl<'a, 'py> Params<'a, 'py> {
                 PyTypeError::new_err(format!(
                     "{}: parameter {name}: expected a number, got {}",
                     self.kind,
-                    v.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+                    v.get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
                 ))
             }),
             None => Ok(None),
@@ -77,7 +80,10 @@ impl<'a, 'py> Params<'a, 'py> {
     fn string_or(&mut self, name: &str, default: &str) -> PyResult<String> {
         match self.get(name)? {
             Some(v) => v.extract::<String>().map_err(|_| {
-                PyTypeError::new_err(format!("{}: parameter {name}: expected a string", self.kind))
+                PyTypeError::new_err(format!(
+                    "{}: parameter {name}: expected a string",
+                    self.kind
+                ))
             }),
             None => Ok(default.to_string()),
         }
@@ -316,9 +322,13 @@ impl PyModel {
         let integ = self.integrator;
         let model = &self.model;
         if n < 256 {
-            with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)).map_err(to_py)?;
+            with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o))
+                .map_err(to_py)?;
         } else {
-            detached(py, || with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)))?;
+            detached(
+                py,
+                || with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)),
+            )?;
         }
         Ok(out)
     }
@@ -346,7 +356,10 @@ impl PyModel {
         let o = slice_mut(&out);
         let xs = xa.as_slice()?;
         let model = &self.model;
-        detached(py, || with_model!(model, m => rhs_batch(m, xs, urows, erows, o)))?;
+        detached(
+            py,
+            || with_model!(model, m => rhs_batch(m, xs, urows, erows, o)),
+        )?;
         Ok(out)
     }
 
@@ -422,18 +435,16 @@ impl PyModel {
             }
         };
         let add = additive
-            .map(|c| -> PyResult<Gaussian> {
-                let a = f64_array(py, c, "noise")?;
-                Gaussian::new("noise (additive covariance)", a.as_slice()?, nx).map_err(to_py)
-            })
+            .map(|c| noise_cov(py, c, "additive", "nx", nx))
             .transpose()?;
         let dist = disturbance
-            .map(|c| -> PyResult<Gaussian> {
-                let a = f64_array(py, c, "noise")?;
-                Gaussian::new("noise (disturbance covariance)", a.as_slice()?, ne).map_err(to_py)
-            })
+            .map(|c| noise_cov(py, c, "disturbance", "ne", ne))
             .transpose()?;
-        let shape: Vec<usize> = if single { vec![t + 1, nx] } else { vec![n, t + 1, nx] };
+        let shape: Vec<usize> = if single {
+            vec![t + 1, nx]
+        } else {
+            vec![n, t + 1, nx]
+        };
         let out = new_array(py, &shape);
         let o = slice_mut(&out);
         let args = RolloutArgs {
@@ -454,7 +465,11 @@ impl PyModel {
     }
 
     fn __repr__(&self) -> String {
-        format!("Model({:?}, integrator={:?})", self.kind(), self.integrator.name())
+        format!(
+            "Model({:?}, integrator={:?})",
+            self.kind(),
+            self.integrator.name()
+        )
     }
 }
 
@@ -492,10 +507,31 @@ impl PyModel {
             with_model!(model, m => jacobians_batch(m, target, xs, urows, erows, dt, a, b, c))
                 .map_err(to_py)?;
         } else {
-            detached(py, || with_model!(model, m => jacobians_batch(m, target, xs, urows, erows, dt, a, b, c)))?;
+            detached(
+                py,
+                || with_model!(model, m => jacobians_batch(m, target, xs, urows, erows, dt, a, b, c)),
+            )?;
         }
         PyTuple::new(py, [fx, fu, fe])
     }
+}
+
+/// A noise covariance of the right size for this model, validated and factored.
+fn noise_cov(
+    py: Python<'_>,
+    c: &Bound<'_, PyAny>,
+    what: &str,
+    dim: &str,
+    d: usize,
+) -> PyResult<Gaussian> {
+    let a = f64_array(py, c, "noise")?;
+    if a.shape() != [d, d] {
+        return Err(PyValueError::new_err(format!(
+            "noise: the {what} covariance must be ({d}, {d}) for this model ({dim} = {d}), got {}",
+            super::convert::shape_str(a.shape())
+        )));
+    }
+    Gaussian::new(&format!("noise ({what} covariance)"), a.as_slice()?, d).map_err(to_py)
 }
 
 /// `model_kinds()`: the model kinds known to the core.

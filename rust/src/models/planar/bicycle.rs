@@ -93,7 +93,14 @@ mod tests {
     fn circle_of_radius_l_over_tan_delta() {
         let m = Bicycle::new(2.5).unwrap();
         let (v, delta, t) = (3.0, 0.2, 2.0);
-        let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0], &[v, delta], t / 200.0, 200);
+        let x = simulate(
+            &m,
+            Integrator::Rk4,
+            &[0.0, 0.0, 0.0],
+            &[v, delta],
+            t / 200.0,
+            200,
+        );
         let r = 2.5 / delta.tan();
         let th = v * t / r;
         assert!((x[2] - th).abs() < 1e-12);
@@ -108,7 +115,14 @@ mod tests {
         let m = Bicycle::new(1.7).unwrap();
         let mut r = Lcg(3);
         for _ in 0..20 {
-            check_jacobians(&m, &r.vec(3, -3.0, 3.0), &[r.uniform(-3.0, 3.0), r.uniform(-0.6, 0.6)], &r.vec(2, -0.1, 0.1), 0.1, 1e-6);
+            check_jacobians(
+                &m,
+                &r.vec(3, -3.0, 3.0),
+                &[r.uniform(-3.0, 3.0), r.uniform(-0.6, 0.6)],
+                &r.vec(2, -0.1, 0.1),
+                0.1,
+                1e-6,
+            );
         }
     }
 }

@@ -136,7 +136,14 @@ mod tests {
         let (l, phi, v, t) = (2.0, 0.3, 1.5, 3.0);
         for drive in [Drive::Front, Drive::Rear] {
             let m = BicycleSteered::new(l, drive).unwrap();
-            let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0, phi], &[v, 0.0], t / 300.0, 300);
+            let x = simulate(
+                &m,
+                Integrator::Rk4,
+                &[0.0, 0.0, 0.0, phi],
+                &[v, 0.0],
+                t / 300.0,
+                300,
+            );
             let rate = match drive {
                 Drive::Front => v * phi.sin() / l,
                 Drive::Rear => v * phi.tan() / l,
@@ -148,8 +155,13 @@ mod tests {
             assert_eq!(x[3], phi);
         }
         let m = BicycleSteered::new(l, Drive::Rear).unwrap();
-        assert!(m.check_state(&[0.0, 0.0, 0.0, 1.5708]).is_err());
-        assert!(BicycleSteered::new(l, Drive::Front).unwrap().check_state(&[0.0, 0.0, 0.0, 1.5708]).is_ok());
+        assert!(m
+            .check_state(&[0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2])
+            .is_err());
+        assert!(BicycleSteered::new(l, Drive::Front)
+            .unwrap()
+            .check_state(&[0.0, 0.0, 0.0, std::f64::consts::FRAC_PI_2])
+            .is_ok());
         assert!(Drive::from_name("all").is_err());
     }
 
@@ -161,7 +173,14 @@ mod tests {
             for _ in 0..10 {
                 let mut x = r.vec(4, -3.0, 3.0);
                 x[3] = r.uniform(-1.0, 1.0);
-                check_jacobians(&m, &x, &r.vec(2, -2.0, 2.0), &r.vec(2, -0.1, 0.1), 0.05, 1e-6);
+                check_jacobians(
+                    &m,
+                    &x,
+                    &r.vec(2, -2.0, 2.0),
+                    &r.vec(2, -0.1, 0.1),
+                    0.05,
+                    1e-6,
+                );
             }
         }
     }

@@ -125,11 +125,25 @@ mod tests {
     fn pure_rotation_and_arc() {
         let m = DiffDrive::with_track(0.05, 0.4).unwrap();
         // Opposite wheel speeds: pure rotation in place at w = 2 r w_r / d.
-        let x = simulate(&m, Integrator::Rk4, &[0.3, 0.2, 0.0], &[2.0, -2.0], 0.01, 100);
+        let x = simulate(
+            &m,
+            Integrator::Rk4,
+            &[0.3, 0.2, 0.0],
+            &[2.0, -2.0],
+            0.01,
+            100,
+        );
         assert!((x[0] - 0.3).abs() < 1e-15 && (x[1] - 0.2).abs() < 1e-15);
         assert!((x[2] - 2.0 * 0.05 * 2.0 / 0.4).abs() < 1e-12);
         // The left wheel still: an arc about it of radius d/2 for the centre.
-        let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0], &[4.0, 0.0], 0.001, 1000);
+        let x = simulate(
+            &m,
+            Integrator::Rk4,
+            &[0.0, 0.0, 0.0],
+            &[4.0, 0.0],
+            0.001,
+            1000,
+        );
         let (v, w) = m.body_twist(4.0, 0.0);
         let r = v / w;
         assert!((r - 0.2).abs() < 1e-12);
@@ -142,7 +156,14 @@ mod tests {
         let m = DiffDrive::with_half_track(0.07, 0.2).unwrap();
         let mut r = Lcg(2);
         for _ in 0..20 {
-            check_jacobians(&m, &r.vec(3, -3.0, 3.0), &r.vec(2, -5.0, 5.0), &r.vec(2, -0.2, 0.2), 0.1, 1e-6);
+            check_jacobians(
+                &m,
+                &r.vec(3, -3.0, 3.0),
+                &r.vec(2, -5.0, 5.0),
+                &r.vec(2, -0.2, 0.2),
+                0.1,
+                1e-6,
+            );
         }
     }
 }

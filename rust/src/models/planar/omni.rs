@@ -275,8 +275,22 @@ mod tests {
         let o = Omni3::new(0.05, 0.2, Omni3::DEFAULT_ANGLES).unwrap();
         let m = Mecanum::new(0.05, 0.2, 0.15).unwrap();
         for _ in 0..10 {
-            check_jacobians(&o, &r.vec(3, -3.0, 3.0), &r.vec(3, -5.0, 5.0), &r.vec(3, -0.2, 0.2), 0.1, 1e-6);
-            check_jacobians(&m, &r.vec(3, -3.0, 3.0), &r.vec(4, -5.0, 5.0), &r.vec(4, -0.2, 0.2), 0.1, 1e-6);
+            check_jacobians(
+                &o,
+                &r.vec(3, -3.0, 3.0),
+                &r.vec(3, -5.0, 5.0),
+                &r.vec(3, -0.2, 0.2),
+                0.1,
+                1e-6,
+            );
+            check_jacobians(
+                &m,
+                &r.vec(3, -3.0, 3.0),
+                &r.vec(4, -5.0, 5.0),
+                &r.vec(4, -0.2, 0.2),
+                0.1,
+                1e-6,
+            );
         }
     }
 }

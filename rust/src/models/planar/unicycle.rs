@@ -75,13 +75,27 @@ mod tests {
         assert!((x[1] - (2.0 + 10.0 * 0.3f64.sin())).abs() < 1e-12);
         // Constant-curvature arc: radius v/w about the centre (0, v/w).
         let (v, w, t) = (1.0, 0.5, 4.0);
-        let x = simulate(&m, Integrator::Rk4, &[0.0, 0.0, 0.0], &[v, w], t / 400.0, 400);
+        let x = simulate(
+            &m,
+            Integrator::Rk4,
+            &[0.0, 0.0, 0.0],
+            &[v, w],
+            t / 400.0,
+            400,
+        );
         let r = v / w;
         assert!((x[0] - r * (w * t).sin()).abs() < 1e-10);
         assert!((x[1] - r * (1.0 - (w * t).cos())).abs() < 1e-10);
         assert!((x[2] - w * t).abs() < 1e-12);
         // Pure rotation.
-        let x = simulate(&m, Integrator::Euler, &[1.0, 1.0, 0.0], &[0.0, 1.0], 0.01, 100);
+        let x = simulate(
+            &m,
+            Integrator::Euler,
+            &[1.0, 1.0, 0.0],
+            &[0.0, 1.0],
+            0.01,
+            100,
+        );
         assert_eq!(&x[..2], &[1.0, 1.0]);
         assert!((x[2] - 1.0).abs() < 1e-12);
     }
@@ -101,7 +115,14 @@ mod tests {
     fn jacobians() {
         let mut r = Lcg(1);
         for _ in 0..20 {
-            check_jacobians(&Unicycle, &r.vec(3, -3.0, 3.0), &r.vec(2, -2.0, 2.0), &r.vec(2, -0.2, 0.2), 0.1, 1e-6);
+            check_jacobians(
+                &Unicycle,
+                &r.vec(3, -3.0, 3.0),
+                &r.vec(2, -2.0, 2.0),
+                &r.vec(2, -0.2, 0.2),
+                0.1,
+                1e-6,
+            );
         }
     }
 }
