@@ -98,3 +98,61 @@ pub fn jacobians<M: Model + ?Sized>(
 pub fn jacobian_workspace_len(nx: usize, nu: usize, ne: usize) -> usize {
     2 * nx + nu + ne + workspace_len(nx, nu)
 }
+
+/// The next state and the exact Jacobians of one discrete step, as nalgebra matrices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepJacobians {
+    /// `x_t = F(x, u, e)`.
+    pub x_next: nalgebra::DVector<f64>,
+    /// `dF/dx`, `nx x nx`.
+    pub fx: nalgebra::DMatrix<f64>,
+    /// `dF/du`, `nx x nu`.
+    pub fu: nalgebra::DMatrix<f64>,
+    /// `dF/de`, `nx x ne`.
+    pub fe: nalgebra::DMatrix<f64>,
+}
+
+/// Convenience form of [`jacobians`] for one step (allocates its results; checks sizes
+/// and finiteness).
+pub fn step_jacobians<M: Model + ?Sized>(
+    model: &M,
+    integrator: Integrator,
+    x: &[f64],
+    u: &[f64],
+    e: &[f64],
+    dt: f64,
+) -> crate::error::Result<StepJacobians> {
+    use crate::error::{check_finite, check_len};
+    let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
+    check_len("x", x, nx)?;
+    check_len("u", u, nu)?;
+    check_len("e", e, ne)?;
+    check_finite("x", x)?;
+    check_finite("u", u)?;
+    check_finite("e", e)?;
+    check_finite("dt", &[dt])?;
+    model.check_state(x)?;
+    model.check_input(u)?;
+    let mut value = vec![0.0; nx];
+    let (mut fx, mut fu, mut fe) = (vec![0.0; nx * nx], vec![0.0; nx * nu], vec![0.0; nx * ne]);
+    let mut ws = vec![Dual8::from(0.0); jacobian_workspace_len(nx, nu, ne)];
+    jacobians(
+        model,
+        Target::Step(integrator),
+        x,
+        u,
+        e,
+        dt,
+        &mut value,
+        &mut fx,
+        &mut fu,
+        &mut fe,
+        &mut ws,
+    );
+    Ok(StepJacobians {
+        x_next: nalgebra::DVector::from_vec(value),
+        fx: nalgebra::DMatrix::from_row_slice(nx, nx, &fx),
+        fu: nalgebra::DMatrix::from_row_slice(nx, nu, &fu),
+        fe: nalgebra::DMatrix::from_row_slice(nx, ne, &fe),
+    })
+}

@@ -1,4 +1,6 @@
-//! # motioncore
+#![doc = include_str!("../../README.md")]
+//!
+//! # The crate
 //!
 //! Robot motion models and rigid-body dynamics, with a Rust core usable on its own and
 //! Python bindings (behind the `python` cargo feature, built by maturin).
