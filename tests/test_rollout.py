@@ -106,3 +106,23 @@ def test_pickle_round_trip():
         x = np.zeros(m.nx) + 0.1
         u = np.ones(m.nu) * 0.2
         np.testing.assert_array_equal(m.step(x, u, 0.1), m2.step(x, u, 0.1))
+
+
+def test_out_argument_and_edge_sizes():
+    m = mm.Unicycle()
+    U = np.tile([1.0, 0.3], (5, 1))
+    ref = m.rollout([0, 0, 0], U, 0.1, noise=Additive.diag([0.1, 0.1, 0.1]), n=7, seed=2)
+    out = np.empty((7, 6, 3))
+    res = m.rollout([0, 0, 0], U, 0.1, noise=Additive.diag([0.1, 0.1, 0.1]), n=7, seed=2,
+                    out=out)
+    assert res is out
+    np.testing.assert_array_equal(out, ref)
+    with pytest.raises(ValueError, match=r"out: expected .* shape \(7, 6, 3\)"):
+        m.rollout([0, 0, 0], U, 0.1, n=7, out=np.empty((7, 5, 3)))
+    ro = np.empty((7, 6, 3))
+    ro.setflags(write=False)
+    with pytest.raises(ValueError, match="out: the array is read-only"):
+        m.rollout([0, 0, 0], U, 0.1, n=7, out=ro)
+    # No steps: the initial states only; no particles: an empty batch.
+    assert m.rollout([1, 2, 3], np.zeros((0, 2)), 0.1, n=2).tolist() == [[[1, 2, 3]]] * 2
+    assert m.rollout([1, 2, 3], U, 0.1, n=0).shape == (0, 6, 3)

@@ -51,6 +51,7 @@ class Model:
         n: int | None = None,
         seed: int = 0,
         first_particle: int = 0,
+        out: _F | None = None,
     ) -> _F: ...
 
 def model_kinds() -> list[str]: ...

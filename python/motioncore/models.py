@@ -114,6 +114,7 @@ class MotionModel(_core.Model):
         seed: int | None = None,
         *,
         progress: bool = False,
+        out: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
         """Propagate particles for ``T`` steps in one Rust call (parallel, GIL released).
 
@@ -124,7 +125,9 @@ class MotionModel(_core.Model):
         - ``seed``: the run's seed (random if None); particle ``i`` draws from its own
           stream seeded by ``(seed, i)``, so results do not depend on the thread count;
         - ``progress``: show a progress bar on stderr (the run is then split into chunks,
-          which gives the same numbers).
+          which gives the same numbers);
+        - ``out``: an existing C-contiguous float64 array of the result's shape to write into
+          (no allocation; it is returned).
 
         Returns ``(N, T+1, nx)`` (or ``(T+1, nx)``), starting with ``x0``.
         """
@@ -137,8 +140,14 @@ class MotionModel(_core.Model):
                               or n < 0):
             raise ValueError(f"n: expected a non-negative integer, got {n!r}")
         if not progress:
-            return self._rollout(x0, U, dt, add, dist, n, int(seed))
-        return _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed))
+            return self._rollout(x0, U, dt, add, dist, n, int(seed), 0, out)
+        res = _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed))
+        if out is not None:
+            if out.shape != res.shape:
+                raise ValueError(f"out: expected shape {res.shape}, got {out.shape}")
+            out[...] = res
+            return out
+        return res
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_rebuild, (type(self), self._config, self.integrator))

@@ -8,7 +8,7 @@ use crate::model::Model;
 use crate::models::*;
 use crate::noise::Gaussian;
 use crate::rollout::{jacobians_batch, rhs_batch, rollout, step_batch, RolloutArgs, Rows};
-use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -390,7 +390,7 @@ impl PyModel {
     }
 
     /// Roll out particles; the public, documented wrapper is `rollout` in Python.
-    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=0, first_particle=0))]
+    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=0, first_particle=0, out=None))]
     #[allow(clippy::too_many_arguments)]
     fn _rollout<'py>(
         &self,
@@ -403,6 +403,7 @@ impl PyModel {
         n: Option<usize>,
         seed: u64,
         first_particle: u64,
+        out: Option<Bound<'py, PyArrayDyn<f64>>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nx, nu, ne) = self.dims();
         let dt = positive_dt(dt)?;
@@ -445,8 +446,23 @@ impl PyModel {
         } else {
             vec![n, t + 1, nx]
         };
-        let out = new_array(py, &shape);
-        let o = slice_mut(&out);
+        let out = match out {
+            Some(a) => {
+                if a.shape() != &shape[..] || !a.is_c_contiguous() {
+                    return Err(PyValueError::new_err(format!(
+                        "out: expected a writeable C-contiguous float64 array of shape {}, got shape {}",
+                        super::convert::shape_str(&shape),
+                        super::convert::shape_str(a.shape())
+                    )));
+                }
+                a
+            }
+            None => new_array(py, &shape),
+        };
+        let mut guard = out.try_readwrite().map_err(|_| {
+            PyValueError::new_err("out: the array is read-only or borrowed elsewhere")
+        })?;
+        let o = guard.as_slice_mut()?;
         let args = RolloutArgs {
             x0: x0rows,
             inputs: urows,
@@ -461,6 +477,7 @@ impl PyModel {
         let integ = self.integrator;
         let model = &self.model;
         detached(py, || with_model!(model, m => rollout(m, integ, &args, o)))?;
+        drop(guard);
         Ok(out)
     }
 
