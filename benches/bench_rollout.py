@@ -17,9 +17,8 @@ import argparse
 import os
 import time
 
-import numpy as np
-
 import motioncore.models as mm
+import numpy as np
 from motioncore.noise import Additive, Disturbance
 
 
