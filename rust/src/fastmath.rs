@@ -8,11 +8,15 @@
 //! Outside `|x| < 1e5` (and for non-finite input) it falls back to the standard library.
 //! Measured error against libm: below `4e-16` absolute over `|x| < 1e5` (tested).
 
-/// `pi/2` split in three parts; the first two have trailing zero bits, so `k * P1` and
-/// `k * P2` are exact for `|k| < 2^20`.
-const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
-const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
-const P3: f64 = f64::from_bits(0x3BA3_198A_2E03_7073);
+/// Constants of the argument reduction, shared with [`crate::lanes`].
+pub(crate) mod consts {
+    /// `pi/2` split in three parts; the first two have trailing zero bits, so `k * P1` and
+    /// `k * P2` are exact for `|k| < 2^20`.
+    pub const P1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
+    pub const P2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
+    pub const P3: f64 = f64::from_bits(0x3BA3_198A_2E03_7073);
+}
+use consts::*;
 
 /// `1/n!` for the series.
 const S3: f64 = -1.0 / 6.0;
@@ -39,6 +43,18 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
     let k = (x * std::f64::consts::FRAC_2_PI).round();
     let r = ((x - k * P1) - k * P2) - k * P3;
+    let (s, c) = kernel(r);
+    match (k as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+/// The two series on the reduced argument `|r| <= pi/4`.
+#[inline(always)]
+pub(crate) fn kernel(r: f64) -> (f64, f64) {
     let r2 = r * r;
     let ps = S13 + r2 * S15;
     let ps = S11 + r2 * ps;
@@ -55,12 +71,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let pc = C4 + r2 * pc;
     let pc = C2 + r2 * pc;
     let c = 1.0 + r2 * pc;
-    match (k as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    (s, c)
 }
 
 #[cfg(test)]

@@ -21,6 +21,7 @@ pub mod error;
 pub mod fastmath;
 pub mod integrate;
 pub mod jacobian;
+pub mod lanes;
 pub mod model;
 pub mod models;
 pub mod noise;

@@ -16,6 +16,7 @@
 
 use crate::error::Result;
 use crate::integrate::Integrator;
+use crate::lanes::{F64x8, LANES};
 use crate::scalar::Real;
 
 /// A motion model. Implementors write [`Model::rhs`] (and, where they have one,
@@ -67,7 +68,91 @@ pub trait Model: Send + Sync {
     fn check_input(&self, _u: &[f64]) -> Result<()> {
         Ok(())
     }
+
+    /// The model's equations are branch-free and written once over
+    /// [`crate::scalar::Arith`], so rollouts evaluate them on 8 particles at a time
+    /// ([`Model::rhs_lanes`], [`Model::perturb_lanes`]; see [`simd_equations`]).
+    const SIMD: bool = false;
+
+    /// [`Model::rhs`] on 8 particles at once. The default evaluates lane by lane in
+    /// `f64`; models with `SIMD = true` override it with the same equations on lanes.
+    fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], xdot: &mut [F64x8]) {
+        let (mut xl, mut ul, mut el) = (vec![0.0; x.len()], vec![0.0; u.len()], vec![0.0; e.len()]);
+        let mut o = vec![0.0; x.len()];
+        for l in 0..LANES {
+            lane(x, l, &mut xl);
+            lane(u, l, &mut ul);
+            lane(e, l, &mut el);
+            self.rhs(&xl, &ul, &el, &mut o);
+            for (d, v) in xdot.iter_mut().zip(&o) {
+                d.0[l] = *v;
+            }
+        }
+    }
+
+    /// [`Model::perturb`] on 8 particles at once (default: lane by lane in `f64`).
+    fn perturb_lanes(&self, x: &mut [F64x8], u: &mut [F64x8], e: &[F64x8]) {
+        let (mut xl, mut ul, mut el) = (vec![0.0; x.len()], vec![0.0; u.len()], vec![0.0; e.len()]);
+        for l in 0..LANES {
+            lane(x, l, &mut xl);
+            lane(u, l, &mut ul);
+            lane(e, l, &mut el);
+            self.perturb(&mut xl, &mut ul, &el);
+            for (d, v) in x.iter_mut().zip(&xl) {
+                d.0[l] = *v;
+            }
+            for (d, v) in u.iter_mut().zip(&ul) {
+                d.0[l] = *v;
+            }
+        }
+    }
 }
+
+fn lane(v: &[F64x8], l: usize, out: &mut [f64]) {
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = x.0[l];
+    }
+}
+
+/// Implements [`Model::rhs`], [`Model::perturb`], their lane versions and `SIMD = true`
+/// from two methods of the model written once over [`crate::scalar::Arith`]:
+/// `fn $rhs<T: Arith>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T])` and
+/// `fn $perturb<T: Arith>(&self, x: &mut [T], u: &mut [T], e: &[T])`.
+/// Use it inside the `impl Model for ...` block.
+#[macro_export]
+macro_rules! simd_equations {
+    ($rhs:ident, $perturb:ident) => {
+        const SIMD: bool = true;
+        #[inline(always)]
+        fn rhs<T: $crate::scalar::Real>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T]) {
+            self.$rhs(x, u, e, xdot)
+        }
+        #[inline(always)]
+        fn perturb<T: $crate::scalar::Real>(&self, x: &mut [T], u: &mut [T], e: &[T]) {
+            self.$perturb(x, u, e)
+        }
+        #[inline(always)]
+        fn rhs_lanes(
+            &self,
+            x: &[$crate::lanes::F64x8],
+            u: &[$crate::lanes::F64x8],
+            e: &[$crate::lanes::F64x8],
+            xdot: &mut [$crate::lanes::F64x8],
+        ) {
+            self.$rhs(x, u, e, xdot)
+        }
+        #[inline(always)]
+        fn perturb_lanes(
+            &self,
+            x: &mut [$crate::lanes::F64x8],
+            u: &mut [$crate::lanes::F64x8],
+            e: &[$crate::lanes::F64x8],
+        ) {
+            self.$perturb(x, u, e)
+        }
+    };
+}
+pub use simd_equations;
 
 /// Length of the scratch space that [`step`] needs for a model with `nx` states and
 /// `nu` inputs.
@@ -103,4 +188,35 @@ pub fn step<M: Model + ?Sized, T: Real>(
         return;
     }
     integrator.integrate(model, xp, up, e, dt, out, scratch);
+}
+
+/// [`step`] on 8 particles at once (the lane version of the model's equations).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn step_lanes<M: Model + ?Sized>(
+    model: &M,
+    integrator: Integrator,
+    x: &[F64x8],
+    u: &[F64x8],
+    e: &[F64x8],
+    dt: f64,
+    out: &mut [F64x8],
+    ws: &mut [F64x8],
+) {
+    let nx = model.nx();
+    let nu = model.nu();
+    let (xp, rest) = ws.split_at_mut(nx);
+    let (up, scratch) = rest.split_at_mut(nu);
+    xp.copy_from_slice(x);
+    up.copy_from_slice(u);
+    model.perturb_lanes(xp, up, e);
+    let f = |x: &[F64x8], k: &mut [F64x8]| model.rhs_lanes(x, up, e, k);
+    integrator.integrate_with(
+        f,
+        model.velocity_states(),
+        xp,
+        F64x8::splat(dt),
+        out,
+        scratch,
+    );
 }

@@ -8,6 +8,7 @@
 //! [`crate::rollout::RolloutArgs::first_particle`]).
 
 use crate::error::{Error, Result};
+use crate::lanes::{F64x8, LaneRng};
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -24,23 +25,37 @@ fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The generator of particle `index` in a run seeded with `seed`: xoshiro256++ whose
-/// 256-bit state is built by SplitMix64 from the pair `(seed, index)`.
+/// The 256-bit state of particle `index`'s generator in a run seeded with `seed`, built
+/// by SplitMix64 from the pair `(seed, index)`.
 #[inline]
-pub fn particle_rng(seed: u64, index: u64) -> ParticleRng {
+pub fn particle_state(seed: u64, index: u64) -> [u64; 4] {
     let a = splitmix64(seed);
     let b = splitmix64(a ^ splitmix64(index.wrapping_add(0x6A09_E667_F3BC_C909)));
-    let words = [
+    [
         splitmix64(a.wrapping_add(1)),
         splitmix64(b.wrapping_add(2)),
         splitmix64(a ^ b.rotate_left(17)),
         splitmix64(b.wrapping_add(index).wrapping_add(3)) | 1,
-    ];
+    ]
+}
+
+/// The generator of particle `index` in a run seeded with `seed`: xoshiro256++ from
+/// [`particle_state`].
+#[inline]
+pub fn particle_rng(seed: u64, index: u64) -> ParticleRng {
+    let words = particle_state(seed, index);
     let mut bytes = [0u8; 32];
     for (k, w) in words.iter().enumerate() {
         bytes[8 * k..8 * k + 8].copy_from_slice(&w.to_le_bytes());
     }
     Xoshiro256PlusPlus::from_seed(bytes)
+}
+
+/// The generators of 8 consecutive particles `first..first+8`, side by side.
+pub fn lane_rng(seed: u64, first: u64) -> LaneRng {
+    LaneRng::from_states(std::array::from_fn(|l| {
+        particle_state(seed, first + l as u64)
+    }))
 }
 
 /// Layers of the ziggurat.
@@ -244,6 +259,38 @@ impl Gaussian {
             }
             out[i] += acc;
         }
+    }
+
+    /// Add one draw of `N(0, C)` to each of 8 lanes of `out` (length `dim`), with `z`
+    /// (length `dim`) as scratch.
+    #[inline(always)]
+    pub fn add_sample_lanes(&self, rng: &mut LaneRng, z: &mut [F64x8], out: &mut [F64x8]) {
+        let d = self.dim;
+        if self.diagonal {
+            for i in 0..d {
+                out[i] += F64x8::splat(self.factor[i * d + i]) * rng.normal();
+            }
+            return;
+        }
+        for zi in z.iter_mut().take(d) {
+            *zi = rng.normal();
+        }
+        for i in 0..d {
+            let mut acc = F64x8::splat(0.0);
+            for j in 0..d {
+                acc += F64x8::splat(self.factor[i * d + j]) * z[j];
+            }
+            out[i] += acc;
+        }
+    }
+
+    /// Write one draw of `N(0, C)` into each of 8 lanes of `out`.
+    #[inline(always)]
+    pub fn sample_lanes(&self, rng: &mut LaneRng, z: &mut [F64x8], out: &mut [F64x8]) {
+        for o in out.iter_mut().take(self.dim) {
+            *o = F64x8::splat(0.0);
+        }
+        self.add_sample_lanes(rng, z, out);
     }
 
     /// Write one draw of `N(0, C)` into `out`.

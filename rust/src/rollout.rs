@@ -9,8 +9,9 @@
 use crate::error::{check_finite, check_positive, Error, Result};
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
-use crate::model::{step, workspace_len, Model};
-use crate::noise::{particle_rng, Gaussian, ParticleRng};
+use crate::lanes::{F64x8, LANES};
+use crate::model::{step, step_lanes, workspace_len, Model};
+use crate::noise::{lane_rng, particle_rng, Gaussian, ParticleRng};
 use crate::scalar::Dual8;
 use rayon::prelude::*;
 
@@ -153,6 +154,36 @@ pub fn rollout<M: Model>(
     if n == 0 || nx == 0 {
         return Ok(());
     }
+    if M::SIMD {
+        rollout_lanes(model, integrator, args, out);
+    } else {
+        rollout_scalar(model, integrator, args, out);
+    }
+    if let Some(i) = out
+        .chunks(block)
+        .position(|traj| !traj[block - nx..].iter().all(|v| v.is_finite()))
+    {
+        return Err(Error::NonFinite {
+            arg: "rollout".into(),
+            got: format!(
+                "the trajectory of particle {} became non-finite (the model diverged or reached a singularity; try a smaller dt)",
+                args.first_particle + i as u64
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The scalar kernel: blocks of [`BLOCK`] particles, step-major within a block.
+fn rollout_scalar<M: Model>(
+    model: &M,
+    integrator: Integrator,
+    args: &RolloutArgs,
+    out: &mut [f64],
+) {
+    let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
+    let (n, t) = (args.n, args.steps);
+    let block = (t + 1) * nx;
     let dt = args.dt;
     let wlen = workspace_len(nx, nu);
     // Particles are advanced a block at a time, step-major within the block: the steps
@@ -202,19 +233,81 @@ pub fn rollout<M: Model>(
             .with_min_len(4)
             .for_each_init(init, run);
     }
-    if let Some(i) = out
-        .chunks(block)
-        .position(|traj| !traj[block - nx..].iter().all(|v| v.is_finite()))
-    {
-        return Err(Error::NonFinite {
-            arg: "rollout".into(),
-            got: format!(
-                "the trajectory of particle {} became non-finite (the model diverged or reached a singularity; try a smaller dt)",
-                args.first_particle + i as u64
-            ),
-        });
+}
+
+/// The lane kernel for models with [`Model::SIMD`]: 8 particles at a time in
+/// structure-of-arrays form, so the model equations, the normal draws (Box–Muller on 8
+/// xoshiro256++ streams) and the noise arithmetic are vector instructions. Particle `i`
+/// still draws from its own stream seeded by `(seed, i)`: results do not depend on the
+/// grouping into lanes, chunks or threads.
+fn rollout_lanes<M: Model>(model: &M, integrator: Integrator, args: &RolloutArgs, out: &mut [f64]) {
+    let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
+    let (n, t) = (args.n, args.steps);
+    let block = (t + 1) * nx;
+    let dt = args.dt;
+    let wlen = workspace_len(nx, nu);
+    let zero = F64x8::splat(0.0);
+    let scratch = || vec![zero; wlen + 2 * nx + nu + ne + nx.max(ne).max(1)];
+    let run = |ws: &mut Vec<F64x8>, (c, chunk): (usize, &mut [f64])| {
+        let np = chunk.len() / block;
+        let first = c * LANES;
+        let (wstep, rest) = ws.split_at_mut(wlen);
+        let (xs, rest) = rest.split_at_mut(nx);
+        let (xn, rest) = rest.split_at_mut(nx);
+        let (us, rest) = rest.split_at_mut(nu);
+        let (es, z) = rest.split_at_mut(ne);
+        let mut rng = lane_rng(args.seed, args.first_particle + first as u64);
+        // Lanes beyond the last particle repeat it (and are not written out).
+        let p_of = |l: usize| first + l.min(np - 1);
+        for (i, x) in xs.iter_mut().enumerate() {
+            *x = F64x8(std::array::from_fn(|l| args.x0.row(p_of(l), nx)[i]));
+        }
+        for p in 0..np {
+            chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
+        }
+        es.fill(zero);
+        for k in 0..t {
+            match args.inputs {
+                Rows::Shared(u) => {
+                    for (j, v) in us.iter_mut().enumerate() {
+                        *v = F64x8::splat(u[k * nu + j]);
+                    }
+                }
+                Rows::PerParticle(_) => {
+                    for (j, v) in us.iter_mut().enumerate() {
+                        *v = F64x8(std::array::from_fn(|l| {
+                            args.inputs.row(p_of(l), t * nu)[k * nu + j]
+                        }));
+                    }
+                }
+            }
+            if let Some(g) = args.disturbance {
+                g.sample_lanes(&mut rng, z, es);
+            }
+            step_lanes(model, integrator, xs, us, es, dt, xn, wstep);
+            if let Some(g) = args.additive {
+                g.add_sample_lanes(&mut rng, z, xn);
+            }
+            for p in 0..np {
+                let row = &mut chunk[p * block + (k + 1) * nx..p * block + (k + 2) * nx];
+                for (i, r) in row.iter_mut().enumerate() {
+                    *r = xn[i].0[p];
+                }
+            }
+            xs.copy_from_slice(xn);
+        }
+    };
+    if n * (t + 1) < PAR_MIN {
+        let mut ws = scratch();
+        out.chunks_mut(LANES * block)
+            .enumerate()
+            .for_each(|p| run(&mut ws, p));
+    } else {
+        out.par_chunks_mut(LANES * block)
+            .enumerate()
+            .with_min_len(2)
+            .for_each_init(scratch, run);
     }
-    Ok(())
 }
 
 fn rename(e: Error, arg: &str) -> Error {
@@ -620,5 +713,90 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("non-finite"), "{e}");
+    }
+}
+
+#[cfg(test)]
+mod lane_tests {
+    use super::*;
+    use crate::models::{BicycleSteered, Drive, Mecanum, Omni3, Pendulum, Unicycle};
+    use rand::Rng;
+
+    fn noiseless_matches_steps<M: Model>(m: &M, x0: &[f64], u: &[f64], integ: Integrator) {
+        let (n, t, nx) = (13, 30, m.nx());
+        let inputs: Vec<f64> = (0..n * t)
+            .flat_map(|k| u.iter().map(move |v| v * (1.0 + 0.01 * (k % 7) as f64)))
+            .collect();
+        let x0s: Vec<f64> = (0..n)
+            .flat_map(|p| x0.iter().map(move |v| v + 0.1 * p as f64))
+            .collect();
+        let args = RolloutArgs {
+            x0: Rows::PerParticle(&x0s),
+            inputs: Rows::PerParticle(&inputs),
+            n,
+            steps: t,
+            dt: 0.05,
+            additive: None,
+            disturbance: None,
+            seed: 0,
+            first_particle: 0,
+        };
+        let mut out = vec![0.0; n * (t + 1) * nx];
+        rollout(m, integ, &args, &mut out).unwrap();
+        let e = vec![0.0; m.ne()];
+        for p in 0..n {
+            let mut x = x0s[p * nx..(p + 1) * nx].to_vec();
+            for k in 0..t {
+                let uk = &inputs[(p * t + k) * m.nu()..(p * t + k + 1) * m.nu()];
+                x = crate::testing::step_f64(m, integ, &x, uk, &e, 0.05);
+                let got = &out[(p * (t + 1) + k + 1) * nx..(p * (t + 1) + k + 2) * nx];
+                assert_eq!(got, &x[..], "{} {integ:?} particle {p} step {k}", m.name());
+            }
+        }
+    }
+
+    #[test]
+    fn lane_kernel_is_bitwise_the_scalar_step() {
+        for (_, integ) in Integrator::ALL {
+            noiseless_matches_steps(&Unicycle, &[0.1, 0.2, 0.3], &[1.0, 0.4], integ);
+            noiseless_matches_steps(
+                &Pendulum::new(1.0, 0.5, 9.81, 0.1).unwrap(),
+                &[0.5, 0.0],
+                &[0.2],
+                integ,
+            );
+            noiseless_matches_steps(
+                &BicycleSteered::new(2.0, Drive::Front).unwrap(),
+                &[0.0, 0.0, 0.2, 0.1],
+                &[1.0, 0.1],
+                integ,
+            );
+            noiseless_matches_steps(
+                &Omni3::new(0.05, 0.2, Omni3::DEFAULT_ANGLES).unwrap(),
+                &[0.0, 0.0, 0.2],
+                &[1.0, 2.0, 3.0],
+                integ,
+            );
+            noiseless_matches_steps(
+                &Mecanum::new(0.05, 0.2, 0.1).unwrap(),
+                &[0.0, 0.0, 0.2],
+                &[1.0, 2.0, 3.0, 4.0],
+                integ,
+            );
+        }
+    }
+
+    #[test]
+    fn lane_streams_are_the_particle_streams() {
+        let mut lanes = lane_rng(77, 1000);
+        let mut scalar: Vec<ParticleRng> = (0..LANES)
+            .map(|l| particle_rng(77, 1000 + l as u64))
+            .collect();
+        for _ in 0..100 {
+            let v = lanes.next_u64();
+            for l in 0..LANES {
+                assert_eq!(v[l], scalar[l].next_u64());
+            }
+        }
     }
 }

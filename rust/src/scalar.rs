@@ -55,3 +55,69 @@ impl<const N: usize> Real for DualSVec64<N> {
         self.re
     }
 }
+
+/// The arithmetic that model equations use: field operations, constants and a few
+/// elementary functions. Implemented by every [`Real`] (`f64`, dual numbers) and by the
+/// 8-lane [`crate::lanes::F64x8`], so that equations written once over `Arith` run on one
+/// particle, on its derivatives, or on 8 particles at once.
+pub trait Arith:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::AddAssign
+    + std::ops::SubAssign
+    + std::ops::MulAssign
+{
+    /// A constant.
+    fn c(v: f64) -> Self;
+    /// `(sin x, cos x)`.
+    fn sincos(self) -> (Self, Self);
+    /// `tan x`.
+    fn tan(self) -> Self;
+    /// `sqrt x`.
+    fn sqrt(self) -> Self;
+    /// `exp x`.
+    fn exp(self) -> Self;
+    /// `atan2(self, x)`.
+    fn atan2(self, x: Self) -> Self;
+    /// `sin x`.
+    #[inline(always)]
+    fn sin(self) -> Self {
+        self.sincos().0
+    }
+    /// `cos x`.
+    #[inline(always)]
+    fn cos(self) -> Self {
+        self.sincos().1
+    }
+}
+
+impl<T: Real> Arith for T {
+    #[inline(always)]
+    fn c(v: f64) -> Self {
+        <T as Real>::c(v)
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        <T as Real>::sincos(self)
+    }
+    #[inline(always)]
+    fn tan(self) -> Self {
+        nalgebra::ComplexField::tan(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        nalgebra::ComplexField::sqrt(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        nalgebra::ComplexField::exp(self)
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        nalgebra::RealField::atan2(self, x)
+    }
+}

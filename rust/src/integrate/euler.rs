@@ -2,22 +2,19 @@
 //! discretization of note 000 ("Linear AUV": derivatives replaced by finite differences,
 //! right-hand side held at the previous values).
 
-use crate::model::Model;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
-/// One explicit Euler step.
-#[inline]
-pub fn step<M: Model + ?Sized, T: Real>(
-    model: &M,
+/// One explicit Euler step of `xdot = f(x)` (`f` writes `xdot` into its second argument).
+#[inline(always)]
+pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
+    mut f: F,
     x: &[T],
-    u: &[T],
-    e: &[T],
     dt: T,
     out: &mut [T],
     scratch: &mut [T],
 ) {
     let k = &mut scratch[..x.len()];
-    model.rhs(x, u, e, k);
+    f(x, k);
     for i in 0..x.len() {
         out[i] = x[i] + k[i] * dt;
     }

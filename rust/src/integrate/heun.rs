@@ -1,16 +1,13 @@
 //! Heun's method (explicit trapezoid rule), second order:
 //! `k1 = f(x)`, `k2 = f(x + k1 dt)`, `x_t = x + (k1 + k2) dt / 2`.
 
-use crate::model::Model;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
-/// One Heun step.
-#[inline]
-pub fn step<M: Model + ?Sized, T: Real>(
-    model: &M,
+/// One Heun step of `xdot = f(x)`.
+#[inline(always)]
+pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
+    mut f: F,
     x: &[T],
-    u: &[T],
-    e: &[T],
     dt: T,
     out: &mut [T],
     scratch: &mut [T],
@@ -19,11 +16,11 @@ pub fn step<M: Model + ?Sized, T: Real>(
     let (k1, rest) = scratch.split_at_mut(n);
     let (k2, rest) = rest.split_at_mut(n);
     let xt = &mut rest[..n];
-    model.rhs(x, u, e, k1);
+    f(x, k1);
     for i in 0..n {
         xt[i] = x[i] + k1[i] * dt;
     }
-    model.rhs(xt, u, e, k2);
+    f(xt, k2);
     let half = T::c(0.5) * dt;
     for i in 0..n {
         out[i] = x[i] + (k1[i] + k2[i]) * half;

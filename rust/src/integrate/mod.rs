@@ -10,7 +10,7 @@ pub mod semi_implicit;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::scalar::Real;
+use crate::scalar::{Arith, Real};
 
 /// A fixed-step integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -60,7 +60,7 @@ impl Integrator {
         Self::ALL.iter().find(|(_, i)| *i == self).unwrap().0
     }
 
-    /// Integrate one step from `x` into `out`; `scratch` holds at least
+    /// Integrate one step of a model from `x` into `out`; `scratch` holds at least
     /// `SCRATCH * nx` elements.
     #[inline]
     #[allow(clippy::too_many_arguments)]
@@ -74,11 +74,28 @@ impl Integrator {
         out: &mut [T],
         scratch: &mut [T],
     ) {
+        let f = |x: &[T], k: &mut [T]| model.rhs(x, u, e, k);
+        self.integrate_with(f, model.velocity_states(), x, dt, out, scratch);
+    }
+
+    /// Integrate one step of `xdot = f(x)` (`f` writes `xdot` into its second argument),
+    /// for any scalar of the model equations (`f64`, duals, 8 lanes); `vel` lists the
+    /// velocity states (for semi-implicit Euler).
+    #[inline(always)]
+    pub fn integrate_with<T: Arith, F: FnMut(&[T], &mut [T])>(
+        self,
+        f: F,
+        vel: &[usize],
+        x: &[T],
+        dt: T,
+        out: &mut [T],
+        scratch: &mut [T],
+    ) {
         match self {
-            Integrator::Euler => euler::step(model, x, u, e, dt, out, scratch),
-            Integrator::SemiImplicitEuler => semi_implicit::step(model, x, u, e, dt, out, scratch),
-            Integrator::Heun => heun::step(model, x, u, e, dt, out, scratch),
-            Integrator::Rk4 => rk4::step(model, x, u, e, dt, out, scratch),
+            Integrator::Euler => euler::step(f, x, dt, out, scratch),
+            Integrator::SemiImplicitEuler => semi_implicit::step(f, vel, x, dt, out, scratch),
+            Integrator::Heun => heun::step(f, x, dt, out, scratch),
+            Integrator::Rk4 => rk4::step(f, x, dt, out, scratch),
         }
     }
 }

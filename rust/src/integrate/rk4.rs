@@ -1,16 +1,13 @@
 //! The classic fourth-order Runge–Kutta method:
 //! `x_t = x + dt/6 (k1 + 2 k2 + 2 k3 + k4)`.
 
-use crate::model::Model;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
-/// One RK4 step.
-#[inline]
-pub fn step<M: Model + ?Sized, T: Real>(
-    model: &M,
+/// One RK4 step of `xdot = f(x)`.
+#[inline(always)]
+pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
+    mut f: F,
     x: &[T],
-    u: &[T],
-    e: &[T],
     dt: T,
     out: &mut [T],
     scratch: &mut [T],
@@ -22,19 +19,19 @@ pub fn step<M: Model + ?Sized, T: Real>(
     let (k4, rest) = rest.split_at_mut(n);
     let xt = &mut rest[..n];
     let half = T::c(0.5) * dt;
-    model.rhs(x, u, e, k1);
+    f(x, k1);
     for i in 0..n {
         xt[i] = x[i] + k1[i] * half;
     }
-    model.rhs(xt, u, e, k2);
+    f(xt, k2);
     for i in 0..n {
         xt[i] = x[i] + k2[i] * half;
     }
-    model.rhs(xt, u, e, k3);
+    f(xt, k3);
     for i in 0..n {
         xt[i] = x[i] + k3[i] * dt;
     }
-    model.rhs(xt, u, e, k4);
+    f(xt, k4);
     let sixth = dt / T::c(6.0);
     for i in 0..n {
         out[i] = x[i] + (k1[i] + (k2[i] + k3[i]) * T::c(2.0) + k4[i]) * sixth;

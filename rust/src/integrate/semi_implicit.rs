@@ -1,20 +1,18 @@
 //! Semi-implicit (symplectic) Euler.
 //!
-//! The states listed by [`Model::velocity_states`] are advanced first,
+//! The states listed by [`crate::Model::velocity_states`] are advanced first,
 //! `v_t = v_{t-1} + f_v(x_{t-1}) dt`; the others are then advanced from the right-hand
 //! side evaluated with the updated velocities, `q_t = q_{t-1} + f_q(q_{t-1}, v_t) dt`.
 //! For a model without velocity states this is explicit Euler.
 
-use crate::model::Model;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
-/// One semi-implicit Euler step.
-#[inline]
-pub fn step<M: Model + ?Sized, T: Real>(
-    model: &M,
+/// One semi-implicit Euler step of `xdot = f(x)` with velocity states `vel`.
+#[inline(always)]
+pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
+    mut f: F,
+    vel: &[usize],
     x: &[T],
-    u: &[T],
-    e: &[T],
     dt: T,
     out: &mut [T],
     scratch: &mut [T],
@@ -22,8 +20,7 @@ pub fn step<M: Model + ?Sized, T: Real>(
     let n = x.len();
     let (k, rest) = scratch.split_at_mut(n);
     let x1 = &mut rest[..n];
-    model.rhs(x, u, e, k);
-    let vel = model.velocity_states();
+    f(x, k);
     if vel.is_empty() {
         for i in 0..n {
             out[i] = x[i] + k[i] * dt;
@@ -34,7 +31,7 @@ pub fn step<M: Model + ?Sized, T: Real>(
     for &i in vel {
         x1[i] = x[i] + k[i] * dt;
     }
-    model.rhs(x1, u, e, k);
+    f(x1, k);
     for i in 0..n {
         out[i] = if vel.contains(&i) {
             x1[i]

@@ -9,7 +9,7 @@
 use crate::error::{check_positive, Error, Result};
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
 /// A point-mass pendulum.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,6 +56,19 @@ impl Pendulum {
     }
 }
 
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl Pendulum {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T]) {
+        let ml2 = T::c(self.mass * self.length * self.length);
+        xdot[0] = x[1];
+        xdot[1] = (u[0] + e[0] - T::c(self.damping) * x[1]) / ml2
+            - T::c(self.gravity / self.length) * x[0].sin();
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, _x: &mut [T], _u: &mut [T], _e: &[T]) {}
+}
+
 impl Model for Pendulum {
     fn name(&self) -> &'static str {
         "pendulum"
@@ -78,16 +91,11 @@ impl Model for Pendulum {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_T"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T]) {
-        let ml2 = T::c(self.mass * self.length * self.length);
-        xdot[0] = x[1];
-        xdot[1] = (u[0] + e[0] - T::c(self.damping) * x[1]) / ml2
-            - T::c(self.gravity / self.length) * x[0].sin();
-    }
+
     fn velocity_states(&self) -> &[usize] {
         &[1]
     }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 #[cfg(test)]

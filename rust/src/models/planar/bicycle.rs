@@ -13,7 +13,7 @@
 use crate::error::{check_positive, Error, Result};
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
 /// Kinematic bicycle with wheelbase `L`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,6 +32,22 @@ impl Bicycle {
     pub fn new(wheelbase: f64) -> Result<Self> {
         check_positive("wheelbase", wheelbase)?;
         Ok(Self { wheelbase })
+    }
+}
+
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl Bicycle {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (s, c) = x[2].sincos();
+        xdot[0] = u[0] * c;
+        xdot[1] = u[0] * s;
+        xdot[2] = u[0] * u[1].tan() / T::c(self.wheelbase);
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        u[1] += e[1];
     }
 }
 
@@ -57,18 +73,7 @@ impl Model for Bicycle {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_v", "e_delta"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let (s, c) = x[2].sincos();
-        xdot[0] = u[0] * c;
-        xdot[1] = u[0] * s;
-        xdot[2] = u[0] * u[1].tan() / T::c(self.wheelbase);
-    }
-    #[inline(always)]
-    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
-        u[0] += e[0];
-        u[1] += e[1];
-    }
+
     fn check_input(&self, u: &[f64]) -> Result<()> {
         if u[1].abs() >= 0.5 * std::f64::consts::PI - 1e-9 {
             return Err(Error::invalid(
@@ -81,6 +86,7 @@ impl Model for Bicycle {
         }
         Ok(())
     }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@
 use crate::error::{check_positive, Error, Result};
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
 /// Which wheel drives the bicycle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,6 +62,34 @@ impl BicycleSteered {
     }
 }
 
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl BicycleSteered {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (s, c) = x[2].sincos();
+        let l = T::c(self.wheelbase);
+        match self.drive {
+            Drive::Front => {
+                let (sp, cp) = x[3].sincos();
+                xdot[0] = u[0] * c * cp;
+                xdot[1] = u[0] * s * cp;
+                xdot[2] = u[0] * sp / l;
+            }
+            Drive::Rear => {
+                xdot[0] = u[0] * c;
+                xdot[1] = u[0] * s;
+                xdot[2] = u[0] * x[3].tan() / l;
+            }
+        }
+        xdot[3] = u[1];
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        u[1] += e[1];
+    }
+}
+
 impl Model for BicycleSteered {
     fn name(&self) -> &'static str {
         "bicycle_steered"
@@ -84,30 +112,7 @@ impl Model for BicycleSteered {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_v", "e_w"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let (s, c) = x[2].sincos();
-        let l = T::c(self.wheelbase);
-        match self.drive {
-            Drive::Front => {
-                let (sp, cp) = x[3].sincos();
-                xdot[0] = u[0] * c * cp;
-                xdot[1] = u[0] * s * cp;
-                xdot[2] = u[0] * sp / l;
-            }
-            Drive::Rear => {
-                xdot[0] = u[0] * c;
-                xdot[1] = u[0] * s;
-                xdot[2] = u[0] * x[3].tan() / l;
-            }
-        }
-        xdot[3] = u[1];
-    }
-    #[inline(always)]
-    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
-        u[0] += e[0];
-        u[1] += e[1];
-    }
+
     fn check_state(&self, x: &[f64]) -> Result<()> {
         if self.drive == Drive::Rear && x[3].abs() >= 0.5 * std::f64::consts::PI - 1e-9 {
             return Err(Error::invalid(
@@ -120,6 +125,7 @@ impl Model for BicycleSteered {
         }
         Ok(())
     }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 #[cfg(test)]

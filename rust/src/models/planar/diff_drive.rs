@@ -13,7 +13,7 @@
 use crate::error::{check_positive, Result};
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
 /// Differential-drive robot with wheel radius `r` and half-track `l` (track `d = 2 l`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +48,7 @@ impl DiffDrive {
 
     /// Body speed and turn rate `(v, w)` from wheel speeds `(w_r, w_l)` (eq. 11.14).
     #[inline(always)]
-    pub fn body_twist<T: Real>(&self, w_r: T, w_l: T) -> (T, T) {
+    pub fn body_twist<T: Arith>(&self, w_r: T, w_l: T) -> (T, T) {
         let r = T::c(self.wheel_radius);
         let v = r * (w_r + w_l) * T::c(0.5);
         let w = r * (w_r - w_l) / T::c(2.0 * self.half_track);
@@ -60,6 +60,23 @@ impl DiffDrive {
         let r = self.wheel_radius;
         let l = self.half_track;
         ((v + w * l) / r, (v - w * l) / r)
+    }
+}
+
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl DiffDrive {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (v, w) = self.body_twist(u[0], u[1]);
+        let (s, c) = x[2].sincos();
+        xdot[0] = v * c;
+        xdot[1] = v * s;
+        xdot[2] = w;
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        u[1] += e[1];
     }
 }
 
@@ -85,19 +102,7 @@ impl Model for DiffDrive {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_r", "e_l"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let (v, w) = self.body_twist(u[0], u[1]);
-        let (s, c) = x[2].sincos();
-        xdot[0] = v * c;
-        xdot[1] = v * s;
-        xdot[2] = w;
-    }
-    #[inline(always)]
-    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
-        u[0] += e[0];
-        u[1] += e[1];
-    }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 #[cfg(test)]

@@ -8,11 +8,11 @@
 use crate::error::{check_positive, Error, Result};
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 use nalgebra::{Matrix3, Vector3};
 
 #[inline(always)]
-fn body_to_world<T: Real>(x: &[T], vx: T, vy: T, w: T, xdot: &mut [T]) {
+fn body_to_world<T: Arith>(x: &[T], vx: T, vy: T, w: T, xdot: &mut [T]) {
     let (s, c) = x[2].sincos();
     xdot[0] = vx * c - vy * s;
     xdot[1] = vx * s + vy * c;
@@ -85,9 +85,9 @@ impl Omni3 {
 
     /// Body twist `(v_x, v_y, w)` from wheel speeds.
     #[inline(always)]
-    pub fn body_twist<T: Real>(&self, u: &[T]) -> [T; 3] {
+    pub fn body_twist<T: Arith>(&self, u: &[T]) -> [T; 3] {
         let r = T::c(self.wheel_radius);
-        let mut out = [T::zero(); 3];
+        let mut out = [T::c(0.0); 3];
         for (i, o) in out.iter_mut().enumerate() {
             *o = (T::c(self.h_inv[(i, 0)]) * u[0]
                 + T::c(self.h_inv[(i, 1)]) * u[1]
@@ -95,6 +95,21 @@ impl Omni3 {
                 * r;
         }
         out
+    }
+}
+
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl Omni3 {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let [vx, vy, w] = self.body_twist(u);
+        body_to_world(x, vx, vy, w, xdot);
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        for i in 0..3 {
+            u[i] += e[i];
+        }
     }
 }
 
@@ -120,17 +135,7 @@ impl Model for Omni3 {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_1", "e_2", "e_3"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let [vx, vy, w] = self.body_twist(u);
-        body_to_world(x, vx, vy, w, xdot);
-    }
-    #[inline(always)]
-    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
-        for i in 0..3 {
-            u[i] += e[i];
-        }
-    }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 /// Four mecanum wheels with 45-degree rollers in the X arrangement, wheel order
@@ -180,7 +185,7 @@ impl Mecanum {
 
     /// Body twist `(v_x, v_y, w)` from wheel speeds `[fl, fr, rl, rr]`.
     #[inline(always)]
-    pub fn body_twist<T: Real>(&self, u: &[T]) -> [T; 3] {
+    pub fn body_twist<T: Arith>(&self, u: &[T]) -> [T; 3] {
         let q = T::c(0.25 * self.wheel_radius);
         let k = T::c(self.half_wheelbase + self.half_track);
         [
@@ -188,6 +193,21 @@ impl Mecanum {
             (-u[0] + u[1] + u[2] - u[3]) * q,
             (-u[0] + u[1] - u[2] + u[3]) * q / k,
         ]
+    }
+}
+
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl Mecanum {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let [vx, vy, w] = self.body_twist(u);
+        body_to_world(x, vx, vy, w, xdot);
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
+        for i in 0..4 {
+            u[i] += e[i];
+        }
     }
 }
 
@@ -213,17 +233,7 @@ impl Model for Mecanum {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_fl", "e_fr", "e_rl", "e_rr"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let [vx, vy, w] = self.body_twist(u);
-        body_to_world(x, vx, vy, w, xdot);
-    }
-    #[inline(always)]
-    fn perturb<T: Real>(&self, _x: &mut [T], u: &mut [T], e: &[T]) {
-        for i in 0..4 {
-            u[i] += e[i];
-        }
-    }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 #[cfg(test)]

@@ -15,7 +15,7 @@
 
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::Arith;
 
 /// The unicycle (also the kinematics of differential-drive and synchro-drive robots).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -23,6 +23,22 @@ pub struct Unicycle;
 
 /// A synchro-drive robot is kinematically a unicycle (note 001, "Unicycle").
 pub type SynchroDrive = Unicycle;
+
+/// The equations, written once over [`Arith`] (used for `f64`, duals and 8 lanes).
+impl Unicycle {
+    #[inline(always)]
+    pub(crate) fn eq_rhs<T: Arith>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
+        let (s, c) = x[2].sincos();
+        xdot[0] = u[0] * c;
+        xdot[1] = u[0] * s;
+        xdot[2] = u[1];
+    }
+    #[inline(always)]
+    pub(crate) fn eq_perturb<T: Arith>(&self, x: &mut [T], u: &mut [T], e: &[T]) {
+        u[0] += e[0];
+        x[2] += e[1];
+    }
+}
 
 impl Model for Unicycle {
     fn name(&self) -> &'static str {
@@ -46,18 +62,7 @@ impl Model for Unicycle {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_v", "e_th"])
     }
-    #[inline(always)]
-    fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], xdot: &mut [T]) {
-        let (s, c) = x[2].sincos();
-        xdot[0] = u[0] * c;
-        xdot[1] = u[0] * s;
-        xdot[2] = u[1];
-    }
-    #[inline(always)]
-    fn perturb<T: Real>(&self, x: &mut [T], u: &mut [T], e: &[T]) {
-        u[0] += e[0];
-        x[2] += e[1];
-    }
+    crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
 #[cfg(test)]

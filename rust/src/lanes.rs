@@ -1,0 +1,300 @@
+//! Eight particles at once: a plain `[f64; 8]` lane type whose element-wise loops the
+//! compiler turns into SIMD instructions, and the vectorized functions the models and
+//! the noise need (`sin_cos`, `ln`, `sqrt`), plus eight xoshiro256++ streams side by side
+//! and Box–Muller normals on them.
+//!
+//! Model equations are written once, generic over [`Arith`]; the rollout kernel
+//! evaluates them on [`F64x8`] for models that declare [`crate::Model::SIMD`], so the
+//! arithmetic and the transcendental functions of 8 particles run in one set of vector
+//! instructions. The results are bitwise those of the scalar `f64` code (same operations
+//! in the same order, no fused multiply-adds), as the tests check.
+
+use crate::scalar::Arith;
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+/// Lanes per vector.
+pub const LANES: usize = 8;
+
+/// Eight `f64` lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+pub struct F64x8(pub [f64; LANES]);
+
+impl F64x8 {
+    /// Every lane `v`.
+    #[inline(always)]
+    pub fn splat(v: f64) -> Self {
+        F64x8([v; LANES])
+    }
+    /// Apply `f` lane by lane.
+    #[inline(always)]
+    pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let mut o = self.0;
+        for v in o.iter_mut() {
+            *v = f(*v);
+        }
+        F64x8(o)
+    }
+}
+
+macro_rules! binop {
+    ($tr:ident, $f:ident, $atr:ident, $af:ident, $op:tt) => {
+        impl $tr for F64x8 {
+            type Output = F64x8;
+            #[inline(always)]
+            fn $f(self, r: F64x8) -> F64x8 {
+                let mut o = [0.0; LANES];
+                for i in 0..LANES {
+                    o[i] = self.0[i] $op r.0[i];
+                }
+                F64x8(o)
+            }
+        }
+        impl $atr for F64x8 {
+            #[inline(always)]
+            fn $af(&mut self, r: F64x8) {
+                for i in 0..LANES {
+                    self.0[i] = self.0[i] $op r.0[i];
+                }
+            }
+        }
+    };
+}
+binop!(Add, add, AddAssign, add_assign, +);
+binop!(Sub, sub, SubAssign, sub_assign, -);
+binop!(Mul, mul, MulAssign, mul_assign, *);
+binop!(Div, div, DivAssign, div_assign, /);
+
+impl Neg for F64x8 {
+    type Output = F64x8;
+    #[inline(always)]
+    fn neg(self) -> F64x8 {
+        self.map(|v| -v)
+    }
+}
+
+// The same constants and operation order as `crate::fastmath::sin_cos`, lane by lane.
+use crate::fastmath::consts::*;
+
+/// `(sin x, cos x)` lane by lane, bitwise equal to [`crate::fastmath::sin_cos`].
+#[inline(always)]
+pub fn sin_cos(x: F64x8) -> (F64x8, F64x8) {
+    let mut big = false;
+    for v in x.0 {
+        big |= v.abs() >= 1e5 || v.is_nan();
+    }
+    if big {
+        let mut s = [0.0; LANES];
+        let mut c = [0.0; LANES];
+        for i in 0..LANES {
+            (s[i], c[i]) = crate::fastmath::sin_cos(x.0[i]);
+        }
+        return (F64x8(s), F64x8(c));
+    }
+    let mut s = [0.0; LANES];
+    let mut c = [0.0; LANES];
+    for i in 0..LANES {
+        let xi = x.0[i];
+        let k = (xi * std::f64::consts::FRAC_2_PI).round();
+        let r = ((xi - k * P1) - k * P2) - k * P3;
+        let (si, ci) = kernel(r);
+        let q = (k as i64) & 3;
+        let (a, b) = if q & 1 == 0 { (si, ci) } else { (ci, si) };
+        s[i] = if q == 2 || q == 3 { -a } else { a };
+        c[i] = if q == 1 || q == 2 { -b } else { b };
+    }
+    (F64x8(s), F64x8(c))
+}
+
+/// Natural logarithm of positive normal numbers, lane by lane (relative error below 5e-16,
+/// tested): `x = 2^k m`, `m` in `[sqrt(1/2), sqrt(2))`, `ln m = 2 atanh((m-1)/(m+1))`.
+#[inline(always)]
+pub fn ln(x: F64x8) -> F64x8 {
+    let mut o = [0.0; LANES];
+    for i in 0..LANES {
+        let bits = x.0[i].to_bits();
+        let mut k = ((bits >> 52) & 0x7ff) as i64 - 1023;
+        let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+        let hi = m > std::f64::consts::SQRT_2;
+        m = if hi { 0.5 * m } else { m };
+        k += hi as i64;
+        let t = (m - 1.0) / (m + 1.0);
+        let t2 = t * t;
+        let mut p = 1.0 / 21.0;
+        p = 1.0 / 19.0 + t2 * p;
+        p = 1.0 / 17.0 + t2 * p;
+        p = 1.0 / 15.0 + t2 * p;
+        p = 1.0 / 13.0 + t2 * p;
+        p = 1.0 / 11.0 + t2 * p;
+        p = 1.0 / 9.0 + t2 * p;
+        p = 1.0 / 7.0 + t2 * p;
+        p = 1.0 / 5.0 + t2 * p;
+        p = 1.0 / 3.0 + t2 * p;
+        let lnm = 2.0 * t + 2.0 * t * t2 * p;
+        o[i] = k as f64 * LN2_HI + (lnm + k as f64 * LN2_LO);
+    }
+    F64x8(o)
+}
+
+/// `ln 2` in two parts: `LN2_HI` has trailing zero bits, so `k * LN2_HI` is exact.
+const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
+
+/// The series of `crate::fastmath`, on a reduced argument.
+#[inline(always)]
+fn kernel(r: f64) -> (f64, f64) {
+    crate::fastmath::kernel(r)
+}
+
+impl Arith for F64x8 {
+    #[inline(always)]
+    fn c(v: f64) -> Self {
+        F64x8::splat(v)
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        sin_cos(self)
+    }
+    #[inline(always)]
+    fn tan(self) -> Self {
+        // libm lane by lane: bitwise the scalar `tan` (it is rarely on a hot path).
+        self.map(f64::tan)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f64::sqrt)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        self.map(f64::exp)
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        let mut o = [0.0; LANES];
+        for i in 0..LANES {
+            o[i] = self.0[i].atan2(x.0[i]);
+        }
+        F64x8(o)
+    }
+}
+
+/// Eight xoshiro256++ generators in structure-of-arrays form, one per lane.
+#[derive(Clone, Debug)]
+pub struct LaneRng {
+    s: [[u64; LANES]; 4],
+    spare: Option<F64x8>,
+}
+
+impl LaneRng {
+    /// From the 256-bit states of 8 scalar generators (see [`crate::noise::particle_rng`]).
+    pub fn from_states(states: [[u64; 4]; LANES]) -> Self {
+        let mut s = [[0u64; LANES]; 4];
+        for (l, st) in states.iter().enumerate() {
+            for w in 0..4 {
+                s[w][l] = st[w];
+            }
+        }
+        LaneRng { s, spare: None }
+    }
+
+    /// The next 64-bit draw of every lane (xoshiro256++, Blackman and Vigna 2018).
+    #[inline(always)]
+    pub fn next_u64(&mut self) -> [u64; LANES] {
+        let mut out = [0u64; LANES];
+        for l in 0..LANES {
+            let [s0, s1, s2, s3] = [self.s[0][l], self.s[1][l], self.s[2][l], self.s[3][l]];
+            out[l] = (s0.wrapping_add(s3)).rotate_left(23).wrapping_add(s0);
+            let t = s1 << 17;
+            let s2 = s2 ^ s0;
+            let s3 = s3 ^ s1;
+            let s1 = s1 ^ s2;
+            let s0 = s0 ^ s3;
+            let s2 = s2 ^ t;
+            let s3 = s3.rotate_left(45);
+            self.s[0][l] = s0;
+            self.s[1][l] = s1;
+            self.s[2][l] = s2;
+            self.s[3][l] = s3;
+        }
+        out
+    }
+
+    /// Uniforms in `(0, 1]` (53 bits).
+    #[inline(always)]
+    fn unit(&mut self) -> F64x8 {
+        let b = self.next_u64();
+        let mut o = [0.0; LANES];
+        for l in 0..LANES {
+            o[l] = ((b[l] >> 11) as f64 + 1.0) * (1.0 / 9_007_199_254_740_992.0);
+        }
+        F64x8(o)
+    }
+
+    /// One standard normal per lane, by the Box–Muller transform: each pair of uniforms
+    /// gives two normals; the second is kept for the next call. Every lane draws the same
+    /// number of uniforms, so each lane's stream depends on its particle alone.
+    #[inline(always)]
+    pub fn normal(&mut self) -> F64x8 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let u1 = self.unit();
+        let u2 = self.unit();
+        let r = (ln(u1) * F64x8::splat(-2.0)).map(f64::sqrt);
+        let (s, c) = sin_cos(u2 * F64x8::splat(std::f64::consts::TAU));
+        self.spare = Some(r * s);
+        r * c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lanes_match_scalar_functions() {
+        let xs: Vec<f64> = (0..4000).map(|i| -1e4 + 5.123 * i as f64).collect();
+        for ch in xs.chunks_exact(LANES) {
+            let v = F64x8(ch.try_into().unwrap());
+            let (s, c) = sin_cos(v);
+            for i in 0..LANES {
+                assert_eq!((s.0[i], c.0[i]), crate::fastmath::sin_cos(ch[i]));
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for i in 1..20000 {
+            let x = (i as f64 / 20000.0).powi(3) * 1e3 + 1e-300;
+            let l = ln(F64x8::splat(x)).0[0];
+            worst = worst.max(((l - x.ln()) / x.ln().abs().max(1e-300)).abs());
+        }
+        assert!(worst < 5e-16, "ln error {worst:e}");
+        assert_eq!(ln(F64x8::splat(1.0)).0[0], 0.0);
+    }
+
+    #[test]
+    fn box_muller_normals() {
+        let states = std::array::from_fn(|l| {
+            let mut s = [0u64; 4];
+            for w in 0..4 {
+                s[w] = 0x9E37_79B9_7F4A_7C15u64.wrapping_mul((l * 4 + w + 1) as u64);
+            }
+            s
+        });
+        let mut r = LaneRng::from_states(states);
+        let n = 200_000;
+        let (mut m1, mut m2, mut m4, mut tail) = (0.0, 0.0, 0.0, 0usize);
+        for _ in 0..n {
+            for z in r.normal().0 {
+                m1 += z;
+                m2 += z * z;
+                m4 += z * z * z * z;
+                tail += (z.abs() > 3.0) as usize;
+            }
+        }
+        let k = (n * LANES) as f64;
+        assert!((m1 / k).abs() < 4.0 / k.sqrt());
+        assert!((m2 / k - 1.0).abs() < 4.0 * (2.0 / k).sqrt());
+        assert!((m4 / k - 3.0).abs() < 4.0 * (96.0 / k).sqrt());
+        assert!((tail as f64 / k - 0.0026998).abs() < 4.0 * (0.0027 / k).sqrt());
+    }
+}
