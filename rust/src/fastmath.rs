@@ -41,7 +41,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() >= 1e5 || x.is_nan() {
         return x.sin_cos();
     }
-    let k = (x * std::f64::consts::FRAC_2_PI).round();
+    let k = (x * std::f64::consts::FRAC_2_PI).round_ties_even();
     let r = ((x - k * P1) - k * P2) - k * P3;
     let (s, c) = kernel(r);
     match (k as i64) & 3 {

@@ -77,31 +77,36 @@ impl Neg for F64x8 {
 use crate::fastmath::consts::*;
 
 /// `(sin x, cos x)` lane by lane, bitwise equal to [`crate::fastmath::sin_cos`].
+///
+/// Written as straight-line lane loops of float operations and selects, which the
+/// compiler vectorizes; lanes outside `|x| < 1e5` are then redone by the scalar function.
 #[inline(always)]
 pub fn sin_cos(x: F64x8) -> (F64x8, F64x8) {
+    let mut s = [0.0; LANES];
+    let mut c = [0.0; LANES];
+    for i in 0..LANES {
+        let xi = x.0[i];
+        let k = (xi * std::f64::consts::FRAC_2_PI).round_ties_even();
+        let r = ((xi - k * P1) - k * P2) - k * P3;
+        let (si, ci) = crate::fastmath::kernel(r);
+        // Quadrant q = k mod 4, in floating point.
+        let q = k - 4.0 * (k * 0.25).floor();
+        let odd = q == 1.0 || q == 3.0;
+        let a = if odd { ci } else { si };
+        let b = if odd { si } else { ci };
+        s[i] = if q >= 2.0 { -a } else { a };
+        c[i] = if q == 1.0 || q == 2.0 { -b } else { b };
+    }
     let mut big = false;
     for v in x.0 {
         big |= v.abs() >= 1e5 || v.is_nan();
     }
     if big {
-        let mut s = [0.0; LANES];
-        let mut c = [0.0; LANES];
         for i in 0..LANES {
-            (s[i], c[i]) = crate::fastmath::sin_cos(x.0[i]);
+            if x.0[i].abs() >= 1e5 || x.0[i].is_nan() {
+                (s[i], c[i]) = crate::fastmath::sin_cos(x.0[i]);
+            }
         }
-        return (F64x8(s), F64x8(c));
-    }
-    let mut s = [0.0; LANES];
-    let mut c = [0.0; LANES];
-    for i in 0..LANES {
-        let xi = x.0[i];
-        let k = (xi * std::f64::consts::FRAC_2_PI).round();
-        let r = ((xi - k * P1) - k * P2) - k * P3;
-        let (si, ci) = kernel(r);
-        let q = (k as i64) & 3;
-        let (a, b) = if q & 1 == 0 { (si, ci) } else { (ci, si) };
-        s[i] = if q == 2 || q == 3 { -a } else { a };
-        c[i] = if q == 1 || q == 2 { -b } else { b };
     }
     (F64x8(s), F64x8(c))
 }
@@ -139,12 +144,6 @@ pub fn ln(x: F64x8) -> F64x8 {
 /// `ln 2` in two parts: `LN2_HI` has trailing zero bits, so `k * LN2_HI` is exact.
 const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
-
-/// The series of `crate::fastmath`, on a reduced argument.
-#[inline(always)]
-fn kernel(r: f64) -> (f64, f64) {
-    crate::fastmath::kernel(r)
-}
 
 impl Arith for F64x8 {
     #[inline(always)]
