@@ -17,6 +17,7 @@ pub mod integrate;
 pub mod jacobian;
 pub mod model;
 pub mod models;
+pub mod multibody;
 pub mod noise;
 pub mod rollout;
 pub mod scalar;

@@ -1,0 +1,82 @@
+//! Criterion benchmarks of the pure-Rust RNEA, ABA and CRBA on the Panda (9 joints with
+//! the fingers).
+//!
+//! The URDF comes from `MOTIONCORE_PANDA_URDF`, else `tests/data/panda.urdf`, else the
+//! installed `example-robot-data` (found through `python3`); without one the bench is
+//! skipped. Run: `cargo bench --bench multibody`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use motioncore::multibody::{aba::aba, crba::crba, rnea::rnea, urdf, Data};
+use std::hint::black_box;
+use std::path::PathBuf;
+
+fn panda_path() -> Option<PathBuf> {
+    if let Ok(p) = std::env::var("MOTIONCORE_PANDA_URDF") {
+        return Some(PathBuf::from(p));
+    }
+    let local = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/panda.urdf"
+    ));
+    if local.exists() {
+        return Some(local);
+    }
+    let out = std::process::Command::new("python3")
+        .args([
+            "-c",
+            "import example_robot_data as e, os; print(os.path.join(e.getModelPath('panda_description/urdf/panda.urdf'), 'panda_description/urdf/panda.urdf'))",
+        ])
+        .output()
+        .ok()?;
+    let p = PathBuf::from(String::from_utf8(out.stdout).ok()?.trim());
+    p.exists().then_some(p)
+}
+
+fn bench(c: &mut Criterion) {
+    let Some(path) = panda_path() else {
+        eprintln!("multibody bench: no Panda URDF found (set MOTIONCORE_PANDA_URDF); skipped");
+        return;
+    };
+    let model = urdf::from_urdf_file(&path).expect("Panda URDF loads");
+    let n = model.nv();
+    let mut data = Data::new(&model);
+    let q: Vec<f64> = (0..n).map(|i| 0.1 * i as f64 - 0.3).collect();
+    let qd: Vec<f64> = (0..n).map(|i| 0.05 * i as f64 + 0.2).collect();
+    let qdd: Vec<f64> = (0..n).map(|i| -0.1 * i as f64 + 0.4).collect();
+    let mut out = vec![0.0; n];
+    let mut m = vec![0.0; n * n];
+    c.bench_function(&format!("rnea panda ({n} joints)"), |b| {
+        b.iter(|| {
+            rnea(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                None,
+                &mut out,
+            )
+            .unwrap()
+        })
+    });
+    c.bench_function(&format!("aba panda ({n} joints)"), |b| {
+        b.iter(|| {
+            aba(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                None,
+                &mut out,
+            )
+            .unwrap()
+        })
+    });
+    c.bench_function(&format!("crba panda ({n} joints)"), |b| {
+        b.iter(|| crba(&model, &mut data, black_box(&q), &mut m).unwrap())
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

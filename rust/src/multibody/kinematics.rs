@@ -1,0 +1,85 @@
+//! Forward kinematics: the world pose of every body and frame.
+//!
+//! `world_M_i = world_M_λ(i) * parent_M_i(q_i)` from the base outwards (Featherstone
+//! 2008, §4.x; note 002, "Forward kinematics"), then `world_M_f = world_M_body * body_M_f`
+//! for each frame.
+
+use super::data::Data;
+use super::model::Model;
+use super::spatial::Se3;
+use crate::error::{Error, Result};
+use crate::scalar::Real;
+
+/// Body poses `world_M_i` into `data.o_m_i` (and `data.li_m_i`).
+#[inline]
+pub(crate) fn body_poses<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T]) {
+    for i in 0..model.nb() {
+        let x = model.joint_placement(i, q[i]);
+        data.li_m_i[i] = x;
+        data.o_m_i[i] = match model.parent[i] {
+            Some(p) => data.o_m_i[p].mul(&x),
+            None => x,
+        };
+    }
+}
+
+/// Forward kinematics: fills `data.o_m_i` (bodies) and `data.o_m_f` (frames).
+pub fn forward_kinematics<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T]) -> Result<()> {
+    data.check(model)?;
+    model.check_len("q", q)?;
+    body_poses(model, data, q);
+    for (k, f) in model.frames.iter().enumerate() {
+        data.o_m_f[k] = match f.body {
+            Some(b) => data.o_m_i[b].mul(&f.placement),
+            None => f.placement,
+        };
+    }
+    Ok(())
+}
+
+/// Forward kinematics written as `n_frames` homogeneous 4x4 matrices (row-major,
+/// world-from-frame) into `out` (length `16 n_frames`), in the order of
+/// [`Model::frame_names`].
+pub fn frame_poses<T: Real>(
+    model: &Model<T>,
+    data: &mut Data<T>,
+    q: &[T],
+    out: &mut [T],
+) -> Result<()> {
+    let nf = model.frames.len();
+    if out.len() != 16 * nf {
+        return Err(Error::shape(
+            "out",
+            format!("length {} ({nf} frames x 4 x 4)", 16 * nf),
+            format!("length {}", out.len()),
+        ));
+    }
+    forward_kinematics(model, data, q)?;
+    for (k, m) in data.o_m_f.iter().enumerate() {
+        m.write_homogeneous(&mut out[16 * k..16 * k + 16]);
+    }
+    Ok(())
+}
+
+/// The world pose of one frame (allocates nothing; runs the full body pass).
+pub fn frame_pose<T: Real>(
+    model: &Model<T>,
+    data: &mut Data<T>,
+    q: &[T],
+    frame: usize,
+) -> Result<Se3<T>> {
+    if frame >= model.frames.len() {
+        return Err(Error::invalid(
+            "frame",
+            format!("index {frame} out of range ({} frames)", model.frames.len()),
+        ));
+    }
+    data.check(model)?;
+    model.check_len("q", q)?;
+    body_poses(model, data, q);
+    let f = &model.frames[frame];
+    Ok(match f.body {
+        Some(b) => data.o_m_i[b].mul(&f.placement),
+        None => f.placement,
+    })
+}

@@ -1,0 +1,588 @@
+//! Spatial (6-D) algebra in Featherstone's conventions (Rigid Body Dynamics Algorithms,
+//! 2008, ch. 2), generic over the scalar.
+//!
+//! - A **motion** vector (twist, spatial velocity/acceleration) is `[w; v]`: angular part
+//!   first, then the linear velocity of the point at the frame origin ([`Motion`]).
+//! - A **force** vector (wrench) is `[n; f]`: moment about the frame origin first, then the
+//!   linear force ([`Force`]).
+//! - A rigid transform [`Se3`] is stored as Pinocchio's `parent_M_child`: `rot` maps child
+//!   coordinates to parent coordinates and `pos` is the child origin in parent coordinates.
+//!   Featherstone's Plücker transform from parent to child coordinates is
+//!   `^cX_p = [E 0; -E [r]x E]` with `E = rot^T`, `r = pos` (eq. 2.24 / Table 2.5), so
+//!   [`Se3::act_inv_motion`] applies `^cX_p`, [`Se3::act_force`] applies `^cX_p^T = ^pX_c^*`.
+//! - A rigid-body spatial inertia [`Inertia`] is stored compactly as
+//!   `(m, h = m c, Ibar = I_c - m [c]x [c]x)` about the frame origin (eq. 2.63), so that
+//!   `I [w; v] = [Ibar w + h x v; m v - h x w]`.
+//!
+//! All operations work on 3-vectors and 3x3 blocks (static nalgebra types), never on
+//! dense 6x6 matrices in the hot path.
+
+use crate::scalar::Real;
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// The skew-symmetric matrix `[a]x` with `[a]x b = a x b`.
+#[inline(always)]
+pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
+}
+
+/// A spatial motion vector `[w; v]` (angular; linear at the frame origin).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion<T: Real> {
+    /// Angular part `w` (rad/s or rad/s^2).
+    pub w: Vector3<T>,
+    /// Linear part `v` at the frame origin (m/s or m/s^2).
+    pub v: Vector3<T>,
+}
+
+/// A spatial force vector `[n; f]` (moment about the frame origin; force).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Force<T: Real> {
+    /// Moment `n` about the frame origin (N m).
+    pub n: Vector3<T>,
+    /// Linear force `f` (N).
+    pub f: Vector3<T>,
+}
+
+impl<T: Real> Motion<T> {
+    /// The zero motion.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self {
+            w: Vector3::zeros(),
+            v: Vector3::zeros(),
+        }
+    }
+    /// From angular and linear parts.
+    #[inline(always)]
+    pub fn new(w: Vector3<T>, v: Vector3<T>) -> Self {
+        Self { w, v }
+    }
+    /// `[w; v]` as a 6-vector.
+    #[inline]
+    pub fn to_vector(&self) -> Vector6<T> {
+        Vector6::new(self.w.x, self.w.y, self.w.z, self.v.x, self.v.y, self.v.z)
+    }
+    /// From a 6-vector `[w; v]`.
+    #[inline]
+    pub fn from_vector(x: &Vector6<T>) -> Self {
+        Self::new(
+            Vector3::new(x[0], x[1], x[2]),
+            Vector3::new(x[3], x[4], x[5]),
+        )
+    }
+    /// `self * s` for a scalar `s`.
+    #[inline(always)]
+    pub fn scale(&self, s: T) -> Self {
+        Self::new(self.w * s, self.v * s)
+    }
+    /// Motion cross product `self x m` (Featherstone eq. 2.31):
+    /// `[w x mw; w x mv + v x mw]`.
+    #[inline(always)]
+    pub fn cross_motion(&self, m: &Motion<T>) -> Motion<T> {
+        Motion::new(self.w.cross(&m.w), self.w.cross(&m.v) + self.v.cross(&m.w))
+    }
+    /// Force cross product `self x* f` (Featherstone eq. 2.32):
+    /// `[w x n + v x f; w x f]`.
+    #[inline(always)]
+    pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
+        Force::new(self.w.cross(&f.n) + self.v.cross(&f.f), self.w.cross(&f.f))
+    }
+    /// The power `self . f` of a force on this motion.
+    #[inline(always)]
+    pub fn dot(&self, f: &Force<T>) -> T {
+        self.w.dot(&f.n) + self.v.dot(&f.f)
+    }
+    /// The 6x6 matrix `[self]x` of the motion cross product.
+    pub fn cross_matrix(&self) -> Matrix6<T> {
+        let mut m = Matrix6::zeros();
+        let sw = skew(&self.w);
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&sw);
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&sw);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&skew(&self.v));
+        m
+    }
+}
+
+impl<T: Real> std::ops::Add for Motion<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.w + o.w, self.v + o.v)
+    }
+}
+impl<T: Real> std::ops::Sub for Motion<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.w - o.w, self.v - o.v)
+    }
+}
+impl<T: Real> std::ops::Neg for Motion<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::new(-self.w, -self.v)
+    }
+}
+
+impl<T: Real> Force<T> {
+    /// The zero force.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self {
+            n: Vector3::zeros(),
+            f: Vector3::zeros(),
+        }
+    }
+    /// From moment and force parts.
+    #[inline(always)]
+    pub fn new(n: Vector3<T>, f: Vector3<T>) -> Self {
+        Self { n, f }
+    }
+    /// `[n; f]` as a 6-vector.
+    #[inline]
+    pub fn to_vector(&self) -> Vector6<T> {
+        Vector6::new(self.n.x, self.n.y, self.n.z, self.f.x, self.f.y, self.f.z)
+    }
+    /// From a 6-vector `[n; f]`.
+    #[inline]
+    pub fn from_vector(x: &Vector6<T>) -> Self {
+        Self::new(
+            Vector3::new(x[0], x[1], x[2]),
+            Vector3::new(x[3], x[4], x[5]),
+        )
+    }
+    /// `self * s` for a scalar `s`.
+    #[inline(always)]
+    pub fn scale(&self, s: T) -> Self {
+        Self::new(self.n * s, self.f * s)
+    }
+    /// The 6x6 matrix `f x̄*` with `(f x̄*) m = m x* f` (used by the Coriolis factorization).
+    pub fn cross_bar_matrix(&self) -> Matrix6<T> {
+        // m x* f = [w x n + v x f; w x f] = [-[n] w - [f] v; -[f] w]
+        let mut m = Matrix6::zeros();
+        let sn = -skew(&self.n);
+        let sf = -skew(&self.f);
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&sn);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&sf);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&sf);
+        m
+    }
+}
+
+impl<T: Real> std::ops::Add for Force<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self::new(self.n + o.n, self.f + o.f)
+    }
+}
+impl<T: Real> std::ops::Sub for Force<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.n - o.n, self.f - o.f)
+    }
+}
+impl<T: Real> std::ops::AddAssign for Force<T> {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        self.n += o.n;
+        self.f += o.f;
+    }
+}
+impl<T: Real> std::ops::SubAssign for Force<T> {
+    #[inline(always)]
+    fn sub_assign(&mut self, o: Self) {
+        self.n -= o.n;
+        self.f -= o.f;
+    }
+}
+
+/// A rigid transform `parent_M_child`: `p_parent = rot p_child + pos`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Se3<T: Real> {
+    /// Rotation from child to parent coordinates (columns: child axes in the parent).
+    pub rot: Matrix3<T>,
+    /// Child origin in parent coordinates (m).
+    pub pos: Vector3<T>,
+}
+
+impl<T: Real> Se3<T> {
+    /// The identity transform.
+    #[inline]
+    pub fn identity() -> Self {
+        Self {
+            rot: Matrix3::identity(),
+            pos: Vector3::zeros(),
+        }
+    }
+    /// From rotation and translation.
+    #[inline]
+    pub fn new(rot: Matrix3<T>, pos: Vector3<T>) -> Self {
+        Self { rot, pos }
+    }
+    /// A pure translation.
+    pub fn translation(p: Vector3<T>) -> Self {
+        Self::new(Matrix3::identity(), p)
+    }
+    /// A pure rotation.
+    pub fn rotation(r: Matrix3<T>) -> Self {
+        Self::new(r, Vector3::zeros())
+    }
+    /// `self * o` (`a_M_b * b_M_c = a_M_c`).
+    #[inline(always)]
+    pub fn mul(&self, o: &Se3<T>) -> Se3<T> {
+        Se3::new(self.rot * o.rot, self.rot * o.pos + self.pos)
+    }
+    /// The inverse transform `child_M_parent`.
+    #[inline]
+    pub fn inverse(&self) -> Se3<T> {
+        let rt = self.rot.transpose();
+        Se3::new(rt, -(rt * self.pos))
+    }
+    /// A point in child coordinates, in parent coordinates.
+    #[inline(always)]
+    pub fn act_point(&self, p: &Vector3<T>) -> Vector3<T> {
+        self.rot * p + self.pos
+    }
+    /// A motion in child coordinates, in parent coordinates (`^pX_c m`).
+    #[inline(always)]
+    pub fn act_motion(&self, m: &Motion<T>) -> Motion<T> {
+        let w = self.rot * m.w;
+        Motion::new(w, self.rot * m.v + self.pos.cross(&w))
+    }
+    /// A motion in parent coordinates, in child coordinates (`^cX_p m`, eq. 2.24).
+    #[inline(always)]
+    pub fn act_inv_motion(&self, m: &Motion<T>) -> Motion<T> {
+        let rt = self.rot.transpose();
+        Motion::new(rt * m.w, rt * (m.v - self.pos.cross(&m.w)))
+    }
+    /// A force in child coordinates, in parent coordinates (`^pX_c^* f = ^cX_p^T f`).
+    #[inline(always)]
+    pub fn act_force(&self, f: &Force<T>) -> Force<T> {
+        let ff = self.rot * f.f;
+        Force::new(self.rot * f.n + self.pos.cross(&ff), ff)
+    }
+    /// A force in parent coordinates, in child coordinates (`^cX_p^* f`).
+    #[inline(always)]
+    pub fn act_inv_force(&self, f: &Force<T>) -> Force<T> {
+        let rt = self.rot.transpose();
+        Force::new(rt * (f.n - self.pos.cross(&f.f)), rt * f.f)
+    }
+    /// The 4x4 homogeneous matrix, row-major, into `out` (16 values).
+    pub fn write_homogeneous(&self, out: &mut [T]) {
+        let (z, o) = (T::zero(), T::one());
+        for r in 0..3 {
+            for c in 0..3 {
+                out[4 * r + c] = self.rot[(r, c)];
+            }
+            out[4 * r + 3] = self.pos[r];
+        }
+        out[12] = z;
+        out[13] = z;
+        out[14] = z;
+        out[15] = o;
+    }
+    /// The 6x6 Plücker matrix acting on motions, child to parent (`^pX_c`).
+    pub fn motion_matrix(&self) -> Matrix6<T> {
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.rot);
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.rot);
+        x.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&(skew(&self.pos) * self.rot));
+        x
+    }
+    /// Cast to another scalar.
+    pub fn cast<U: Real>(&self) -> Se3<U> {
+        Se3::new(
+            self.rot.map(|x| U::c(x.re())),
+            self.pos.map(|x| U::c(x.re())),
+        )
+    }
+}
+
+/// Rotation about the unit axis `k` by the angle with sine `s` and cosine `c` (Rodrigues).
+#[inline(always)]
+pub fn axis_rotation<T: Real>(k: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
+    let t = T::one() - c;
+    let (x, y, z) = (k.x, k.y, k.z);
+    let (tx, ty, tz) = (t * x, t * y, t * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        tx * x + c,
+        tx * y - sz,
+        tx * z + sy,
+        tx * y + sz,
+        ty * y + c,
+        ty * z - sx,
+        tx * z - sy,
+        ty * z + sx,
+        tz * z + c,
+    )
+}
+
+/// Rotation matrix from URDF roll-pitch-yaw: `Rz(yaw) Ry(pitch) Rx(roll)`.
+pub fn rpy<T: Real>(roll: T, pitch: T, yaw: T) -> Matrix3<T> {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+/// A rigid-body spatial inertia about the frame origin, compact form (eq. 2.63).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia<T: Real> {
+    /// Mass `m` (kg).
+    pub mass: T,
+    /// First moment `h = m c` (kg m), `c` the centre of mass.
+    pub h: Vector3<T>,
+    /// Rotational inertia about the frame origin, `Ibar = I_c - m [c]x [c]x` (kg m^2).
+    pub ibar: Matrix3<T>,
+}
+
+impl<T: Real> Inertia<T> {
+    /// The zero inertia (a massless body).
+    pub fn zero() -> Self {
+        Self {
+            mass: T::zero(),
+            h: Vector3::zeros(),
+            ibar: Matrix3::zeros(),
+        }
+    }
+    /// From mass, centre of mass `com` and rotational inertia `i_com` about the centre of
+    /// mass, all in the body frame (eq. 2.63).
+    pub fn from_com(mass: T, com: Vector3<T>, i_com: Matrix3<T>) -> Self {
+        let sc = skew(&com);
+        Self {
+            mass,
+            h: com * mass,
+            ibar: i_com - sc * sc * mass,
+        }
+    }
+    /// Centre of mass (the origin for a massless body).
+    pub fn com(&self) -> Vector3<T> {
+        if self.mass > T::zero() {
+            self.h / self.mass
+        } else {
+            Vector3::zeros()
+        }
+    }
+    /// `I m`, the momentum of a motion.
+    #[inline(always)]
+    pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
+        Force::new(
+            self.ibar * m.w + self.h.cross(&m.v),
+            m.v * self.mass - self.h.cross(&m.w),
+        )
+    }
+    /// This inertia, given in child coordinates, expressed in parent coordinates by
+    /// `a = parent_M_child`: `^pX_c^* I ^cX_p` (Table 2.5, `X^T I X`), without division.
+    #[inline]
+    pub fn transformed(&self, a: &Se3<T>) -> Inertia<T> {
+        let rh = a.rot * self.h;
+        let h2 = rh + a.pos * self.mass;
+        let sp = skew(&a.pos);
+        let ibar = a.rot * self.ibar * a.rot.transpose() - skew(&rh) * sp - sp * skew(&h2);
+        Inertia {
+            mass: self.mass,
+            h: h2,
+            ibar,
+        }
+    }
+    /// The sum of two inertias in the same frame.
+    #[inline]
+    pub fn add(&self, o: &Inertia<T>) -> Inertia<T> {
+        Inertia {
+            mass: self.mass + o.mass,
+            h: self.h + o.h,
+            ibar: self.ibar + o.ibar,
+        }
+    }
+    /// The dense 6x6 matrix `[Ibar [h]x; -[h]x m 1]`.
+    pub fn to_matrix(&self) -> Matrix6<T> {
+        let mut m = Matrix6::zeros();
+        let sh = skew(&self.h);
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.ibar);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&sh);
+        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-sh));
+        m.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * self.mass));
+        m
+    }
+    /// Cast to another scalar.
+    pub fn cast<U: Real>(&self) -> Inertia<U> {
+        Inertia {
+            mass: U::c(self.mass.re()),
+            h: self.h.map(|x| U::c(x.re())),
+            ibar: self.ibar.map(|x| U::c(x.re())),
+        }
+    }
+}
+
+/// A symmetric 6x6 articulated-body inertia `[A B; B^T D]` in 3x3 blocks (ABA, ch. 7).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArtInertia<T: Real> {
+    /// Angular-angular block (symmetric).
+    pub a: Matrix3<T>,
+    /// Angular-linear block.
+    pub b: Matrix3<T>,
+    /// Linear-linear block (symmetric).
+    pub d: Matrix3<T>,
+}
+
+impl<T: Real> ArtInertia<T> {
+    /// A rigid-body inertia as an articulated inertia.
+    #[inline]
+    pub fn from_rigid(i: &Inertia<T>) -> Self {
+        let sh = skew(&i.h);
+        Self {
+            a: i.ibar,
+            b: sh,
+            d: Matrix3::from_diagonal_element(i.mass),
+        }
+    }
+    /// `I m` (a force).
+    #[inline(always)]
+    pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
+        Force::new(
+            self.a * m.w + self.b * m.v,
+            self.b.tr_mul(&m.w) + self.d * m.v,
+        )
+    }
+    /// `self - u u^T / d` for a force-like 6-vector `u` (the articulated update, eq. 7.xx).
+    #[inline(always)]
+    pub fn sub_rank1(&self, u: &Force<T>, dinv: T) -> Self {
+        let un = u.n * dinv;
+        let uf = u.f * dinv;
+        Self {
+            a: self.a - un * u.n.transpose(),
+            b: self.b - un * u.f.transpose(),
+            d: self.d - uf * u.f.transpose(),
+        }
+    }
+    /// This inertia, in child coordinates, in parent coordinates by `a = parent_M_child`:
+    /// `^cX_p^T I ^cX_p`, computed blockwise as rotation then translation.
+    #[inline]
+    pub fn transformed(&self, x: &Se3<T>) -> Self {
+        let r = &x.rot;
+        let rt = r.transpose();
+        let a1 = r * self.a * rt;
+        let b1 = r * self.b * rt;
+        let d1 = r * self.d * rt;
+        let sp = skew(&x.pos);
+        // T^T [A B; B^T D] T with T = [1 0; -[p] 1]
+        let bpd = b1 + sp * d1;
+        Self {
+            a: a1 + sp * b1.transpose() - bpd * sp,
+            b: bpd,
+            d: d1,
+        }
+    }
+    /// `self += o`.
+    #[inline(always)]
+    pub fn add_assign(&mut self, o: &Self) {
+        self.a += o.a;
+        self.b += o.b;
+        self.d += o.d;
+    }
+    /// The dense 6x6 matrix.
+    pub fn to_matrix(&self) -> Matrix6<T> {
+        let mut m = Matrix6::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.a);
+        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&self.b);
+        m.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&self.b.transpose());
+        m.fixed_view_mut::<3, 3>(3, 3).copy_from(&self.d);
+        m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rnd(k: &mut u64) -> f64 {
+        *k = k
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*k >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    }
+    fn v3(k: &mut u64) -> Vector3<f64> {
+        Vector3::new(rnd(k), rnd(k), rnd(k))
+    }
+    fn se3(k: &mut u64) -> Se3<f64> {
+        Se3::new(rpy(rnd(k), rnd(k), rnd(k)), v3(k))
+    }
+
+    #[test]
+    fn transforms_match_dense_plucker() {
+        let mut k = 7;
+        let x = se3(&mut k);
+        let m = Motion::new(v3(&mut k), v3(&mut k));
+        let f = Force::new(v3(&mut k), v3(&mut k));
+        let xm = x.motion_matrix();
+        assert!((x.act_motion(&m).to_vector() - xm * m.to_vector()).norm() < 1e-12);
+        let back = x.act_inv_motion(&x.act_motion(&m));
+        assert!((back.to_vector() - m.to_vector()).norm() < 1e-12);
+        // force transform is the inverse transpose of the motion transform
+        let xf = xm.try_inverse().unwrap().transpose();
+        assert!((x.act_force(&f).to_vector() - xf * f.to_vector()).norm() < 1e-12);
+        let back = x.act_inv_force(&x.act_force(&f));
+        assert!((back.to_vector() - f.to_vector()).norm() < 1e-12);
+        // power is invariant
+        assert!((x.act_motion(&m).dot(&x.act_force(&f)) - m.dot(&f)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn inertia_ops_match_dense() {
+        let mut k = 11;
+        let i = Inertia::from_com(
+            2.5,
+            v3(&mut k),
+            Matrix3::new(0.3, 0.01, 0.02, 0.01, 0.4, 0.03, 0.02, 0.03, 0.5),
+        );
+        let m = Motion::new(v3(&mut k), v3(&mut k));
+        assert!((i.mul_motion(&m).to_vector() - i.to_matrix() * m.to_vector()).norm() < 1e-12);
+        let x = se3(&mut k);
+        let xinv = x.inverse().motion_matrix(); // ^cX_p
+        let dense = xinv.transpose() * i.to_matrix() * xinv;
+        assert!((i.transformed(&x).to_matrix() - dense).norm() < 1e-12);
+        let a = ArtInertia::from_rigid(&i);
+        assert!((a.to_matrix() - i.to_matrix()).norm() < 1e-14);
+        assert!((a.transformed(&x).to_matrix() - dense).norm() < 1e-12);
+        // cross products: v x* (I v) equals -[v]x^T I v
+        let cf = m.cross_force(&i.mul_motion(&m)).to_vector();
+        let dense = -m.cross_matrix().transpose() * i.to_matrix() * m.to_vector();
+        assert!((cf - dense).norm() < 1e-12);
+        let f = i.mul_motion(&m);
+        let n = Motion::new(v3(&mut k), v3(&mut k));
+        assert!(
+            (f.cross_bar_matrix() * n.to_vector() - n.cross_force(&f).to_vector()).norm() < 1e-12
+        );
+    }
+
+    #[test]
+    fn rodrigues_and_rpy() {
+        let k = Vector3::new(1.0, 2.0, -0.5).normalize();
+        let (s, c) = 0.7f64.sin_cos();
+        let r = axis_rotation(&k, s, c);
+        let na = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(k), 0.7);
+        assert!((r - na.matrix()).norm() < 1e-14);
+        let r = rpy(0.1, -0.2, 0.3);
+        let na = nalgebra::Rotation3::from_euler_angles(0.1, -0.2, 0.3);
+        assert!((r - na.matrix()).norm() < 1e-14);
+    }
+}
