@@ -289,7 +289,9 @@ impl<T: Real> Model<T> {
 
 /// Check a rigid body's mass and rotational inertia about its centre of mass: mass finite
 /// and `>= 0`, inertia finite, symmetric and positive semi-definite (zero is allowed for
-/// massless links and point masses). `what` names the link in the error.
+/// massless links and point masses). The triangle inequality of principal moments is not
+/// enforced (real URDFs often violate it slightly; Pinocchio accepts them too). `what`
+/// names the link in the error.
 pub fn check_inertial(
     what: &str,
     mass: f64,
@@ -322,17 +324,6 @@ pub fn check_inertial(
             what,
             format!(
                 "inertia tensor must be positive (semi-)definite, got eigenvalues {:?}",
-                ev.as_slice()
-            ),
-        ));
-    }
-    // physically realizable: each principal moment <= the sum of the other two
-    let tr = ev.sum();
-    if ev.iter().any(|&l| l > 0.5 * tr + 1e-9 * scale.max(1.0)) {
-        return Err(Error::invalid(
-            what,
-            format!(
-                "inertia tensor violates the triangle inequality (eigenvalues {:?})",
                 ev.as_slice()
             ),
         ));

@@ -15,7 +15,7 @@
 //! malformed XML, `floating`/`planar`/`spherical` joints, a joint whose parent or child
 //! link does not exist, a link that is the child of two joints, a cycle, several roots,
 //! negative or non-finite mass, an inertia tensor that is not symmetric positive
-//! semi-definite (or violates the triangle inequality), a zero axis.
+//! semi-definite, a zero axis.
 
 use super::model::{check_inertial, JointType, Limits, Model, ModelBuilder};
 use super::spatial::{rpy, Inertia, Se3};

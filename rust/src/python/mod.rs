@@ -4,6 +4,7 @@
 
 mod convert;
 mod models;
+mod multibody;
 mod noise;
 
 use pyo3::prelude::*;
@@ -14,6 +15,7 @@ use pyo3::prelude::*;
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     models::register(m)?;
+    multibody::register(m)?;
     noise::register(m)?;
     Ok(())
 }

@@ -1,0 +1,142 @@
+"""Rigid-body dynamics of robot arms and trees (SPEC section 5, note 002).
+
+:class:`Robot` is a kinematic tree (revolute, continuous, prismatic and fixed joints) built
+from a URDF file or string, a standard DH table or a modified DH table, with the algorithms
+of Featherstone's *Rigid Body Dynamics Algorithms* (2008) running in Rust:
+
+============================  ==========================================  ===============
+method                        what                                        one / batch
+============================  ==========================================  ===============
+``rnea(q, qd, qdd)``          inverse dynamics ``tau`` (N m or N)          (n,) / (N, n)
+``gravity(q)``                generalized gravity ``g(q)``                 (n,) / (N, n)
+``nonlinear_effects(q, qd)``  ``C(q, qd) qd + g(q)``                       (n,) / (N, n)
+``coriolis_matrix(q, qd)``    ``C(q, qd)``, ``Mdot - 2C`` skew-symmetric   (n, n) / (N, n, n)
+``mass_matrix(q)``            ``M(q)`` (CRBA)                              (n, n) / (N, n, n)
+``forward_dynamics(q, qd,     ``qdd`` (ABA)                                (n,) / (N, n)
+tau)``
+``forward_kinematics(q)``     world-from-frame 4x4 poses                   (F, 4, 4) /
+                                                                          (N, F, 4, 4)
+``kinetic_energy(q, qd)``     ``1/2 qd^T M qd`` (J)                        float / (N,)
+``potential_energy(q)``       ``-sum m_i g . c_i`` (J)                     float / (N,)
+============================  ==========================================  ===============
+
+Conventions: SI units, radians, float64; world z up, gravity ``(0, 0, -9.81)`` by default
+(:attr:`Robot.gravity_vector`, settable); ``q``, ``qd``, ``qdd``, ``tau`` in the order of
+:attr:`Robot.joint_names`. Every argument is one configuration ``(n,)`` or a batch ``(N, n)``
+(a batch releases the GIL and runs in parallel; a companion argument of shape ``(n,)`` is
+shared by every row). External forces ``f_ext`` are ``(n_bodies, 6)`` (or ``(N, n_bodies, 6)``),
+one ``[moment; force]`` row per moving body in the order of :attr:`Robot.body_names`,
+**expressed in that body's frame**, moment about its origin (Pinocchio's ``fext``). Results
+can be written into a preallocated ``out=`` array of the right shape.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from motioncore import _core
+
+__all__ = ["DHRow", "Robot"]
+
+
+@dataclass(frozen=True)
+class DHRow:
+    """One row of a DH or modified-DH table (SI units, radians).
+
+    Standard DH: ``F_i = F_{i-1} Rz(theta) Tz(d) Tx(a) Rx(alpha)``. Modified DH (Craig):
+    ``F_i = F_{i-1} Rx(alpha) Tx(a) Rz(theta) Tz(d)`` where the row holds ``a_{i-1}``,
+    ``alpha_{i-1}``. A revolute row has ``theta = q + offset`` (``d`` constant), a prismatic
+    row ``d = q + offset`` (``theta`` constant).
+
+    The link dynamics are given in the link frame ``F_i``: ``mass`` (kg), ``com`` (m) and
+    ``inertia`` (kg m^2) about the centre of mass, as a 3x3 matrix, 3 principal moments, or
+    6 values ``[Ixx, Iyy, Izz, Ixy, Iyz, Ixz]`` (the Robotics Toolbox order).
+    """
+
+    joint: str = "revolute"
+    a: float = 0.0
+    alpha: float = 0.0
+    d: float = 0.0
+    theta: float = 0.0
+    offset: float = 0.0
+    mass: float = 0.0
+    com: Sequence[float] = (0.0, 0.0, 0.0)
+    inertia: Any = field(default_factory=lambda: [[0.0] * 3 for _ in range(3)])
+    qlim: tuple[float, float] | None = None
+    name: str | None = None
+
+
+def _row_dict(row: DHRow | Mapping[str, Any], k: int) -> dict[str, Any]:
+    if isinstance(row, DHRow):
+        d = asdict(row)
+    elif isinstance(row, Mapping):
+        d = dict(row)
+    else:
+        raise TypeError(f"rows[{k}]: expected a DHRow or a dict, got {type(row).__name__}")
+    for key in ("com", "inertia"):
+        v = d.get(key)
+        if v is not None and hasattr(v, "tolist"):
+            d[key] = v.tolist()
+    return d
+
+
+class Robot(_core.Robot):
+    """A kinematic tree with its rigid-body dynamics; see the module docstring.
+
+    Build with :meth:`from_urdf`, :meth:`from_urdf_string`, :meth:`from_dh` or
+    :meth:`from_mdh`. Attributes: ``name``, ``joint_names`` (order of ``q``), ``joint_types``,
+    ``body_names`` (rows of ``f_ext``), ``frame_names`` (order of ``forward_kinematics``),
+    ``nq``, ``nv``, ``n_joints``, ``n_frames``, ``total_mass``, ``lower_limits``,
+    ``upper_limits``, ``effort_limits``, ``gravity_vector`` (m/s^2, settable).
+    """
+
+    @classmethod
+    def from_urdf(
+        cls, path: str | os.PathLike[str], gravity: Sequence[float] | None = None
+    ) -> Robot:
+        """Load a URDF file (meshes and visuals ignored; fixed joints merged, their link
+        frames kept). The root link is fixed to the world."""
+        return cls(os.fspath(path), kind="urdf", gravity=_g(gravity))
+
+    @classmethod
+    def from_urdf_string(cls, text: str, gravity: Sequence[float] | None = None) -> Robot:
+        """Parse URDF text."""
+        return cls(text, kind="urdf_string", gravity=_g(gravity))
+
+    @classmethod
+    def from_dh(
+        cls,
+        rows: Iterable[DHRow | Mapping[str, Any]],
+        base: Any = None,
+        tool: Any = None,
+        gravity: Sequence[float] | None = None,
+    ) -> Robot:
+        """A serial chain from a standard DH table: ``rows`` of :class:`DHRow` or dicts
+        with the same keys; ``base`` (world from frame 0) and ``tool`` (frame n to tool)
+        4x4 transforms. Frames: ``base``, ``link1`` .. ``linkn``, ``tool``."""
+        dicts = [_row_dict(r, k) for k, r in enumerate(rows)]
+        return cls(dicts, kind="dh", base=base, tool=tool, gravity=_g(gravity))
+
+    @classmethod
+    def from_mdh(
+        cls,
+        rows: Iterable[DHRow | Mapping[str, Any]],
+        base: Any = None,
+        tool: Any = None,
+        gravity: Sequence[float] | None = None,
+    ) -> Robot:
+        """A serial chain from a modified (Craig) DH table; as :meth:`from_dh`."""
+        dicts = [_row_dict(r, k) for k, r in enumerate(rows)]
+        return cls(dicts, kind="mdh", base=base, tool=tool, gravity=_g(gravity))
+
+
+def _g(gravity: Sequence[float] | None) -> list[float] | None:
+    if gravity is None:
+        return None
+    g = [float(x) for x in gravity]
+    if len(g) != 3:
+        raise ValueError(f"gravity: expected 3 values, got {len(g)}")
+    return g
