@@ -8,10 +8,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import motioncore
 import numpy as np
 import pytest
-
-import motioncore
 from motioncore import DHRow, Robot
 
 DATA = Path(__file__).parent / "data"
@@ -65,7 +64,11 @@ def puma_like_dh() -> list[DHRow]:
         DHRow(alpha=p2, mass=0.0, inertia=[0, 0.35, 0]),
         DHRow(a=0.4318, mass=17.4, com=[-0.3638, 0.006, 0.2275], inertia=[0.13, 0.524, 0.539]),
         DHRow(
-            a=0.0203, d=0.15005, alpha=-p2, mass=4.8, com=[-0.0203, -0.0141, 0.070],
+            a=0.0203,
+            d=0.15005,
+            alpha=-p2,
+            mass=4.8,
+            com=[-0.0203, -0.0141, 0.070],
             inertia=[0.066, 0.086, 0.0125],
         ),
         DHRow(d=0.4318, alpha=p2, mass=0.82, com=[0, 0.019, 0], inertia=[1.8e-3, 1.3e-3, 1.8e-3]),
@@ -78,8 +81,14 @@ def robots() -> dict[str, Robot]:
     mdh = [
         DHRow(mass=1.0, com=[0.1, 0, 0], inertia=[0.01, 0.02, 0.02]),
         DHRow(a=0.3, alpha=-math.pi / 2, mass=0.8, com=[0.1, 0.05, 0], inertia=[0.01, 0.01, 0.01]),
-        DHRow(joint="prismatic", a=0.2, theta=0.3, alpha=math.pi / 2, mass=0.5,
-              inertia=[0.003, 0.003, 0.002]),
+        DHRow(
+            joint="prismatic",
+            a=0.2,
+            theta=0.3,
+            alpha=math.pi / 2,
+            mass=0.5,
+            inertia=[0.003, 0.003, 0.002],
+        ),
         DHRow(a=0.1, alpha=0.4, d=0.2, mass=0.4, com=[0, 0, 0.05], inertia=[0.002, 0.002, 0.001]),
     ]
     return {
@@ -193,10 +202,12 @@ def test_pendulum_closed_form():
     for q, qd, qdd in [(0.3, -1.0, 2.0), (-2.0, 0.5, -0.7)]:
         tau = r.rnea([q], [qd], [qdd])[0]
         # rotation about +y lowers the rod for q > 0: V = -m g l sin q
-        assert math.isclose(tau, (iyy + m * length**2) * qdd - m * 9.81 * length * math.cos(q),
-                            rel_tol=1e-12)
-        assert math.isclose(r.potential_energy([q]), -m * 9.81 * length * math.sin(q),
-                            rel_tol=1e-12)
+        assert math.isclose(
+            tau, (iyy + m * length**2) * qdd - m * 9.81 * length * math.cos(q), rel_tol=1e-12
+        )
+        assert math.isclose(
+            r.potential_energy([q]), -m * 9.81 * length * math.sin(q), rel_tol=1e-12
+        )
     r.gravity_vector = [0.0, 0.0, -1.62]
     assert r.gravity_vector == [0.0, 0.0, -1.62]
     assert math.isclose(r.gravity([0.0])[0], -m * 1.62 * length, rel_tol=1e-12)
@@ -211,10 +222,12 @@ def two_link_closed(q, qd, qdd, g=9.81):
     h = -m2 * l1 * lc2 * s2
     g1 = (m1 * lc1 + m2 * l1) * g * math.cos(q[0]) + m2 * lc2 * g * math.cos(q[0] + q[1])
     g2 = m2 * lc2 * g * math.cos(q[0] + q[1])
-    return np.array([
-        m11 * qdd[0] + m12 * qdd[1] + h * (2 * qd[0] * qd[1] + qd[1] ** 2) + g1,
-        m12 * qdd[0] + m22 * qdd[1] - h * qd[0] ** 2 + g2,
-    ])
+    return np.array(
+        [
+            m11 * qdd[0] + m12 * qdd[1] + h * (2 * qd[0] * qd[1] + qd[1] ** 2) + g1,
+            m12 * qdd[0] + m22 * qdd[1] - h * qd[0] ** 2 + g2,
+        ]
+    )
 
 
 def test_two_link_closed_form_urdf_and_dh():
@@ -235,8 +248,11 @@ def test_two_link_closed_form_urdf_and_dh():
         want = two_link_closed(q, qd, qdd)
         assert rel_close(urdf.rnea(q, qd, qdd), want, 1e-12)
         assert rel_close(dh.rnea(q, qd, qdd), want, 1e-12)
-        tip = [math.cos(q[0]) + 0.8 * math.cos(q[0] + q[1]),
-               math.sin(q[0]) + 0.8 * math.sin(q[0] + q[1]), 0.0]
+        tip = [
+            math.cos(q[0]) + 0.8 * math.cos(q[0] + q[1]),
+            math.sin(q[0]) + 0.8 * math.sin(q[0] + q[1]),
+            0.0,
+        ]
         for r in (urdf, dh):
             poses = r.forward_kinematics(q)
             assert poses.shape == (4, 4, 4)
@@ -287,7 +303,9 @@ def test_bad_input_shapes_and_values():
 def _urdf(joints: str, extra_links: str = "") -> str:
     return (
         '<robot name="r"><link name="a"/><link name="b"/><link name="c"/>'
-        + extra_links + joints + "</robot>"
+        + extra_links
+        + joints
+        + "</robot>"
     )
 
 
@@ -305,16 +323,22 @@ def test_bad_urdf_names_the_culprit():
         Robot.from_urdf_string(_urdf(_j("j1", "b", "c") + _j("j2", "c", "b") + _j("j0", "a", "a")))
     with pytest.raises(ValueError, match=r'joint "j2".*parent link "nope" does not exist'):
         Robot.from_urdf_string(_urdf(_j("j1", "a", "b") + _j("j2", "nope", "c")))
-    neg = ('<link name="d"><inertial><mass value="-2"/>'
-           '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>')
+    neg = (
+        '<link name="d"><inertial><mass value="-2"/>'
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'
+    )
     with pytest.raises(ValueError, match=r'link "d".*mass'):
-        Robot.from_urdf_string(_urdf(_j("j1", "a", "b") + _j("j2", "b", "c") + _j("j3", "c", "d"),
-                                     neg))
-    npd = ('<link name="d"><inertial><mass value="2"/>'
-           '<inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>')
+        Robot.from_urdf_string(
+            _urdf(_j("j1", "a", "b") + _j("j2", "b", "c") + _j("j3", "c", "d"), neg)
+        )
+    npd = (
+        '<link name="d"><inertial><mass value="2"/>'
+        '<inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'
+    )
     with pytest.raises(ValueError, match=r'link "d".*positive'):
-        Robot.from_urdf_string(_urdf(_j("j1", "a", "b") + _j("j2", "b", "c") + _j("j3", "c", "d"),
-                                     npd))
+        Robot.from_urdf_string(
+            _urdf(_j("j1", "a", "b") + _j("j2", "b", "c") + _j("j3", "c", "d"), npd)
+        )
     with pytest.raises(ValueError, match=r'joint "free".*Floating'):
         Robot.from_urdf_string(_urdf(_j("free", "a", "b", "floating") + _j("j2", "b", "c")))
     with pytest.raises(ValueError, match="malformed"):
@@ -330,7 +354,7 @@ def test_attributes():
     assert r.body_names == ["link1", "link2"]
     assert r.frame_names == ["base", "link1", "link2", "tool"]
     assert r.gravity_vector == [0.0, 0.0, -9.81]
-    assert r.lower_limits == [-3.14, -3.14] and r.effort_limits == [100.0, 50.0]
+    assert r.lower_limits == [-2.9, -2.5] and r.effort_limits == [100.0, 50.0]
     assert math.isclose(r.total_mass, 3.5)
     assert r.name == "two_link"
     assert "two_link" in repr(r)

@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from motioncore import Robot
 
 TOL = 1e-9
@@ -136,8 +135,14 @@ def rtb_robot(name: str):
     rows = [
         dict(
             joint="revolute" if link.isrevolute else "prismatic",
-            a=link.a, alpha=link.alpha, d=link.d, theta=link.theta, offset=link.offset,
-            mass=link.m, com=list(link.r), inertia=np.asarray(link.I).tolist(),
+            a=link.a,
+            alpha=link.alpha,
+            d=link.d,
+            theta=link.theta,
+            offset=link.offset,
+            mass=link.m,
+            com=list(link.r),
+            inertia=np.asarray(link.I).tolist(),
         )
         for link in robot.links
     ]

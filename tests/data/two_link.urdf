@@ -25,14 +25,14 @@
     <child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14" upper="3.14" effort="100" velocity="5"/>
+    <limit lower="-2.9" upper="2.9" effort="100" velocity="5"/>
   </joint>
   <joint name="elbow" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="1.0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.14" upper="3.14" effort="50" velocity="5"/>
+    <limit lower="-2.5" upper="2.5" effort="50" velocity="5"/>
   </joint>
   <joint name="tool_joint" type="fixed">
     <parent link="link2"/>

@@ -79,7 +79,8 @@ pub(crate) fn aba_unchecked<T: Real>(
         let s = model.motion_subspace(i);
         let u = data.ia[i].mul_motion(s);
         let d = model.project(i, &u);
-        if !(d > T::zero()) {
+        // NaN fails too
+        if d.partial_cmp(&T::zero()) != Some(std::cmp::Ordering::Greater) {
             return Err(Error::Singular(format!(
                 "joint {:?}: articulated inertia about the joint axis is {} (a massless subtree?)",
                 model.joint_names[i],

@@ -1,5 +1,6 @@
 //! Batched forms of the algorithms over `(N, n)` row-major arrays, run in parallel with
-//! rayon, one workspace per worker (allocated once per work split, never per row).
+//! rayon: the rows are cut into a few blocks per thread, each block with one workspace
+//! (allocated once per block, never per row).
 //!
 //! Every input is either a full batch (`N * len` values) or a single row (`len` values)
 //! shared by every row of the batch.
@@ -68,10 +69,19 @@ where
         }
         return Ok(());
     }
-    out.par_chunks_mut(out_len)
+    // a few blocks per thread, one workspace per block
+    let block = n
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(SERIAL_BELOW);
+    out.par_chunks_mut(block * out_len)
         .enumerate()
-        .with_min_len(8)
-        .try_for_each_init(|| Data::new(model), |d, (k, o)| f(d, k, o))
+        .try_for_each(|(b, chunk)| {
+            let mut d = Data::new(model);
+            for (j, o) in chunk.chunks_mut(out_len).enumerate() {
+                f(&mut d, b * block + j, o)?;
+            }
+            Ok(())
+        })
 }
 
 /// `tau` for `N` rows of `(q, qd, qdd)` and optional `f_ext` (`(N, nb, 6)` or `(nb, 6)`).

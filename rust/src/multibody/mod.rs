@@ -27,6 +27,9 @@
 //! assert!((tau[0] + 0.5 * 9.81).abs() < 1e-12); // holding a horizontal point mass
 //! ```
 
+// The passes index bodies 0..nb as Featherstone's pseudo-code does.
+#![allow(clippy::needless_range_loop)]
+
 pub mod aba;
 pub mod batch;
 pub mod coriolis;

@@ -257,8 +257,10 @@ impl<T: Real> Se3<T> {
     /// A motion in parent coordinates, in child coordinates (`^cX_p m`, eq. 2.24).
     #[inline(always)]
     pub fn act_inv_motion(&self, m: &Motion<T>) -> Motion<T> {
-        let rt = self.rot.transpose();
-        Motion::new(rt * m.w, rt * (m.v - self.pos.cross(&m.w)))
+        Motion::new(
+            self.rot.tr_mul(&m.w),
+            self.rot.tr_mul(&(m.v - self.pos.cross(&m.w))),
+        )
     }
     /// A force in child coordinates, in parent coordinates (`^pX_c^* f = ^cX_p^T f`).
     #[inline(always)]
@@ -269,8 +271,10 @@ impl<T: Real> Se3<T> {
     /// A force in parent coordinates, in child coordinates (`^cX_p^* f`).
     #[inline(always)]
     pub fn act_inv_force(&self, f: &Force<T>) -> Force<T> {
-        let rt = self.rot.transpose();
-        Force::new(rt * (f.n - self.pos.cross(&f.f)), rt * f.f)
+        Force::new(
+            self.rot.tr_mul(&(f.n - self.pos.cross(&f.f))),
+            self.rot.tr_mul(&f.f),
+        )
     }
     /// The 4x4 homogeneous matrix, row-major, into `out` (16 values).
     pub fn write_homogeneous(&self, out: &mut [T]) {

@@ -342,7 +342,7 @@ fn frames_and_names() {
     assert_eq!(m.joint_names(), ["shoulder", "elbow"]);
     assert_eq!(m.body_names(), ["link1", "link2"]);
     assert_eq!(m.frame_names(), ["base", "link1", "link2", "tool"]);
-    assert_eq!(m.limits()[0].upper, 3.14);
+    assert_eq!(m.limits()[0].upper, 2.9);
     let mut d = Data::new(&m);
     let mut out = vec![0.0; 16 * 4];
     frame_poses(&m, &mut d, &[0.0, 0.0], &mut out).unwrap();
