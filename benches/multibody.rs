@@ -2,7 +2,7 @@
 //! the fingers).
 //!
 //! The URDF comes from `MOTIONCORE_PANDA_URDF`, else `tests/data/panda.urdf`, else the
-//! installed `example-robot-data` (found through `python3`); without one the bench is
+//! installed `example-robot-data` (found through the `python3` on `PATH`); without one the bench is
 //! skipped. Run: `cargo bench --bench multibody`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -24,7 +24,7 @@ fn panda_path() -> Option<PathBuf> {
     let out = std::process::Command::new("python3")
         .args([
             "-c",
-            "import example_robot_data as e, os; print(os.path.join(e.getModelPath('panda_description/urdf/panda.urdf'), 'panda_description/urdf/panda.urdf'))",
+            "from importlib import metadata; print(metadata.distribution('example-robot-data').locate_file('cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf'))",
         ])
         .output()
         .ok()?;

@@ -358,3 +358,25 @@ def test_attributes():
     assert math.isclose(r.total_mass, 3.5)
     assert r.name == "two_link"
     assert "two_link" in repr(r)
+
+
+def test_threads_batches_and_gravity_setter_do_not_deadlock():
+    import threading
+
+    r = Robot.from_urdf_string(chain_urdf(12, seed=1))
+    rng = np.random.default_rng(0)
+    q = rng.standard_normal((20_000, r.nv))
+    results = []
+
+    def worker():
+        for _ in range(3):
+            results.append(r.rnea(q, q, q))
+
+    t = threading.Thread(target=worker)
+    t.start()
+    for k in range(200):
+        r.gravity_vector = [0.0, 0.0, -9.81 - 1e-3 * (k % 2)]
+        r.rnea(q[0], q[0], q[0])
+    t.join(timeout=60)
+    assert not t.is_alive()
+    assert len(results) == 3 and results[0].shape == q.shape

@@ -295,36 +295,41 @@ impl PyRobot {
         single: impl FnOnce(&Model, &mut Data, &[&[f64]], &mut [f64]) -> crate::error::Result<()>,
         batched: impl FnOnce(&Model, usize, &[&[f64]], &mut [f64]) -> crate::error::Result<()> + Send,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let model = self.model();
-        let n = model.nb();
+        // The model's shape never changes (only gravity does), so a short read suffices
+        // here; the algorithm takes its own read below (inside the GIL-free region for
+        // a batch, so that a waiting gravity setter cannot deadlock with the GIL).
+        let n = self.model().nb();
         let (qname, qobj) = args[0];
         let qa = f64_array(py, qobj, qname)?;
         let rows = rows_of(qname, qa.shape(), n)?;
-        let mut arrays = Vec::with_capacity(args.len());
-        arrays.push(qa);
-        for &(name, obj) in &args[1..] {
+        let mut arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; 3] = [Some(qa), None, None];
+        for (k, &(name, obj)) in args.iter().enumerate().skip(1) {
             let a = f64_array(py, obj, name)?;
             check_companion(name, a.shape(), n, rows)?;
-            arrays.push(a);
+            arrays[k] = Some(a);
         }
         let mut slices: [&[f64]; 3] = [&[], &[], &[]];
         for (k, a) in arrays.iter().enumerate() {
-            slices[k] = finite(args[k].0, a)?;
+            if let Some(a) = a {
+                slices[k] = finite(args[k].0, a)?;
+            }
         }
-        let slices = &slices[..arrays.len()];
-        let mut shape: Vec<usize> = Vec::with_capacity(4);
+        let slices = &slices[..args.len()];
+        let mut shape = [0usize; 4];
+        let mut len = 0;
         if let Some(r) = rows {
-            shape.push(r);
+            shape[0] = r;
+            len = 1;
         }
-        shape.extend_from_slice(shape_tail);
-        let (arr, given) = output(py, out, &shape)?;
-        let m: &Model = &model;
+        shape[len..len + shape_tail.len()].copy_from_slice(shape_tail);
+        let (arr, given) = output(py, out, &shape[..len + shape_tail.len()])?;
         write(&arr, given, |o| match rows {
             None => {
-                let mut ws = self.ws(m);
-                single(m, &mut ws, slices, o).map_err(to_py)
+                let m = self.model();
+                let mut ws = self.ws(&m);
+                single(&m, &mut ws, slices, o).map_err(to_py)
             }
-            Some(r) => detached(py, || batched(m, r, slices, o)),
+            Some(r) => detached(py, || batched(&self.model(), r, slices, o)),
         })?;
         Ok(arr)
     }
@@ -537,12 +542,16 @@ impl PyRobot {
         [g.x, g.y, g.z]
     }
     #[setter]
-    fn set_gravity_vector(&self, g: [f64; 3]) -> PyResult<()> {
+    fn set_gravity_vector(&self, py: Python<'_>, g: [f64; 3]) -> PyResult<()> {
         let g = gravity_arg(Some(g))?.expect("given");
-        self.model
-            .write()
-            .unwrap_or_else(|e| e.into_inner())
-            .set_gravity(g);
+        // Wait for running batches (which hold the read lock and need the GIL to return)
+        // with the GIL released.
+        py.detach(|| {
+            self.model
+                .write()
+                .unwrap_or_else(|e| e.into_inner())
+                .set_gravity(g)
+        });
         Ok(())
     }
 
