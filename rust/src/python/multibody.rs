@@ -555,7 +555,12 @@ impl PyRobot {
         Ok(())
     }
 
-    /// Inverse dynamics `tau = M qdd + C qd + g - sum J^T f_ext`.
+    /// Inverse dynamics (RNEA): `tau = M(q) qdd + C(q, qd) qd + g(q) - sum_i J_i^T f_ext_i`.
+    ///
+    /// `q` (rad or m), `qd`, `qdd`: `(n,)` or `(N, n)` (an `(n,)` companion is shared by
+    /// the batch). `f_ext`: `(n_bodies, 6)` or `(N, n_bodies, 6)`, rows `[moment; force]`
+    /// (N m; N) per body of `body_names`, in that body's frame. Returns `tau` (N m or N),
+    /// `(n,)` or `(N, n)`, written into `out` if given.
     #[pyo3(signature = (q, qd, qdd, f_ext=None, out=None))]
     fn rnea<'py>(
         &self,
@@ -586,7 +591,7 @@ impl PyRobot {
         )
     }
 
-    /// Generalized gravity `g(q)`.
+    /// Generalized gravity `g(q)` = `rnea(q, 0, 0)` (N m or N): `(n,)` or `(N, n)`.
     #[pyo3(signature = (q, out=None))]
     fn gravity<'py>(
         &self,
@@ -605,7 +610,7 @@ impl PyRobot {
         )
     }
 
-    /// Nonlinear effects `C(q, qd) qd + g(q)`.
+    /// Nonlinear effects `C(q, qd) qd + g(q)` = `rnea(q, qd, 0)` (N m or N): `(n,)` or `(N, n)`.
     #[pyo3(signature = (q, qd, out=None))]
     fn nonlinear_effects<'py>(
         &self,
@@ -625,7 +630,7 @@ impl PyRobot {
         )
     }
 
-    /// The Coriolis matrix `C(q, qd)` `(n, n)`.
+    /// The Coriolis matrix `C(q, qd)` with `Mdot - 2C` skew-symmetric: `(n, n)` or `(N, n, n)`.
     #[pyo3(signature = (q, qd, out=None))]
     fn coriolis_matrix<'py>(
         &self,
@@ -645,7 +650,8 @@ impl PyRobot {
         )
     }
 
-    /// The joint-space mass matrix `M(q)` `(n, n)` (CRBA), both triangles.
+    /// The joint-space mass matrix `M(q)` by CRBA, both triangles filled (kg m^2, kg m,
+    /// kg): `(n, n)` or `(N, n, n)`.
     #[pyo3(signature = (q, out=None))]
     fn mass_matrix<'py>(
         &self,
@@ -664,7 +670,8 @@ impl PyRobot {
         )
     }
 
-    /// Forward dynamics `qdd` (ABA).
+    /// Forward dynamics (ABA): `qdd = M^-1 (tau - C qd - g + sum J^T f_ext)` (rad/s^2 or
+    /// m/s^2), `(n,)` or `(N, n)`; arguments as in `rnea`, `tau` in N m or N.
     #[pyo3(signature = (q, qd, tau, f_ext=None, out=None))]
     fn forward_dynamics<'py>(
         &self,
@@ -704,7 +711,8 @@ impl PyRobot {
         )
     }
 
-    /// World poses of every frame, `(n_frames, 4, 4)` homogeneous world-from-frame.
+    /// World poses of every frame in the order of `frame_names`: homogeneous
+    /// world-from-frame transforms (m), `(n_frames, 4, 4)` or `(N, n_frames, 4, 4)`.
     #[pyo3(signature = (q, out=None))]
     fn forward_kinematics<'py>(
         &self,
