@@ -436,6 +436,26 @@ impl<T: Real> Inertia<T> {
     }
 }
 
+/// `R S R^T` for a symmetric `S` (only the upper triangle is computed).
+#[inline(always)]
+fn rot_sym<T: Real>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
+    let t = r * s;
+    let e =
+        |i: usize, j: usize| t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
+    let (m00, m01, m02, m11, m12, m22) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
+}
+
+/// `[p]x M`, column by column.
+#[inline(always)]
+fn cross_cols<T: Real>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
+    Matrix3::from_columns(&[
+        p.cross(&m.column(0)),
+        p.cross(&m.column(1)),
+        p.cross(&m.column(2)),
+    ])
+}
+
 /// A symmetric 6x6 articulated-body inertia `[A B; B^T D]` in 3x3 blocks (ABA, ch. 7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArtInertia<T: Real> {
@@ -482,18 +502,15 @@ impl<T: Real> ArtInertia<T> {
     #[inline]
     pub fn transformed(&self, x: &Se3<T>) -> Self {
         let r = &x.rot;
-        let rt = r.transpose();
-        let a1 = r * self.a * rt;
-        let b1 = r * self.b * rt;
-        let d1 = r * self.d * rt;
-        let sp = skew(&x.pos);
-        // T^T [A B; B^T D] T with T = [1 0; -[p] 1]
-        let bpd = b1 + sp * d1;
-        Self {
-            a: a1 + sp * b1.transpose() - bpd * sp,
-            b: bpd,
-            d: d1,
-        }
+        let a1 = rot_sym(r, &self.a);
+        let b1 = r * self.b * r.transpose();
+        let d1 = rot_sym(r, &self.d);
+        let p = &x.pos;
+        // T^T [A B; B^T D] T with T = [1 0; -[p] 1]:
+        // B' = B + [p] D, A' = A + [p] B^T - B' [p] = A + [p] B^T + ([p] B'^T)^T
+        let bpd = b1 + cross_cols(p, &d1);
+        let a = a1 + cross_cols(p, &b1.transpose()) + cross_cols(p, &bpd.transpose()).transpose();
+        Self { a, b: bpd, d: d1 }
     }
     /// `self += o`.
     #[inline(always)]
