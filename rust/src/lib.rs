@@ -24,6 +24,7 @@ pub mod jacobian;
 pub mod lanes;
 pub mod model;
 pub mod models;
+pub mod multibody;
 pub mod noise;
 pub mod rollout;
 pub mod scalar;
