@@ -15,6 +15,7 @@
 pub mod error;
 pub mod integrate;
 pub mod jacobian;
+pub mod linear;
 pub mod model;
 pub mod models;
 pub mod noise;

@@ -3,6 +3,7 @@
 //!
 //! Each lives in its own file: [`euler`], [`semi_implicit`], [`heun`], [`rk4`].
 
+pub mod dopri5;
 pub mod euler;
 pub mod heun;
 pub mod rk4;
