@@ -2,6 +2,9 @@
 
 from motioncore import _core
 
+from motioncore import models as _models  # noqa: F401  (before linear, which subclasses it)
+from motioncore.linear import discretize
+
 __version__: str = _core.__version__
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "discretize"]

@@ -186,6 +186,96 @@ class PendulumConfig(ModelConfig):
             raise ValueError(f"PendulumConfig.damping: expected >= 0, got {self.damping}")
 
 
+def _matrix(obj: Any, name: str, rows: int | None = None) -> tuple[tuple[float, ...], ...]:
+    """A matrix field as a tuple of tuples of floats (validated: 2-D, finite)."""
+    import numpy as np
+
+    try:
+        a = np.asarray(obj, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a matrix (nested lists of numbers)") from None
+    if a.ndim != 2:
+        raise ValueError(f"{name}: expected a 2-D matrix, got shape {a.shape}")
+    if rows is not None and a.shape[0] != rows:
+        raise ValueError(f"{name}: expected {rows} rows (A is {rows} x {rows}), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected finite values")
+    return tuple(tuple(float(v) for v in row) for row in a)
+
+
+@dataclass(frozen=True)
+class LinearSystemConfig(ModelConfig):
+    """A linear system (note 000, "Motion model types"): continuous
+    ``xdot = A x + B u + G e``, or discrete ``x_t = A x_{t-1} + B u_t + G e_t``.
+
+    ``G`` defaults to the identity. ``discrete = True``: ``A, B, G`` are discrete with
+    sample period ``dt``. ``method`` (``"zoh"``, ``"euler"``, ...): the continuous
+    ``(A, B, G)`` is discretized over ``dt`` when the model is built.
+    """
+
+    kind: ClassVar[str] = "linear_system"
+    A: tuple[tuple[float, ...], ...] = ((0.0,),)
+    B: tuple[tuple[float, ...], ...] = ((1.0,),)
+    G: tuple[tuple[float, ...], ...] | None = None
+    dt: float | None = None
+    discrete: bool = False
+    method: str | None = None
+
+    def __post_init__(self) -> None:
+        a = _matrix(self.A, "LinearSystemConfig.A")
+        n = len(a)
+        if any(len(r) != n for r in a):
+            raise ValueError(
+                f"LinearSystemConfig.A: expected a square matrix, got {n} x {len(a[0])}"
+            )
+        object.__setattr__(self, "A", a)
+        object.__setattr__(self, "B", _matrix(self.B, "LinearSystemConfig.B", n))
+        if self.G is not None:
+            object.__setattr__(self, "G", _matrix(self.G, "LinearSystemConfig.G", n))
+        if not isinstance(self.discrete, bool):
+            raise TypeError(
+                f"LinearSystemConfig.discrete: expected a bool, got {type(self.discrete).__name__}"
+            )
+        _check_positive(self, "dt")
+        if (self.discrete or self.method is not None) and self.dt is None:
+            raise ValueError("LinearSystemConfig.dt: required with discrete = True or a method")
+        if self.discrete and self.method is not None:
+            raise ValueError("LinearSystemConfig: give discrete = True or a method, not both")
+        if not self.discrete and self.method is None and self.dt is not None:
+            raise ValueError(
+                "LinearSystemConfig.dt: only used with discrete = True or a method"
+            )
+
+    def params(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if v is None or (f.name == "discrete" and v is False):
+                continue
+            out[f.name] = [list(r) for r in v] if f.name in ("A", "B", "G") else v
+        return out
+
+
+@dataclass(frozen=True)
+class AUVConfig(ModelConfig):
+    """The notes' linear three-thruster AUV (note 000, "Linear dynamic model"): mass
+    ``m`` (kg) and linear drag per axis ``drag_n, drag_e, drag_d`` (N s/m). Defaults: the
+    notes' example, ``m = 2``, ``b = 1``."""
+
+    kind: ClassVar[str] = "auv"
+    mass: float = 2.0
+    drag_n: float = 1.0
+    drag_e: float = 1.0
+    drag_d: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass")
+        _check_finite(self, "drag_n", "drag_e", "drag_d")
+        for n in ("drag_n", "drag_e", "drag_d"):
+            if getattr(self, n) < 0:
+                raise ValueError(f"AUVConfig.{n}: expected >= 0, got {getattr(self, n)}")
+
+
 CONFIGS: dict[str, type[ModelConfig]] = {
     c.kind: c
     for c in (
@@ -196,6 +286,8 @@ CONFIGS: dict[str, type[ModelConfig]] = {
         Omni3Config,
         MecanumConfig,
         PendulumConfig,
+        LinearSystemConfig,
+        AUVConfig,
     )
 }
 

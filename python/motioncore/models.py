@@ -386,3 +386,10 @@ def from_toml(path: str | Path) -> MotionModel:
     """The model of a model file, whatever its kind."""
     mf = _cfg.load_toml(path)
     return from_config(mf.config, integrator=mf.integrator)
+
+
+# The linear models live in motioncore.linear (they subclass MotionModel).
+from motioncore.linear import AUV, LinearSystem  # noqa: E402
+
+MODELS["linear_system"] = LinearSystem
+MODELS["auv"] = AUV

@@ -3,6 +3,7 @@
 //! The module is `motioncore._core`; the public Python API lives in `python/motioncore`.
 
 mod convert;
+mod linear;
 mod models;
 mod noise;
 
@@ -15,5 +16,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     models::register(m)?;
     noise::register(m)?;
+    linear::register(m)?;
     Ok(())
 }

@@ -4,6 +4,7 @@
 use super::convert::{detached, f64_array, new_array, positive_dt, shape_err, slice_mut, to_py};
 use crate::integrate::Integrator;
 use crate::jacobian::Target;
+use crate::linear::{Auv, LinearSystem};
 use crate::model::Model;
 use crate::models::*;
 use crate::noise::Gaussian;
@@ -24,6 +25,8 @@ pub enum AnyModel {
     Omni3(Omni3),
     Mecanum(Mecanum),
     Pendulum(Pendulum),
+    LinearSystem(LinearSystem),
+    Auv(Auv),
 }
 
 /// `with_model!(model, m => expr)` runs `expr` with `m` bound to the concrete model.
@@ -37,6 +40,8 @@ macro_rules! with_model {
             AnyModel::Omni3($m) => $body,
             AnyModel::Mecanum($m) => $body,
             AnyModel::Pendulum($m) => $body,
+            AnyModel::LinearSystem($m) => $body,
+            AnyModel::Auv($m) => $body,
         }
     };
 }
@@ -118,6 +123,8 @@ pub const KINDS: &[&str] = &[
     "omni3",
     "mecanum",
     "pendulum",
+    "linear_system",
+    "auv",
 ];
 
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
@@ -178,6 +185,14 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
                 p.f64_or("length", 1.0)?,
                 p.f64_or("gravity", 9.81)?,
                 p.f64_or("damping", 0.0)?,
+            )
+            .map_err(to_py)?,
+        ),
+        "linear_system" => AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?),
+        "auv" => AnyModel::Auv(
+            Auv::new(
+                p.f64_or("mass", 2.0)?,
+                [p.f64_or("drag_n", 1.0)?, p.f64_or("drag_e", 1.0)?, p.f64_or("drag_d", 1.0)?],
             )
             .map_err(to_py)?,
         ),
@@ -451,6 +466,48 @@ impl PyModel {
         let model = &self.model;
         detached(py, || with_model!(model, m => rollout(m, integ, &args, o)))?;
         Ok(out)
+    }
+
+    /// Linearize at `(x, u)` and discretize over `dt` (public wrapper:
+    /// `motioncore.linear.linearize`): `(A, B, G, f0, Ad, Bd, fd, Qd or None)`.
+    #[pyo3(signature = (x, u, dt, method="zoh", q=None))]
+    fn _linearize<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        method: &str,
+        q: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        with_model!(&self.model, m => super::linear::linearize_py(py, m, x, u, dt, method, q))
+    }
+
+    /// Adaptive Dormand–Prince 5(4) over `t_span` with `u` held constant (public
+    /// wrapper: `motioncore.linear.integrate_adaptive`): `(t, x, n_steps, n_rejected, n_rhs)`.
+    #[pyo3(signature = (x0, u, t_span, t_eval=None, rtol=1e-6, atol=1e-9, max_steps=100_000, max_step=None, first_step=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn _solve_adaptive<'py>(
+        &self,
+        py: Python<'py>,
+        x0: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        t_span: (f64, f64),
+        t_eval: Option<&Bound<'py, PyAny>>,
+        rtol: f64,
+        atol: f64,
+        max_steps: usize,
+        max_step: Option<f64>,
+        first_step: Option<f64>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let opts = crate::integrate::dopri5::Options {
+            rtol,
+            atol,
+            max_steps,
+            max_step: max_step.unwrap_or(f64::INFINITY),
+            first_step,
+        };
+        with_model!(&self.model, m => super::linear::solve_adaptive_py(py, m, x0, u, t_span, t_eval, opts))
     }
 
     fn __repr__(&self) -> String {

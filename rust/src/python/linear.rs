@@ -1,0 +1,289 @@
+//! Bindings of [`crate::linear`] and of the adaptive integrator: matrices in, matrices
+//! out, errors as `ValueError`s naming the argument.
+
+use super::convert::{detached, f64_array, new_array, shape_err, slice_mut, to_py};
+use crate::integrate::dopri5::{self, Options};
+use crate::linear::{self, discretize::Method, LinearSystem};
+use crate::model::Model;
+use nalgebra::DMatrix;
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+/// A 2-D array-like as a matrix (the error names `name`).
+pub fn matrix(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DMatrix<f64>> {
+    let a = f64_array(py, obj, name)?;
+    match a.shape() {
+        [r, c] => Ok(DMatrix::from_row_slice(*r, *c, a.as_slice()?)),
+        s => Err(shape_err(name, "(rows, columns) (a 2-D array)", s)),
+    }
+}
+
+/// A matrix as a new `(rows, columns)` float64 array.
+pub fn to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
+    let (r, c) = m.shape();
+    let out = new_array(py, &[r, c]);
+    let o = slice_mut(&out);
+    for i in 0..r {
+        for j in 0..c {
+            o[i * c + j] = m[(i, j)];
+        }
+    }
+    out
+}
+
+fn method_of(method: &str) -> PyResult<Method> {
+    Method::from_name(method).map_err(to_py)
+}
+
+/// `expm(A)`: the matrix exponential `e^A` (Padé with scaling and squaring).
+#[pyfunction]
+#[pyo3(name = "expm", signature = (A))]
+#[allow(non_snake_case)]
+fn expm_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let a = matrix(py, A, "A")?;
+    let e = if a.nrows() > 32 {
+        detached(py, || linear::expm(&a))?
+    } else {
+        linear::expm(&a).map_err(to_py)?
+    };
+    Ok(to_array(py, &e))
+}
+
+/// `discretize(A, B, dt, method="zoh", C=None, D=None, prewarp=None)` -> `(Ad, Bd)`, or
+/// `(Ad, Bd, Cd, Dd)` when `C` is given.
+#[pyfunction]
+#[pyo3(name = "discretize", signature = (A, B, dt, method="zoh", C=None, D=None, prewarp=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn discretize_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    dt: f64,
+    method: &str,
+    C: Option<&Bound<'py, PyAny>>,
+    D: Option<&Bound<'py, PyAny>>,
+    prewarp: Option<f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let m = method_of(method)?;
+    let a = matrix(py, A, "A")?;
+    let b = matrix(py, B, "B")?;
+    let c = C.map(|c| matrix(py, c, "C")).transpose()?;
+    let d = D.map(|d| matrix(py, d, "D")).transpose()?;
+    let r = linear::discretize_full(&a, &b, c.as_ref(), d.as_ref(), dt, m, prewarp)
+        .map_err(to_py)?;
+    match (r.cd, r.dd) {
+        (Some(cd), Some(dd)) => PyTuple::new(
+            py,
+            [to_array(py, &r.ad), to_array(py, &r.bd), to_array(py, &cd), to_array(py, &dd)],
+        ),
+        _ => PyTuple::new(py, [to_array(py, &r.ad), to_array(py, &r.bd)]),
+    }
+}
+
+/// `van_loan(A, Q, dt, G=None)` -> `(Ad, Qd)`: the discrete process noise of
+/// `xdot = A x + G w`, `w` white with intensity `Q`.
+#[pyfunction]
+#[pyo3(name = "van_loan", signature = (A, Q, dt, G=None))]
+#[allow(non_snake_case)]
+fn van_loan_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+    dt: f64,
+    G: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let a = matrix(py, A, "A")?;
+    let q = matrix(py, Q, "Q")?;
+    let g = G.map(|g| matrix(py, g, "G")).transpose()?;
+    let (ad, qd) = linear::van_loan(&a, g.as_ref(), &q, dt).map_err(to_py)?;
+    PyTuple::new(py, [to_array(py, &ad), to_array(py, &qd)])
+}
+
+fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<f64>> {
+    let a = f64_array(py, obj, name)?;
+    match a.shape() {
+        [l] if *l == n => Ok(a.as_slice()?.to_vec()),
+        s => Err(shape_err(name, &format!("({n},)"), s)),
+    }
+}
+
+/// `model._linearize`: `(A, B, G, f0, Ad, Bd, fd, Qd or None)`.
+#[allow(clippy::too_many_arguments)]
+pub fn linearize_py<'py, M: Model>(
+    py: Python<'py>,
+    model: &M,
+    x: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+    method: &str,
+    q: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let m = method_of(method)?;
+    let x = vector(py, x, "x", model.nx())?;
+    let u = vector(py, u, "u", model.nu())?;
+    let q = q.map(|q| matrix(py, q, "Q")).transpose()?;
+    let lin = linear::linearize(model, &x, &u, dt, m, q.as_ref()).map_err(to_py)?;
+    let qd = match &lin.qd {
+        Some(q) => to_array(py, q).into_any(),
+        None => py.None().into_bound(py),
+    };
+    let items: Vec<Bound<'py, PyAny>> = vec![
+        to_array(py, &lin.a).into_any(),
+        to_array(py, &lin.b).into_any(),
+        to_array(py, &lin.g).into_any(),
+        to_array(py, &lin.f0).into_any(),
+        to_array(py, &lin.ad).into_any(),
+        to_array(py, &lin.bd).into_any(),
+        to_array(py, &lin.fd).into_any(),
+        qd,
+    ];
+    PyTuple::new(py, items)
+}
+
+/// `model._solve_adaptive`: `(t, x, n_steps, n_rejected, n_rhs)`; for a batch of
+/// initial states `x` is `(N, len(t_eval), nx)` and the counts are lists of `N`.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_adaptive_py<'py, M: Model>(
+    py: Python<'py>,
+    model: &M,
+    x0: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    t_span: (f64, f64),
+    t_eval: Option<&Bound<'py, PyAny>>,
+    opts: Options,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (nx, nu) = (model.nx(), model.nu());
+    let xa = f64_array(py, x0, "x0")?;
+    let ua = f64_array(py, u, "u")?;
+    let te = t_eval.map(|t| f64_array(py, t, "t_eval")).transpose()?;
+    let te_s: Option<&[f64]> = match &te {
+        Some(a) => match a.shape() {
+            [_] => Some(a.as_slice()?),
+            s => return Err(shape_err("t_eval", "(T,)", s)),
+        },
+        None => None,
+    };
+    match xa.shape() {
+        [l] if *l == nx => {
+            match ua.shape() {
+                [k] if *k == nu => {}
+                s => return Err(shape_err("u", &format!("({nu},)"), s)),
+            }
+            let (xs, us) = (xa.as_slice()?, ua.as_slice()?);
+            let sol = detached(py, || dopri5::solve(model, xs, us, t_span, te_s, &opts))?;
+            let nt = sol.t.len();
+            let t = new_array(py, &[nt]);
+            slice_mut(&t).copy_from_slice(&sol.t);
+            let x = new_array(py, &[nt, nx]);
+            slice_mut(&x).copy_from_slice(&sol.x);
+            let s = sol.stats;
+            (t, x, s.n_steps, s.n_rejected, s.n_rhs).into_pyobject(py)
+        }
+        [n, l] if *l == nx => {
+            let n = *n;
+            let te_s = te_s.ok_or_else(|| {
+                PyTypeError::new_err(
+                    "t_eval: required for a batch of initial states (x0 of shape (N, nx))",
+                )
+            })?;
+            match ua.shape() {
+                [k] if *k == nu => {}
+                [m, k] if *k == nu && *m == n => {}
+                s => return Err(shape_err("u", &format!("({nu},) or ({n}, {nu})"), s)),
+            }
+            let (xs, us) = (xa.as_slice()?, ua.as_slice()?);
+            let nt = te_s.len();
+            let x = new_array(py, &[n, nt, nx]);
+            let o = slice_mut(&x);
+            let stats = detached(py, || {
+                dopri5::solve_batch(model, xs, us, t_span, te_s, &opts, o)
+            })?;
+            let t = new_array(py, &[nt]);
+            slice_mut(&t).copy_from_slice(te_s);
+            let ns: Vec<usize> = stats.iter().map(|s| s.n_steps).collect();
+            let nr: Vec<usize> = stats.iter().map(|s| s.n_rejected).collect();
+            let nf: Vec<usize> = stats.iter().map(|s| s.n_rhs).collect();
+            (t, x, ns, nr, nf).into_pyobject(py)
+        }
+        s => Err(PyValueError::new_err(format!(
+            "x0: expected shape ({nx},) or (N, {nx}), got {}",
+            super::convert::shape_str(s)
+        ))),
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(expm_py, m)?)?;
+    m.add_function(wrap_pyfunction!(discretize_py, m)?)?;
+    m.add_function(wrap_pyfunction!(van_loan_py, m)?)?;
+    Ok(())
+}
+
+/// The `linear_system` model from its parameters `A`, `B`, optional `G`, `dt`,
+/// `discrete` (bool) and `method`:
+/// - `discrete = false`, no `method`: continuous `xdot = A x + B u + G e` (no `dt`);
+/// - `discrete = true`: `A`, `B`, `G` are already discrete, with sample period `dt`;
+/// - `method` given: the continuous `(A, B, G)` discretized over `dt` by `method`.
+pub fn build_linear_system<'py>(
+    get: &mut dyn FnMut(&str) -> PyResult<Option<Bound<'py, PyAny>>>,
+) -> PyResult<LinearSystem> {
+    let kind = "linear_system";
+    let need = |v: Option<Bound<'py, PyAny>>, k: &str| {
+        v.ok_or_else(|| PyValueError::new_err(format!("{kind}: parameter {k} is required")))
+    };
+    let a_obj = need(get("A")?, "A")?;
+    let b_obj = need(get("B")?, "B")?;
+    let py = a_obj.py();
+    let a = matrix(py, &a_obj, &format!("{kind}: A"))?;
+    let b = matrix(py, &b_obj, &format!("{kind}: B"))?;
+    let g = get("G")?
+        .map(|g| matrix(py, &g, &format!("{kind}: G")))
+        .transpose()?;
+    let dt = get("dt")?
+        .map(|v| {
+            v.extract::<f64>().map_err(|_| {
+                PyTypeError::new_err(format!("{kind}: parameter dt: expected a number"))
+            })
+        })
+        .transpose()?;
+    let discrete = get("discrete")?
+        .map(|v| {
+            v.extract::<bool>().map_err(|_| {
+                PyTypeError::new_err(format!("{kind}: parameter discrete: expected a bool"))
+            })
+        })
+        .transpose()?
+        .unwrap_or(false);
+    let method = get("method")?
+        .map(|v| {
+            v.extract::<String>().map_err(|_| {
+                PyTypeError::new_err(format!("{kind}: parameter method: expected a string"))
+            })
+        })
+        .transpose()?;
+    let err = |e: crate::error::Error| PyValueError::new_err(format!("{kind}: {e}"));
+    match (discrete, method, dt) {
+        (true, Some(_), _) => Err(PyValueError::new_err(format!(
+            "{kind}: give discrete = true (A, B already discrete) or a method (to discretize), not both"
+        ))),
+        (true, None, Some(dt)) => LinearSystem::discrete(&a, &b, g.as_ref(), dt).map_err(err),
+        (true, None, None) => Err(PyValueError::new_err(format!(
+            "{kind}: dt (the sample period) is required when discrete = true"
+        ))),
+        (false, Some(m), Some(dt)) => {
+            let method = Method::from_name(&m).map_err(err)?;
+            LinearSystem::continuous(&a, &b, g.as_ref())
+                .and_then(|s| s.discretized(dt, method))
+                .map_err(err)
+        }
+        (false, Some(_), None) => Err(PyValueError::new_err(format!(
+            "{kind}: dt is required with method (the step to discretize over)"
+        ))),
+        (false, None, Some(_)) => Err(PyValueError::new_err(format!(
+            "{kind}: dt is only used with discrete = true or a method; a continuous system takes dt at each step"
+        ))),
+        (false, None, None) => LinearSystem::continuous(&a, &b, g.as_ref()).map_err(err),
+    }
+}
