@@ -3,14 +3,13 @@ linearize-then-discretize (issue 3). Oracles: scipy, python-control, closed form
 
 from __future__ import annotations
 
+import motioncore
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from scipy.signal import cont2discrete
-
-import motioncore
 from motioncore import linear as ml
 from motioncore.models import MODELS, Unicycle
+from scipy.signal import cont2discrete
 
 control = pytest.importorskip("control")
 
@@ -80,7 +79,11 @@ def _expm_cases():
     yield "rotation", np.array([[0.0, 50.0], [-50.0, 0.0]])
 
 
-@pytest.mark.parametrize("name,a", list(_expm_cases()), ids=lambda v: v if isinstance(v, str) else "")
+def _ids(v):
+    return v if isinstance(v, str) else ""
+
+
+@pytest.mark.parametrize("name,a", list(_expm_cases()), ids=_ids)
 def test_expm_vs_scipy(name, a):
     got = ml.expm(a)
     want = sla.expm(a)

@@ -1,7 +1,6 @@
 """motioncore: robot motion models and rigid-body dynamics with a fast Rust core."""
 
 from motioncore import _core
-
 from motioncore import models as _models  # noqa: F401  (before linear, which subclasses it)
 from motioncore.linear import discretize
 

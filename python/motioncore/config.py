@@ -197,7 +197,9 @@ def _matrix(obj: Any, name: str, rows: int | None = None) -> tuple[tuple[float, 
     if a.ndim != 2:
         raise ValueError(f"{name}: expected a 2-D matrix, got shape {a.shape}")
     if rows is not None and a.shape[0] != rows:
-        raise ValueError(f"{name}: expected {rows} rows (A is {rows} x {rows}), got shape {a.shape}")
+        raise ValueError(
+            f"{name}: expected {rows} rows (A is {rows} x {rows}), got shape {a.shape}"
+        )
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name}: expected finite values")
     return tuple(tuple(float(v) for v in row) for row in a)

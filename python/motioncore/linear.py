@@ -109,7 +109,7 @@ def linearize(
     return (ad, bd) if Q is None else (ad, bd, qd)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class AdaptiveResult:
     """Result of :func:`integrate_adaptive`.
 

@@ -6,9 +6,11 @@
 //!   (Dormand and Prince 1980; Hairer, Nørsett and Wanner, *Solving ODEs I*, II.5).
 //! - Error norm `err = rms(h Σ eᵢ kᵢ / (atol + rtol max(|y|, |y_new|)))`; a step is
 //!   accepted when `err ≤ 1`.
-//! - Step-size control: Hairer's PI controller (`DOPRI5`): `h_new = h / fac` with
-//!   `fac = err^{0.2 - 0.75 β} / err_old^β / 0.9`, `β = 0.04`, clamped so that
-//!   `0.2 ≤ h_new / h ≤ 10`; after a rejection the step does not grow.
+//! - Step-size control: `h_new = h / fac` with `fac = err^{0.2 - 0.75 β} / err_old^β / 0.9`
+//!   (safety 0.9), clamped so that `0.2 ≤ h_new / h ≤ 10`; after a rejection the step
+//!   does not grow. `β = 0` (the default, [`Options::beta`]) is the classic controller
+//!   (as scipy's RK45); `β = 0.04` is Hairer's PI controller of `DOPRI5`, smoother but
+//!   not fewer steps on smooth problems.
 //! - Initial step: Hairer's algorithm (`HINIT`, also scipy's `select_initial_step`).
 //! - Dense output: the 4th-order continuous extension of Dormand and Prince (Hairer's
 //!   `CONTD5`), evaluated at the requested output times, so output times do not
@@ -61,7 +63,6 @@ const D7: f64 = 69997945.0 / 29380423.0;
 const SAFETY: f64 = 0.9;
 const MIN_FACTOR: f64 = 0.2;
 const MAX_FACTOR: f64 = 10.0;
-const BETA: f64 = 0.04;
 
 /// Tolerances and limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,6 +77,8 @@ pub struct Options {
     pub max_step: f64,
     /// First step (default: chosen by Hairer's algorithm).
     pub first_step: Option<f64>,
+    /// PI step-control weight `β` in `[0, 0.2)`: 0 (default) classic, 0.04 Hairer's.
+    pub beta: f64,
 }
 
 impl Default for Options {
@@ -86,6 +89,7 @@ impl Default for Options {
             max_steps: 100_000,
             max_step: f64::INFINITY,
             first_step: None,
+            beta: 0.0,
         }
     }
 }
@@ -113,10 +117,16 @@ impl Options {
                 ),
             ));
         }
+        if !(0.0..0.2).contains(&self.beta) {
+            return Err(Error::invalid(
+                "beta",
+                format!("expected a value in [0, 0.2), got {}", self.beta),
+            ));
+        }
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", "expected at least 1"));
         }
-        if !(self.max_step > 0.0) {
+        if self.max_step.is_nan() || self.max_step <= 0.0 {
             return Err(Error::invalid(
                 "max_step",
                 format!("expected > 0, got {}", self.max_step),
@@ -273,6 +283,10 @@ fn integrate<M: Model + ?Sized>(
     let mut stats = Stats::default();
     sol.t.clear();
     sol.x.clear();
+    if let Some(te) = t_eval {
+        sol.t.reserve(te.len());
+        sol.x.reserve(te.len() * nx);
+    }
     let Work {
         k,
         y,
@@ -332,7 +346,8 @@ fn integrate<M: Model + ?Sized>(
     let mut t = t0;
     let mut err_old: f64 = 1e-4;
     let mut rejected = false;
-    let expo = 0.2 - BETA * 0.75;
+    let beta = opts.beta;
+    let expo = 0.2 - beta * 0.75;
     loop {
         if stats.n_steps + stats.n_rejected >= opts.max_steps {
             return Err(Error::invalid(
@@ -417,11 +432,10 @@ fn integrate<M: Model + ?Sized>(
                     let th = ((tt - t) / h).clamp(0.0, 1.0);
                     let th1 = 1.0 - th;
                     sol.t.push(tt);
-                    for i in 0..nx {
-                        let v = rc[0][i]
-                            + th * (rc[1][i] + th1 * (rc[2][i] + th * (rc[3][i] + th1 * rc[4][i])));
-                        sol.x.push(v);
-                    }
+                    let [r0, r1, r2, r3, r4] = &*rc;
+                    sol.x.extend((0..nx).map(|i| {
+                        r0[i] + th * (r1[i] + th1 * (r2[i] + th * (r3[i] + th1 * r4[i])))
+                    }));
                     next_eval += 1;
                 }
             }
@@ -441,7 +455,7 @@ fn integrate<M: Model + ?Sized>(
             if last {
                 break;
             }
-            let fac = (err.powf(expo) / err_old.powf(BETA) / SAFETY)
+            let fac = (err.powf(expo) / err_old.powf(beta) / SAFETY)
                 .clamp(1.0 / MAX_FACTOR, 1.0 / MIN_FACTOR);
             let mut h_new = (h / fac).min(hmax);
             if rejected {

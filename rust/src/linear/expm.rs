@@ -65,7 +65,11 @@ const B13: [f64; 14] = [
 
 /// The 1-norm (largest absolute column sum).
 pub fn onenorm(a: &DMatrix<f64>) -> f64 {
-    a.column_iter()
+    if a.nrows() == 0 {
+        return 0.0;
+    }
+    a.as_slice()
+        .chunks_exact(a.nrows())
         .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max)
 }
@@ -108,12 +112,21 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 /// a row vector with `|A|` (the 1-norm of a non-negative matrix is `max(e^T M)`).
 fn onenorm_abs_power(a: &DMatrix<f64>, p: usize) -> f64 {
     let n = a.nrows();
+    // Row-major |A|, so that `w^T = v^T |A|` is a sum of contiguous rows (vectorizes).
+    let mut rows = vec![0.0; n * n];
+    for (j, col) in a.as_slice().chunks_exact(n).enumerate() {
+        for (i, v) in col.iter().enumerate() {
+            rows[i * n + j] = v.abs();
+        }
+    }
     let mut v = vec![1.0; n];
     let mut w = vec![0.0; n];
     for _ in 0..p {
-        for (j, wj) in w.iter_mut().enumerate() {
-            let col = a.column(j);
-            *wj = v.iter().zip(col.iter()).map(|(x, y)| x * y.abs()).sum();
+        w.fill(0.0);
+        for (vi, row) in v.iter().zip(rows.chunks_exact(n)) {
+            for (wj, rij) in w.iter_mut().zip(row) {
+                *wj += vi * rij;
+            }
         }
         std::mem::swap(&mut v, &mut w);
     }
@@ -147,22 +160,27 @@ fn ell(a: &DMatrix<f64>, a_norm: f64, m: usize) -> i32 {
 
 /// `sum_k c_k M_k` plus `c_I I`.
 fn lin_comb(n: usize, c_eye: f64, terms: &[(f64, &DMatrix<f64>)]) -> DMatrix<f64> {
-    let mut out = DMatrix::<f64>::zeros(n, n);
+    let mut out = vec![0.0; n * n];
     for &(c, m) in terms {
-        for (o, v) in out.iter_mut().zip(m.iter()) {
+        for (o, v) in out.iter_mut().zip(m.as_slice()) {
             *o += c * v;
         }
     }
     for i in 0..n {
-        out[(i, i)] += c_eye;
+        out[i * n + i] += c_eye;
     }
-    out
+    DMatrix::from_vec(n, n, out)
 }
 
 /// Solve `(V - U) X = V + U` for the Padé approximant.
 fn pade_solve(u: DMatrix<f64>, v: DMatrix<f64>) -> Result<DMatrix<f64>> {
-    let p = &v + &u;
-    let q = v - u;
+    let mut p = v;
+    let mut q = u;
+    for (pi, qi) in p.as_mut_slice().iter_mut().zip(q.as_mut_slice()) {
+        let (vv, uu) = (*pi, *qi);
+        *pi = vv + uu;
+        *qi = vv - uu;
+    }
     q.lu().solve(&p).ok_or_else(|| {
         Error::Singular(
             "expm: the Padé denominator is singular (the matrix is too badly scaled)".into(),

@@ -71,12 +71,17 @@ fn discretize_py<'py>(
     let b = matrix(py, B, "B")?;
     let c = C.map(|c| matrix(py, c, "C")).transpose()?;
     let d = D.map(|d| matrix(py, d, "D")).transpose()?;
-    let r = linear::discretize_full(&a, &b, c.as_ref(), d.as_ref(), dt, m, prewarp)
-        .map_err(to_py)?;
+    let r =
+        linear::discretize_full(&a, &b, c.as_ref(), d.as_ref(), dt, m, prewarp).map_err(to_py)?;
     match (r.cd, r.dd) {
         (Some(cd), Some(dd)) => PyTuple::new(
             py,
-            [to_array(py, &r.ad), to_array(py, &r.bd), to_array(py, &cd), to_array(py, &dd)],
+            [
+                to_array(py, &r.ad),
+                to_array(py, &r.bd),
+                to_array(py, &cd),
+                to_array(py, &dd),
+            ],
         ),
         _ => PyTuple::new(py, [to_array(py, &r.ad), to_array(py, &r.bd)]),
     }

@@ -188,11 +188,17 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
             )
             .map_err(to_py)?,
         ),
-        "linear_system" => AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?),
+        "linear_system" => {
+            AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?)
+        }
         "auv" => AnyModel::Auv(
             Auv::new(
                 p.f64_or("mass", 2.0)?,
-                [p.f64_or("drag_n", 1.0)?, p.f64_or("drag_e", 1.0)?, p.f64_or("drag_d", 1.0)?],
+                [
+                    p.f64_or("drag_n", 1.0)?,
+                    p.f64_or("drag_e", 1.0)?,
+                    p.f64_or("drag_d", 1.0)?,
+                ],
             )
             .map_err(to_py)?,
         ),
@@ -506,6 +512,7 @@ impl PyModel {
             max_steps,
             max_step: max_step.unwrap_or(f64::INFINITY),
             first_step,
+            beta: 0.0,
         };
         with_model!(&self.model, m => super::linear::solve_adaptive_py(py, m, x0, u, t_span, t_eval, opts))
     }
