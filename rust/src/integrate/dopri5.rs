@@ -201,25 +201,16 @@ pub fn check_times(t_span: (f64, f64), t_eval: Option<&[f64]>) -> Result<()> {
     Ok(())
 }
 
+/// Scratch of one integration in one allocation: the stages `k1..k7`, `y`, `y_new`, a
+/// stage state, the 5 dense-output coefficients (each `nx`), and the zero disturbance.
 struct Work {
-    k: [Vec<f64>; 7],
-    y: Vec<f64>,
-    ynew: Vec<f64>,
-    yt: Vec<f64>,
-    rc: [Vec<f64>; 5],
-    e: Vec<f64>,
+    buf: Vec<f64>,
 }
 
 impl Work {
     fn new(nx: usize, ne: usize) -> Self {
-        let v = || vec![0.0; nx];
         Self {
-            k: [v(), v(), v(), v(), v(), v(), v()],
-            y: v(),
-            ynew: v(),
-            yt: v(),
-            rc: [v(), v(), v(), v(), v()],
-            e: vec![0.0; ne],
+            buf: vec![0.0; 15 * nx + ne],
         }
     }
 }
@@ -287,15 +278,23 @@ fn integrate<M: Model + ?Sized>(
         sol.t.reserve(te.len());
         sol.x.reserve(te.len() * nx);
     }
-    let Work {
-        k,
-        y,
-        ynew,
-        yt,
-        rc,
-        e,
-    } = w;
-    let [k1, k2, k3, k4, k5, k6, k7] = k;
+    let (vecs, e) = w.buf.split_at_mut(15 * nx);
+    let e: &[f64] = e;
+    let (mut k1, r) = vecs.split_at_mut(nx);
+    let (k2, r) = r.split_at_mut(nx);
+    let (k3, r) = r.split_at_mut(nx);
+    let (k4, r) = r.split_at_mut(nx);
+    let (k5, r) = r.split_at_mut(nx);
+    let (k6, r) = r.split_at_mut(nx);
+    let (mut k7, r) = r.split_at_mut(nx);
+    let (mut y, r) = r.split_at_mut(nx);
+    let (mut ynew, r) = r.split_at_mut(nx);
+    let (yt, r) = r.split_at_mut(nx);
+    let (r0, r) = r.split_at_mut(nx);
+    let (r1, r) = r.split_at_mut(nx);
+    let (r2, r) = r.split_at_mut(nx);
+    let (r3, r4) = r.split_at_mut(nx);
+    let rc = [r0, r1, r2, r3, r4];
     y.copy_from_slice(x0);
     let f = |x: &[f64], out: &mut [f64], st: &mut Stats| {
         model.rhs(x, u, e, out);
@@ -432,15 +431,15 @@ fn integrate<M: Model + ?Sized>(
                     let th = ((tt - t) / h).clamp(0.0, 1.0);
                     let th1 = 1.0 - th;
                     sol.t.push(tt);
-                    let [r0, r1, r2, r3, r4] = &*rc;
+                    let [r0, r1, r2, r3, r4] = &rc;
                     sol.x.extend((0..nx).map(|i| {
                         r0[i] + th * (r1[i] + th1 * (r2[i] + th * (r3[i] + th1 * r4[i])))
                     }));
                     next_eval += 1;
                 }
             }
-            std::mem::swap(y, ynew);
-            std::mem::swap(k1, k7);
+            std::mem::swap(&mut y, &mut ynew);
+            std::mem::swap(&mut k1, &mut k7);
             t = t_new;
             if t_eval.is_none() {
                 sol.t.push(t);

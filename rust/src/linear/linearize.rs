@@ -78,14 +78,14 @@ impl<M: Model + ?Sized> Model for Perturbed<'_, M> {
 /// Whether `model` is given in discrete time (its `discrete_step` takes over).
 pub fn is_discrete<M: Model + ?Sized>(model: &M) -> bool {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
+    let n = nx.max(nu).max(ne);
+    if n <= 32 {
+        let (z, mut out) = ([0.0; 32], [0.0; 32]);
+        return model.discrete_step(&z[..nx], &z[..nu], &z[..ne], 1.0, &mut out[..nx]);
+    }
+    let z = vec![0.0; n];
     let mut out = vec![0.0; nx];
-    model.discrete_step(
-        &vec![0.0; nx],
-        &vec![0.0; nu],
-        &vec![0.0; ne],
-        1.0,
-        &mut out,
-    )
+    model.discrete_step(&z[..nx], &z[..nu], &z[..ne], 1.0, &mut out)
 }
 
 /// Linearize `model` at `(x, u)` and discretize over `dt` by `method`; `qc` is the
