@@ -115,6 +115,12 @@ def test_errors():
         ml.integrate_adaptive(sys, [np.nan, 0.0], u, (0, 1))
     with pytest.raises(ValueError, match="discrete"):
         ml.integrate_adaptive(sys.discretized(0.1), x0, u, (0, 1))
+    with pytest.raises(ValueError, match="max_steps"):
+        ml.integrate_adaptive(sys, x0, u, (0, 1), max_steps=-1)
+    with pytest.raises(TypeError, match="rtol: expected a number"):
+        ml.integrate_adaptive(sys, x0, u, (0, 1), rtol="tight")
+    with pytest.raises(TypeError, match="t_span"):
+        ml.integrate_adaptive(sys, x0, u, 5.0)
     with pytest.raises(TypeError, match="t_eval: required for a batch"):
         ml.integrate_adaptive(sys, np.zeros((3, 2)), u, (0, 1))
     # A solution that blows up is reported, not a hang.

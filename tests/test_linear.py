@@ -289,6 +289,8 @@ def test_discretize_bad_input(args, kw, match):
 
 
 def test_other_bad_input():
+    with pytest.raises(TypeError, match="dt: expected a number"):
+        motioncore.discretize([[0.0]], [[1.0]], "0.1")
     with pytest.raises(ValueError, match="A: expected a square"):
         ml.expm(np.zeros((2, 3)))
     with pytest.raises(ValueError, match="A: expected finite"):

@@ -46,6 +46,12 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
+def _number(name: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a number, got {type(v).__name__}")
+    return float(v)
+
+
 def expm(A: ArrayLike) -> Array:
     """``e^A`` of a square matrix (ValueError on non-square or non-finite input)."""
     return _core.expm(A)
@@ -67,7 +73,7 @@ def discretize(
     ``"foh"`` (triangle hold), ``"tustin"`` (bilinear, optional ``prewarp`` in rad/s,
     ``0 < prewarp < pi/dt``), ``"euler"`` (``I + A dt``, ``B dt``), ``"backward_euler"``.
     """
-    return _core.discretize(A, B, float(dt), method, C, D, prewarp)
+    return _core.discretize(A, B, _number("dt", dt), method, C, D, prewarp)
 
 
 def process_noise(
@@ -79,7 +85,7 @@ def process_noise(
     (``G`` defaults to the identity); ``Qd`` is the covariance of the noise of the sampled
     system ``x_t = e^{A dt} x_{t-1} + ε_t``.
     """
-    return _core.van_loan(A, Q, float(dt), G)[1]
+    return _core.van_loan(A, Q, _number("dt", dt), G)[1]
 
 
 def linearize(
@@ -102,7 +108,7 @@ def linearize(
     dict with ``A, B, G, f0, Ad, Bd, fd, Qd`` (``f0 = f(x, u, 0)`` and its discretized
     ``fd``: away from an equilibrium ``x_t ≈ x + Ad δx + Bd δu + fd``).
     """
-    a, b, g, f0, ad, bd, fd, qd = model._linearize(x, u, float(dt), method, Q)
+    a, b, g, f0, ad, bd, fd, qd = model._linearize(x, u, _number("dt", dt), method, Q)
     if full:
         return {"A": a, "B": b, "G": g, "f0": f0[:, 0], "Ad": ad, "Bd": bd, "fd": fd[:, 0],
                 "Qd": qd}
@@ -148,10 +154,18 @@ def integrate_adaptive(
     - errors (``ValueError``): bad tolerances, spans or ``t_eval``, more than
       ``max_steps`` steps, a step size that underflows, a diverging solution.
     """
-    t0, t1 = t_span
+    try:
+        t0, t1 = t_span
+    except (TypeError, ValueError):
+        raise TypeError(f"t_span: expected a pair (t0, t1), got {t_span!r}") from None
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
+            or max_steps < 1:
+        raise ValueError(f"max_steps: expected an integer >= 1, got {max_steps!r}")
     t, x, ns, nr, nf = model._solve_adaptive(
-        x0, u, (float(t0), float(t1)), t_eval, float(rtol), float(atol), int(max_steps),
-        max_step, first_step,
+        x0, u, (_number("t_span[0]", t0), _number("t_span[1]", t1)), t_eval,
+        _number("rtol", rtol), _number("atol", atol), int(max_steps),
+        None if max_step is None else _number("max_step", max_step),
+        None if first_step is None else _number("first_step", first_step),
     )
     if isinstance(ns, list):
         ns, nr, nf = (np.asarray(v, dtype=np.int64) for v in (ns, nr, nf))
