@@ -117,7 +117,7 @@ def test_errors():
         ml.integrate_adaptive(sys.discretized(0.1), x0, u, (0, 1))
     with pytest.raises(ValueError, match="max_steps"):
         ml.integrate_adaptive(sys, x0, u, (0, 1), max_steps=-1)
-    with pytest.raises(TypeError, match="rtol: expected a number"):
+    with pytest.raises(TypeError, match="rtol"):
         ml.integrate_adaptive(sys, x0, u, (0, 1), rtol="tight")
     with pytest.raises(TypeError, match="t_span"):
         ml.integrate_adaptive(sys, x0, u, 5.0)

@@ -158,14 +158,11 @@ def integrate_adaptive(
         t0, t1 = t_span
     except (TypeError, ValueError):
         raise TypeError(f"t_span: expected a pair (t0, t1), got {t_span!r}") from None
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) \
-            or max_steps < 1:
+    if max_steps < 1:
         raise ValueError(f"max_steps: expected an integer >= 1, got {max_steps!r}")
+    # Scalars are type-checked by the core (a TypeError naming the argument).
     t, x, ns, nr, nf = model._solve_adaptive(
-        x0, u, (_number("t_span[0]", t0), _number("t_span[1]", t1)), t_eval,
-        _number("rtol", rtol), _number("atol", atol), int(max_steps),
-        None if max_step is None else _number("max_step", max_step),
-        None if first_step is None else _number("first_step", first_step),
+        x0, u, (t0, t1), t_eval, rtol, atol, max_steps, max_step, first_step
     )
     if isinstance(ns, list):
         ns, nr, nf = (np.asarray(v, dtype=np.int64) for v in (ns, nr, nf))
