@@ -108,34 +108,56 @@ pub fn expm(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     expm_unchecked(a)
 }
 
-/// `||  |A|^p  ||_1` for the entrywise absolute value `|A|`, exactly, by `p` products of
-/// a row vector with `|A|` (the 1-norm of a non-negative matrix is `max(e^T M)`).
-fn onenorm_abs_power(a: &DMatrix<f64>, p: usize) -> f64 {
-    let n = a.nrows();
-    // Row-major |A|, so that `w^T = v^T |A|` is a sum of contiguous rows (vectorizes).
-    let mut rows = vec![0.0; n * n];
-    for (j, col) in a.as_slice().chunks_exact(n).enumerate() {
-        for (i, v) in col.iter().enumerate() {
-            rows[i * n + j] = v.abs();
-        }
-    }
-    let mut v = vec![1.0; n];
-    let mut w = vec![0.0; n];
-    for _ in 0..p {
-        w.fill(0.0);
-        for (vi, row) in v.iter().zip(rows.chunks_exact(n)) {
-            for (wj, rij) in w.iter_mut().zip(row) {
-                *wj += vi * rij;
+/// `‖ |A|^p ‖₁` for the entrywise absolute value `|A|`, exactly, for increasing `p`:
+/// `v_p^T = 1^T |A|^p` is advanced one product at a time (the 1-norm of a non-negative
+/// matrix is the largest entry of `1^T M`), so the checks for successive degrees share
+/// their products.
+struct AbsPowers {
+    n: usize,
+    /// Row-major `|A|`, so that `w^T = v^T |A|` sums contiguous rows.
+    rows: Vec<f64>,
+    v: Vec<f64>,
+    w: Vec<f64>,
+    p: usize,
+}
+
+impl AbsPowers {
+    fn new(a: &DMatrix<f64>) -> Self {
+        let n = a.nrows();
+        let mut rows = vec![0.0; n * n];
+        for (j, col) in a.as_slice().chunks_exact(n.max(1)).enumerate() {
+            for (i, v) in col.iter().enumerate() {
+                rows[i * n + j] = v.abs();
             }
         }
-        std::mem::swap(&mut v, &mut w);
+        Self {
+            n,
+            rows,
+            v: vec![1.0; n],
+            w: vec![0.0; n],
+            p: 0,
+        }
     }
-    v.into_iter().fold(0.0, f64::max)
+
+    fn norm(&mut self, p: usize) -> f64 {
+        debug_assert!(p >= self.p);
+        while self.p < p {
+            self.w.fill(0.0);
+            for (vi, row) in self.v.iter().zip(self.rows.chunks_exact(self.n)) {
+                for (wj, rij) in self.w.iter_mut().zip(row) {
+                    *wj += vi * rij;
+                }
+            }
+            std::mem::swap(&mut self.v, &mut self.w);
+            self.p += 1;
+        }
+        self.v.iter().copied().fold(0.0, f64::max)
+    }
 }
 
 /// `ℓ(A, m)` of Al-Mohy and Higham (2009), eq. (5.1): extra squarings needed so that the
-/// leading term of the backward error stays below unit roundoff.
-fn ell(a: &DMatrix<f64>, a_norm: f64, m: usize) -> i32 {
+/// leading term of the backward error stays below unit roundoff. `pn = ‖ |A|^{2m+1} ‖₁`.
+fn ell_from(pn: f64, a_norm: f64, m: usize) -> i32 {
     // 1 / |c_{2m+1}| = binom(2m, m) (2m+1)!
     let mut c_recip = 1.0;
     for k in 0..m {
@@ -144,7 +166,6 @@ fn ell(a: &DMatrix<f64>, a_norm: f64, m: usize) -> i32 {
     for k in 1..=(2 * m + 1) {
         c_recip *= k as f64;
     }
-    let pn = onenorm_abs_power(a, 2 * m + 1);
     if pn == 0.0 || a_norm == 0.0 {
         return 0;
     }
@@ -181,11 +202,102 @@ fn pade_solve(u: DMatrix<f64>, v: DMatrix<f64>) -> Result<DMatrix<f64>> {
         *pi = vv + uu;
         *qi = vv - uu;
     }
-    q.lu().solve(&p).ok_or_else(|| {
-        Error::Singular(
+    if lu_solve_in_place(&mut q, &mut p) {
+        Ok(p)
+    } else {
+        Err(Error::Singular(
             "expm: the Padé denominator is singular (the matrix is too badly scaled)".into(),
-        )
-    })
+        ))
+    }
+}
+
+/// Solve `Q X = P` in place (`P` becomes `X`) by Gaussian elimination with partial
+/// pivoting on the column-major storage, inner loops contiguous. `false` if `Q` is
+/// singular.
+fn lu_solve_in_place(q: &mut DMatrix<f64>, p: &mut DMatrix<f64>) -> bool {
+    let n = q.nrows();
+    let qs = q.as_mut_slice();
+    let ps = p.as_mut_slice();
+    let mut perm: Vec<usize> = (0..n).collect();
+    // Factor Q = P L U (L unit lower, stored below the diagonal).
+    for k in 0..n {
+        let col = &qs[k * n..(k + 1) * n];
+        let mut piv = k;
+        let mut best = col[k].abs();
+        for (i, v) in col.iter().enumerate().skip(k + 1) {
+            if v.abs() > best {
+                best = v.abs();
+                piv = i;
+            }
+        }
+        if !(best > 0.0 && best.is_finite()) {
+            return false;
+        }
+        if piv != k {
+            perm.swap(k, piv);
+            for c in qs.chunks_exact_mut(n) {
+                c.swap(k, piv);
+            }
+        }
+        let inv = 1.0 / qs[k * n + k];
+        for v in &mut qs[k * n + k + 1..(k + 1) * n] {
+            *v *= inv;
+        }
+        let (left, right) = qs.split_at_mut((k + 1) * n);
+        let l = &left[k * n + k + 1..(k + 1) * n];
+        for c in right.chunks_exact_mut(n) {
+            let f = c[k];
+            if f != 0.0 {
+                for (x, li) in c[k + 1..].iter_mut().zip(l) {
+                    *x -= li * f;
+                }
+            }
+        }
+    }
+    // Solve on a row-major copy of P, so that every update is a contiguous row operation
+    // across all right-hand sides at once.
+    let m = ps.len() / n.max(1);
+    let mut rows = vec![0.0; n * m];
+    for (j, c) in ps.chunks_exact(n).enumerate() {
+        for (i, &pi) in perm.iter().enumerate() {
+            rows[i * m + j] = c[pi];
+        }
+    }
+    for k in 0..n {
+        let (head, tail) = rows.split_at_mut((k + 1) * m);
+        let rk = &head[k * m..];
+        for (ri, &l) in tail
+            .chunks_exact_mut(m)
+            .zip(&qs[k * n + k + 1..(k + 1) * n])
+        {
+            if l != 0.0 {
+                for (x, y) in ri.iter_mut().zip(rk) {
+                    *x -= l * y;
+                }
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let (head, tail) = rows.split_at_mut(k * m);
+        let rk = &mut tail[..m];
+        let d = qs[k * n + k];
+        for x in rk.iter_mut() {
+            *x /= d;
+        }
+        for (ri, &u) in head.chunks_exact_mut(m).zip(&qs[k * n..k * n + k]) {
+            if u != 0.0 {
+                for (x, y) in ri.iter_mut().zip(rk.iter()) {
+                    *x -= u * y;
+                }
+            }
+        }
+    }
+    for (j, c) in ps.chunks_exact_mut(n).enumerate() {
+        for (i, x) in c.iter_mut().enumerate() {
+            *x = rows[i * m + j];
+        }
+    }
+    true
 }
 
 /// `e^A` without the checks of [`expm`] (square, finite); an overflowing result is an
@@ -225,13 +337,15 @@ fn expm_inner(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let d4 = onenorm(&a4).powf(0.25);
     let d6 = onenorm(&a6).powf(1.0 / 6.0);
     let eta1 = d4.max(d6);
-    if eta1 <= THETA3 && ell(a, a_norm, 3) == 0 {
+    let mut absp = AbsPowers::new(a);
+    let mut ell = |m: usize| ell_from(absp.norm(2 * m + 1), a_norm, m);
+    if eta1 <= THETA3 && ell(3) == 0 {
         let b = &B3;
         let u = a * lin_comb(n, b[1], &[(b[3], &a2)]);
         let v = lin_comb(n, b[0], &[(b[2], &a2)]);
         return pade_solve(u, v);
     }
-    if eta1 <= THETA5 && ell(a, a_norm, 5) == 0 {
+    if eta1 <= THETA5 && ell(5) == 0 {
         let b = &B5;
         let u = a * lin_comb(n, b[1], &[(b[5], &a4), (b[3], &a2)]);
         let v = lin_comb(n, b[0], &[(b[4], &a4), (b[2], &a2)]);
@@ -240,13 +354,13 @@ fn expm_inner(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let a8 = &a4 * &a4;
     let d8 = onenorm(&a8).powf(0.125);
     let eta3 = d6.max(d8);
-    if eta3 <= THETA7 && ell(a, a_norm, 7) == 0 {
+    if eta3 <= THETA7 && ell(7) == 0 {
         let b = &B7;
         let u = a * lin_comb(n, b[1], &[(b[7], &a6), (b[5], &a4), (b[3], &a2)]);
         let v = lin_comb(n, b[0], &[(b[6], &a6), (b[4], &a4), (b[2], &a2)]);
         return pade_solve(u, v);
     }
-    if eta3 <= THETA9 && ell(a, a_norm, 9) == 0 {
+    if eta3 <= THETA9 && ell(9) == 0 {
         let b = &B9;
         let u = a * lin_comb(
             n,
@@ -266,7 +380,9 @@ fn expm_inner(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let eta5 = eta3.min(eta4);
     let mut s = ((eta5 / THETA13).log2().ceil()).max(0.0) as i32;
     let scale = |s: i32| 2f64.powi(-s);
-    s += ell(&(a * scale(s)), a_norm * scale(s), 13);
+    // |2^-s A|^27 = 2^-27s |A|^27: the same products, rescaled.
+    let sc0 = scale(s);
+    s += ell_from(absp.norm(27) * sc0.powi(27), a_norm * sc0, 13);
     if s > 1074 {
         return Err(Error::invalid(
             "A",
@@ -338,6 +454,21 @@ mod tests {
             );
             assert!(close(&e, &want, 1e-13), "{e} vs {want}");
         }
+    }
+
+    #[test]
+    fn lu_solve_matches_a_direct_check() {
+        let n = 7;
+        let q = DMatrix::from_fn(n, n, |i, j| {
+            ((i * 3 + j * 5) % 7) as f64 - 3.0 + if i == j { 0.5 } else { 0.0 }
+        });
+        let p = DMatrix::from_fn(n, 3, |i, j| (i + j) as f64 - 2.0);
+        let (mut qq, mut x) = (q.clone(), p.clone());
+        assert!(lu_solve_in_place(&mut qq, &mut x));
+        assert!((&q * &x - &p).norm() < 1e-12 * p.norm());
+        let mut sing = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        let mut rhs = DMatrix::identity(2, 2);
+        assert!(!lu_solve_in_place(&mut sing, &mut rhs));
     }
 
     #[test]
