@@ -315,6 +315,11 @@ def test_other_bad_input():
         ml.AUV(mass=0.0)
     with pytest.raises(ValueError, match="drag_e"):
         ml.AUV(drag_e=-1.0)
+    with pytest.raises(ValueError, match="parameter A is required"):
+        motioncore._core.Model("linear_system", {"B": [[1.0]]})
+    # No matrices at all: the config's default, the integrator xdot = u.
+    assert motioncore._core.Model("linear_system").nx == 1
+    assert ml.LinearSystem().step([1.0], [2.0], 0.5)[0] == 2.0
     with pytest.raises(ValueError, match="method"):
         motioncore._core.Model("linear_system", {"A": [[0.0]], "B": [[1.0]], "dt": 0.1,
                                                  "method": "bogus"})

@@ -238,13 +238,21 @@ pub fn build_linear_system<'py>(
     let need = |v: Option<Bound<'py, PyAny>>, k: &str| {
         v.ok_or_else(|| PyValueError::new_err(format!("{kind}: parameter {k} is required")))
     };
-    let a_obj = need(get("A")?, "A")?;
-    let b_obj = need(get("B")?, "B")?;
-    let py = a_obj.py();
-    let a = matrix(py, &a_obj, &format!("{kind}: A"))?;
-    let b = matrix(py, &b_obj, &format!("{kind}: B"))?;
+    // Neither A nor B: the defaults of `LinearSystemConfig`, the integrator xdot = u.
+    let one = |v: f64| DMatrix::from_element(1, 1, v);
+    let (a, b) = match (get("A")?, get("B")?) {
+        (None, None) => (one(0.0), one(1.0)),
+        (a_obj, b_obj) => {
+            let a_obj = need(a_obj, "A")?;
+            let b_obj = need(b_obj, "B")?;
+            (
+                matrix(a_obj.py(), &a_obj, &format!("{kind}: A"))?,
+                matrix(b_obj.py(), &b_obj, &format!("{kind}: B"))?,
+            )
+        }
+    };
     let g = get("G")?
-        .map(|g| matrix(py, &g, &format!("{kind}: G")))
+        .map(|g| matrix(g.py(), &g, &format!("{kind}: G")))
         .transpose()?;
     let dt = get("dt")?
         .map(|v| {
