@@ -38,7 +38,7 @@ def run(outdir: Path, quick: bool) -> list[Path]:
 
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.8))
     ax.plot(xe[:, 2], xe[:, 0], "-", color="tab:orange", label="Euler  (I + A dt, B dt)")
-    ax.plot(xz[:, 2], xz[:, 0], "--", color="tab:blue", label="ZOH  (e^{A dt})")
+    ax.plot(xz[:, 2], xz[:, 0], "--", color="tab:blue", label="ZOH  (exp(A dt))")
     ax.plot([0], [0], "ko", ms=4)
     ax.set_xlabel("east p_e (m)")
     ax.set_ylabel("north p_n (m)")
@@ -46,8 +46,10 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     ax.axis("equal")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best")
-    ax2.plot(t, np.hypot(xe[:, 0] - xz[:, 0], xe[:, 2] - xz[:, 2]), label="position")
-    ax2.plot(t, np.hypot(xe[:, 1] - xz[:, 1], xe[:, 3] - xz[:, 3]), label="velocity")
+    ax2.plot(t, np.hypot(xe[:, 0] - xz[:, 0], xe[:, 2] - xz[:, 2]), "k-",
+             label="position (m)")
+    ax2.plot(t, np.hypot(xe[:, 1] - xz[:, 1], xe[:, 3] - xz[:, 3]), "-",
+             color="0.55", label="velocity (m/s)")
     ax2.set_xlabel("t (s)")
     ax2.set_ylabel("|Euler - ZOH|")
     ax2.set_title("Difference of the two discretizations")
