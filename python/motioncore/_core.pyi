@@ -56,8 +56,40 @@ class Model:
         out: _F | None = None,
     ) -> _F: ...
 
+    def _linearize(
+        self,
+        x: ArrayLike,
+        u: ArrayLike,
+        dt: float,
+        method: str = "zoh",
+        q: ArrayLike | None = None,
+    ) -> tuple[_F, _F, _F, _F, _F, _F, _F, _F | None]: ...
+    def _solve_adaptive(
+        self,
+        x0: ArrayLike,
+        u: ArrayLike,
+        t_span: tuple[float, float],
+        t_eval: ArrayLike | None = None,
+        rtol: float = 1e-6,
+        atol: float = 1e-9,
+        max_steps: int = 100000,
+        max_step: float | None = None,
+        first_step: float | None = None,
+    ) -> tuple[_F, _F, Any, Any, Any]: ...
+
 def model_kinds() -> list[str]: ...
 def gaussian_factor(cov: ArrayLike, name: str = "cov") -> _F: ...
+def expm(A: ArrayLike) -> _F: ...
+def discretize(
+    A: ArrayLike,
+    B: ArrayLike,
+    dt: float,
+    method: str = "zoh",
+    C: ArrayLike | None = None,
+    D: ArrayLike | None = None,
+    prewarp: float | None = None,
+) -> tuple[_F, ...]: ...
+def van_loan(A: ArrayLike, Q: ArrayLike, dt: float, G: ArrayLike | None = None) -> tuple[_F, _F]: ...
 
 @disjoint_base
 class Robot:

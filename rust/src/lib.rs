@@ -22,6 +22,7 @@ pub mod fastmath;
 pub mod integrate;
 pub mod jacobian;
 pub mod lanes;
+pub mod linear;
 pub mod model;
 pub mod models;
 pub mod multibody;

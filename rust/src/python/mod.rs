@@ -3,6 +3,7 @@
 //! The module is `motioncore._core`; the public Python API lives in `python/motioncore`.
 
 mod convert;
+mod linear;
 mod models;
 mod multibody;
 mod noise;
@@ -17,5 +18,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     models::register(m)?;
     multibody::register(m)?;
     noise::register(m)?;
+    linear::register(m)?;
     Ok(())
 }
