@@ -89,7 +89,9 @@ def discretize(
     D: ArrayLike | None = None,
     prewarp: float | None = None,
 ) -> tuple[_F, ...]: ...
-def van_loan(A: ArrayLike, Q: ArrayLike, dt: float, G: ArrayLike | None = None) -> tuple[_F, _F]: ...
+def van_loan(
+    A: ArrayLike, Q: ArrayLike, dt: float, G: ArrayLike | None = None
+) -> tuple[_F, _F]: ...
 
 @disjoint_base
 class Robot:
