@@ -83,6 +83,11 @@ def _row_dict(row: DHRow | Mapping[str, Any], k: int) -> dict[str, Any]:
     return d
 
 
+def _rebuild_robot(cls: type, source: Any, kind: str, base: Any, tool: Any,
+                   gravity: list[float]) -> Robot:
+    return cls(source, kind=kind, base=base, tool=tool, gravity=gravity)
+
+
 class Robot(_core.Robot):
     """A kinematic tree with its rigid-body dynamics; see the module docstring.
 
@@ -92,6 +97,24 @@ class Robot(_core.Robot):
     ``nq``, ``nv``, ``n_joints``, ``n_frames``, ``total_mass``, ``lower_limits``,
     ``upper_limits``, ``effort_limits``, ``gravity_vector`` (m/s^2, settable).
     """
+
+    _spec: tuple[Any, str, Any, Any]
+
+    def __new__(cls, source: Any, kind: str = "urdf", base: Any = None, tool: Any = None,
+                gravity: Sequence[float] | None = None) -> Robot:
+        obj = super().__new__(cls, source, kind, base, tool, gravity)
+        # What rebuilds it elsewhere (pickling, e.g. for motioncore.distributed): the URDF
+        # text rather than a path, which may not exist on another machine.
+        if kind == "urdf":
+            with open(os.fspath(source), encoding="utf-8") as f:
+                source, kind = f.read(), "urdf_string"
+        obj._spec = (source, kind, base, tool)
+        return obj
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        source, kind, base, tool = self._spec
+        return (_rebuild_robot, (type(self), source, kind, base, tool,
+                                 list(self.gravity_vector)))
 
     @classmethod
     def from_urdf(

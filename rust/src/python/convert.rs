@@ -19,13 +19,16 @@ pub fn f64_array<'py>(
     name: &str,
 ) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        if a.is_c_contiguous() {
+        let aligned = (a.data() as usize) % std::mem::align_of::<f64>() == 0;
+        if a.is_c_contiguous() && aligned {
             return Ok(a.readonly());
         }
     }
+    // A copy that is C-contiguous and aligned (arrays rebuilt from byte buffers, e.g.
+    // after pickling, can be misaligned).
     let np = py.import("numpy")?;
     let conv = np
-        .call_method1("ascontiguousarray", (obj, "float64"))
+        .call_method1("require", (obj, "float64", ("C", "A")))
         .map_err(|e| {
             PyTypeError::new_err(format!(
                 "{name}: expected an array of float64 (or convertible to one), got {} ({e})",
