@@ -122,16 +122,15 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
                    add, dist, None, int(seed), 0)
     steps = Ua.shape[-2]
     ranges = _bounds(total, chunk)
-    mscatter = client.scatter(model, broadcast=True)
-    shared_x0 = client.scatter(x0a, broadcast=True) if x0a.ndim == 1 else None
-    shared_U = client.scatter(Ua, broadcast=True) if Ua.ndim == 2 else None
+    # The model, noise and shared arrays travel inside each task (they are small): a task
+    # then depends on nothing else, so a chunk lost with its worker can always be rerun.
     tag = uuid.uuid4().hex[:12]
     futures = []
     for i, (a, b) in enumerate(ranges):
-        xs = shared_x0 if shared_x0 is not None else x0a[a:b]
-        us = shared_U if shared_U is not None else Ua[a:b]
+        xs = x0a if x0a.ndim == 1 else x0a[a:b]
+        us = Ua if Ua.ndim == 2 else Ua[a:b]
         nn = (b - a) if x0a.ndim == 1 else None
-        futures.append(client.submit(_rollout_chunk, mscatter, xs, us, dt, add, dist, nn,
+        futures.append(client.submit(_rollout_chunk, model, xs, us, dt, add, dist, nn,
                                      int(seed), a, key=f"motioncore-rollout-{tag}-{i}",
                                      retries=retries, pure=False))
     if wait:
@@ -164,9 +163,8 @@ def map_batch(client: Any, obj: Any, method: str, *arrays: ArrayLike, chunk: int
             raise ValueError(f"arrays[{k}]: expected {total} rows (N, ...), got shape {a.shape}")
     probe = getattr(obj, method)(*[a[:1] for a in arrs], **kwargs)
     ranges = _bounds(total, chunk)
-    oscatter = client.scatter(obj, broadcast=True)
     tag = uuid.uuid4().hex[:12]
-    futures = [client.submit(_batch_chunk, oscatter, method, [a[lo:hi] for a in arrs], kwargs,
+    futures = [client.submit(_batch_chunk, obj, method, [a[lo:hi] for a in arrs], kwargs,
                              key=f"motioncore-{method}-{tag}-{i}", retries=retries, pure=False)
                for i, (lo, hi) in enumerate(ranges)]
     _wait(distributed, futures, ranges, method, progress)
