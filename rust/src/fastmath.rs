@@ -56,22 +56,37 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 #[inline(always)]
 pub(crate) fn kernel(r: f64) -> (f64, f64) {
     let r2 = r * r;
-    let ps = S13 + r2 * S15;
-    let ps = S11 + r2 * ps;
-    let ps = S9 + r2 * ps;
-    let ps = S7 + r2 * ps;
-    let ps = S5 + r2 * ps;
-    let ps = S3 + r2 * ps;
-    let s = r + r * r2 * ps;
-    let pc = C14 + r2 * C16;
-    let pc = C12 + r2 * pc;
-    let pc = C10 + r2 * pc;
-    let pc = C8 + r2 * pc;
-    let pc = C6 + r2 * pc;
-    let pc = C4 + r2 * pc;
-    let pc = C2 + r2 * pc;
-    let c = 1.0 + r2 * pc;
+    let ps = mad(r2, S15, S13);
+    let ps = mad(r2, ps, S11);
+    let ps = mad(r2, ps, S9);
+    let ps = mad(r2, ps, S7);
+    let ps = mad(r2, ps, S5);
+    let ps = mad(r2, ps, S3);
+    let s = mad(r * r2, ps, r);
+    let pc = mad(r2, C16, C14);
+    let pc = mad(r2, pc, C12);
+    let pc = mad(r2, pc, C10);
+    let pc = mad(r2, pc, C8);
+    let pc = mad(r2, pc, C6);
+    let pc = mad(r2, pc, C4);
+    let pc = mad(r2, pc, C2);
+    let c = mad(r2, pc, 1.0);
     (s, c)
+}
+
+/// `a b + c`: one fused multiply-add where the target has the instruction (one rounding),
+/// else a multiply and an add. Scalar and lane code share it, so they agree bitwise on
+/// any one build.
+#[inline(always)]
+pub(crate) fn mad(a: f64, b: f64, c: f64) -> f64 {
+    #[cfg(target_feature = "fma")]
+    {
+        a.mul_add(b, c)
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        a * b + c
+    }
 }
 
 #[cfg(test)]

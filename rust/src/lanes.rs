@@ -75,6 +75,7 @@ impl Neg for F64x8 {
 
 // The same constants and operation order as `crate::fastmath::sin_cos`, lane by lane.
 use crate::fastmath::consts::*;
+use crate::fastmath::mad;
 
 /// `(sin x, cos x)` lane by lane, bitwise equal to [`crate::fastmath::sin_cos`].
 ///
@@ -126,16 +127,10 @@ pub fn ln(x: F64x8) -> F64x8 {
         let t = (m - 1.0) / (m + 1.0);
         let t2 = t * t;
         let mut p = 1.0 / 21.0;
-        p = 1.0 / 19.0 + t2 * p;
-        p = 1.0 / 17.0 + t2 * p;
-        p = 1.0 / 15.0 + t2 * p;
-        p = 1.0 / 13.0 + t2 * p;
-        p = 1.0 / 11.0 + t2 * p;
-        p = 1.0 / 9.0 + t2 * p;
-        p = 1.0 / 7.0 + t2 * p;
-        p = 1.0 / 5.0 + t2 * p;
-        p = 1.0 / 3.0 + t2 * p;
-        let lnm = 2.0 * t + 2.0 * t * t2 * p;
+        for c in [19.0, 17.0, 15.0, 13.0, 11.0, 9.0, 7.0, 5.0, 3.0] {
+            p = mad(t2, p, 1.0 / c);
+        }
+        let lnm = mad(2.0 * t * t2, p, 2.0 * t);
         o[i] = k as f64 * LN2_HI + (lnm + k as f64 * LN2_LO);
     }
     F64x8(o)

@@ -191,7 +191,7 @@ pub fn step<M: Model + ?Sized, T: Real>(
 }
 
 /// [`step`] on 8 particles at once (the lane version of the model's equations).
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn step_lanes<M: Model + ?Sized>(
     model: &M,
@@ -210,7 +210,7 @@ pub fn step_lanes<M: Model + ?Sized>(
     xp.copy_from_slice(x);
     up.copy_from_slice(u);
     model.perturb_lanes(xp, up, e);
-    let f = |x: &[F64x8], k: &mut [F64x8]| model.rhs_lanes(x, up, e, k);
+    let f = crate::integrate::LaneRhs { model, u: up, e };
     integrator.integrate_with(
         f,
         model.velocity_states(),

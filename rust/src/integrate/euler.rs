@@ -2,19 +2,14 @@
 //! discretization of note 000 ("Linear AUV": derivatives replaced by finite differences,
 //! right-hand side held at the previous values).
 
+use super::Rhs;
 use crate::scalar::Arith;
 
 /// One explicit Euler step of `xdot = f(x)` (`f` writes `xdot` into its second argument).
 #[inline(always)]
-pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
-    mut f: F,
-    x: &[T],
-    dt: T,
-    out: &mut [T],
-    scratch: &mut [T],
-) {
+pub fn step<T: Arith, F: Rhs<T>>(mut f: F, x: &[T], dt: T, out: &mut [T], scratch: &mut [T]) {
     let k = &mut scratch[..x.len()];
-    f(x, k);
+    f.eval(x, k);
     for i in 0..x.len() {
         out[i] = x[i] + k[i] * dt;
     }

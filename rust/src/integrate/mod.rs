@@ -10,8 +10,59 @@ pub mod rk4;
 pub mod semi_implicit;
 
 use crate::error::{Error, Result};
+use crate::lanes::F64x8;
 use crate::model::Model;
 use crate::scalar::{Arith, Real};
+
+/// A right-hand side `xdot = f(x)` as the integrators see it (inputs and disturbance
+/// already bound). Closures are right-hand sides; [`ModelRhs`] is the model's own, a
+/// struct whose `eval` is always inlined, so that the integrator, the model and its
+/// vector lanes compile into one loop body.
+pub trait Rhs<T> {
+    /// Write `f(x)` into `xdot`.
+    fn eval(&mut self, x: &[T], xdot: &mut [T]);
+}
+
+impl<T, F: FnMut(&[T], &mut [T])> Rhs<T> for F {
+    #[inline(always)]
+    fn eval(&mut self, x: &[T], xdot: &mut [T]) {
+        self(x, xdot)
+    }
+}
+
+/// A model's right-hand side at fixed `u` and `e`, in any scalar of the equations.
+pub struct ModelRhs<'a, M: ?Sized, T> {
+    /// The model.
+    pub model: &'a M,
+    /// Inputs held over the step.
+    pub u: &'a [T],
+    /// Disturbance held over the step.
+    pub e: &'a [T],
+}
+
+impl<M: Model + ?Sized, T: Real> Rhs<T> for ModelRhs<'_, M, T> {
+    #[inline(always)]
+    fn eval(&mut self, x: &[T], xdot: &mut [T]) {
+        self.model.rhs(x, self.u, self.e, xdot)
+    }
+}
+
+/// The lane version of [`ModelRhs`] (8 particles at once).
+pub struct LaneRhs<'a, M: ?Sized> {
+    /// The model.
+    pub model: &'a M,
+    /// Inputs held over the step.
+    pub u: &'a [F64x8],
+    /// Disturbance held over the step.
+    pub e: &'a [F64x8],
+}
+
+impl<M: Model + ?Sized> Rhs<F64x8> for LaneRhs<'_, M> {
+    #[inline(always)]
+    fn eval(&mut self, x: &[F64x8], xdot: &mut [F64x8]) {
+        self.model.rhs_lanes(x, self.u, self.e, xdot)
+    }
+}
 
 /// A fixed-step integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -75,7 +126,7 @@ impl Integrator {
         out: &mut [T],
         scratch: &mut [T],
     ) {
-        let f = |x: &[T], k: &mut [T]| model.rhs(x, u, e, k);
+        let f = ModelRhs { model, u, e };
         self.integrate_with(f, model.velocity_states(), x, dt, out, scratch);
     }
 
@@ -83,7 +134,7 @@ impl Integrator {
     /// for any scalar of the model equations (`f64`, duals, 8 lanes); `vel` lists the
     /// velocity states (for semi-implicit Euler).
     #[inline(always)]
-    pub fn integrate_with<T: Arith, F: FnMut(&[T], &mut [T])>(
+    pub fn integrate_with<T: Arith, F: Rhs<T>>(
         self,
         f: F,
         vel: &[usize],

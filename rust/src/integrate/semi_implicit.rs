@@ -5,11 +5,12 @@
 //! side evaluated with the updated velocities, `q_t = q_{t-1} + f_q(q_{t-1}, v_t) dt`.
 //! For a model without velocity states this is explicit Euler.
 
+use super::Rhs;
 use crate::scalar::Arith;
 
 /// One semi-implicit Euler step of `xdot = f(x)` with velocity states `vel`.
 #[inline(always)]
-pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
+pub fn step<T: Arith, F: Rhs<T>>(
     mut f: F,
     vel: &[usize],
     x: &[T],
@@ -20,7 +21,7 @@ pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
     let n = x.len();
     let (k, rest) = scratch.split_at_mut(n);
     let x1 = &mut rest[..n];
-    f(x, k);
+    f.eval(x, k);
     if vel.is_empty() {
         for i in 0..n {
             out[i] = x[i] + k[i] * dt;
@@ -31,7 +32,7 @@ pub fn step<T: Arith, F: FnMut(&[T], &mut [T])>(
     for &i in vel {
         x1[i] = x[i] + k[i] * dt;
     }
-    f(x1, k);
+    f.eval(x1, k);
     for i in 0..n {
         out[i] = if vel.contains(&i) {
             x1[i]
