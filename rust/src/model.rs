@@ -74,6 +74,26 @@ pub trait Model: Send + Sync {
     /// ([`Model::rhs_lanes`], [`Model::perturb_lanes`]; see [`simd_equations`]).
     const SIMD: bool = false;
 
+    /// The model has a [`Model::project`] step (default: `false`, no projection).
+    const PROJECT: bool = false;
+
+    /// Projection applied to the state at the end of every discrete step, e.g. the
+    /// renormalization of a unit quaternion (called only when [`Model::PROJECT`]).
+    #[inline(always)]
+    fn project<T: Real>(&self, _x: &mut [T]) {}
+
+    /// [`Model::project`] on 8 particles at once (default: lane by lane in `f64`).
+    fn project_lanes(&self, x: &mut [F64x8]) {
+        let mut xl = vec![0.0; x.len()];
+        for l in 0..LANES {
+            lane(x, l, &mut xl);
+            self.project(&mut xl);
+            for (d, v) in x.iter_mut().zip(&xl) {
+                d.0[l] = *v;
+            }
+        }
+    }
+
     /// [`Model::rhs`] on 8 particles at once. The default evaluates lane by lane in
     /// `f64`; models with `SIMD = true` override it with the same equations on lanes.
     fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], xdot: &mut [F64x8]) {
@@ -121,6 +141,18 @@ fn lane(v: &[F64x8], l: usize, out: &mut [f64]) {
 /// Use it inside the `impl Model for ...` block.
 #[macro_export]
 macro_rules! simd_equations {
+    ($rhs:ident, $perturb:ident, $project:ident) => {
+        $crate::simd_equations!($rhs, $perturb);
+        const PROJECT: bool = true;
+        #[inline(always)]
+        fn project<T: $crate::scalar::Real>(&self, x: &mut [T]) {
+            self.$project(x)
+        }
+        #[inline(always)]
+        fn project_lanes(&self, x: &mut [$crate::lanes::F64x8]) {
+            self.$project(x)
+        }
+    };
     ($rhs:ident, $perturb:ident) => {
         const SIMD: bool = true;
         #[inline(always)]
@@ -188,6 +220,9 @@ pub fn step<M: Model + ?Sized, T: Real>(
         return;
     }
     integrator.integrate(model, xp, up, e, dt, out, scratch);
+    if M::PROJECT {
+        model.project(out);
+    }
 }
 
 /// [`step`] on 8 particles at once (the lane version of the model's equations).
@@ -219,4 +254,7 @@ pub fn step_lanes<M: Model + ?Sized>(
         out,
         scratch,
     );
+    if M::PROJECT {
+        model.project_lanes(out);
+    }
 }
