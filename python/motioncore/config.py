@@ -279,6 +279,213 @@ class AUVConfig(ModelConfig):
                 raise ValueError(f"AUVConfig.{n}: expected >= 0, got {getattr(self, n)}")
 
 
+# --- 6-DOF vehicles (rigid body, quadrotor, fixed wing) ---
+
+
+def _inertia(v: Any, name: str) -> tuple[tuple[float, float, float], ...]:
+    """A 3x3 inertia (nested or flat 9), symmetric positive definite."""
+    import numpy as np
+
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a 3x3 matrix of numbers, got {v!r}") from None
+    if a.shape == (9,):
+        a = a.reshape(3, 3)
+    if a.shape != (3, 3):
+        raise ValueError(f"{name}: expected a 3x3 matrix, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected finite values, got {a.tolist()}")
+    if not np.allclose(a, a.T, rtol=0.0, atol=1e-12 * max(float(np.abs(a).max()), 1e-300)):
+        raise ValueError(f"{name}: expected a symmetric matrix, got {a.tolist()}")
+    if np.linalg.eigvalsh(a).min() <= 0.0:
+        raise ValueError(f"{name}: expected a positive definite matrix, got {a.tolist()}")
+    return tuple(tuple(float(x) for x in row) for row in a)  # type: ignore[return-value]
+
+
+def _choice(obj: Any, name: str, options: tuple[str, ...]) -> None:
+    v = getattr(obj, name)
+    if v not in options:
+        raise ValueError(f"{type(obj).__name__}.{name}: expected one of {options}, got {v!r}")
+
+
+def _floats(obj: Any, name: str, n: int, nonneg: bool = False) -> None:
+    v = getattr(obj, name)
+    if v is None:
+        return
+    try:
+        t = tuple(float(x) for x in v)
+    except (TypeError, ValueError):
+        raise TypeError(f"{type(obj).__name__}.{name}: expected {n} numbers, got {v!r}") from None
+    if len(t) != n or not all(math.isfinite(x) and (x >= 0 or not nonneg) for x in t):
+        raise ValueError(
+            f"{type(obj).__name__}.{name}: expected {n} finite"
+            f"{' non-negative' if nonneg else ''} numbers, got {v!r}"
+        )
+    object.__setattr__(obj, name, t)
+
+
+def _flat_params(cfg: ModelConfig) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for f in fields(cfg):
+        v = getattr(cfg, f.name)
+        if v is None:
+            continue
+        if f.name == "inertia":
+            v = [x for row in v for x in row]
+        out[f.name] = list(v) if isinstance(v, tuple) else v
+    return out
+
+
+@dataclass(frozen=True)
+class RigidBodyConfig(ModelConfig):
+    """6-DOF rigid body: ``mass`` (kg), 3x3 ``inertia`` (kg m^2, body FRD, symmetric
+    positive definite, products allowed), ``form`` ("inertial", "mixed", "body"),
+    ``attitude`` ("quaternion", "euler") and ``gravity`` (m/s^2 along NED down, default
+    0: the input wrench is the total external one)."""
+
+    kind: ClassVar[str] = "rigid_body"
+    mass: float = 1.0
+    inertia: Any = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    form: str = "mixed"
+    attitude: str = "quaternion"
+    gravity: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass")
+        _check_finite(self, "gravity")
+        object.__setattr__(self, "inertia", _inertia(self.inertia, "RigidBodyConfig.inertia"))
+        _choice(self, "form", ("inertial", "mixed", "body"))
+        _choice(self, "attitude", ("quaternion", "euler"))
+
+    def params(self) -> dict[str, Any]:
+        return _flat_params(self)
+
+
+@dataclass(frozen=True)
+class QuadrotorConfig(ModelConfig):
+    """Quadrotor (see :class:`motioncore.models.Quadrotor`). Defaults: the Crazyflie 2.0
+    parameters of RotorPy (``crazyflie`` preset) without drag."""
+
+    kind: ClassVar[str] = "quadrotor"
+    mass: float = 0.03
+    inertia: Any = ((1.43e-5, 0.0, 0.0), (0.0, 1.43e-5, 0.0), (0.0, 0.0, 2.89e-5))
+    arm_length: float = 0.043
+    layout: str = "x"
+    arm_angles: tuple[float, float, float, float] | None = None
+    spin: tuple[float, float, float, float] = (-1.0, 1.0, -1.0, 1.0)
+    k_f: float = 2.3e-8
+    k_m: float = 7.8e-10
+    rotor_drag: float = 0.0
+    body_drag: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inputs: str = "thrusts"
+    motor_lag: float = 0.0
+    rotor_speed_min: float = 0.0
+    rotor_speed_max: float | None = None
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "arm_length", "k_f", "rotor_speed_max")
+        _check_finite(self, "k_m", "rotor_drag", "motor_lag", "rotor_speed_min", "gravity")
+        for n in ("k_m", "rotor_drag", "motor_lag", "rotor_speed_min"):
+            if getattr(self, n) < 0:
+                raise ValueError(f"QuadrotorConfig.{n}: expected >= 0, got {getattr(self, n)}")
+        object.__setattr__(self, "inertia", _inertia(self.inertia, "QuadrotorConfig.inertia"))
+        _choice(self, "layout", ("x", "+"))
+        _choice(self, "inputs", ("thrusts", "speeds", "wrench"))
+        _floats(self, "arm_angles", 4)
+        _floats(self, "spin", 4)
+        _floats(self, "body_drag", 3, nonneg=True)
+        if any(s not in (1.0, -1.0) for s in self.spin):
+            raise ValueError(f"QuadrotorConfig.spin: expected four values +1 or -1, got {self.spin}")
+        if self.rotor_speed_max is not None and self.rotor_speed_max <= self.rotor_speed_min:
+            raise ValueError("QuadrotorConfig.rotor_speed_max: must exceed rotor_speed_min")
+
+    def params(self) -> dict[str, Any]:
+        return _flat_params(self)
+
+
+#: Aerosonde parameters (Beard and McLain 2012, appendix E; their supplement's
+#: ``aerosonde_parameters``), the defaults of :class:`FixedWingConfig`.
+AEROSONDE: dict[str, float] = {
+    "mass": 13.5, "J_x": 0.8244, "J_y": 1.135, "J_z": 1.759, "J_xz": 0.1204,
+    "rho": 1.2682, "S": 0.55, "b": 2.8956, "c": 0.18994, "S_prop": 0.2027, "C_prop": 1.0,
+    "k_motor": 80.0, "k_T_p": 0.0, "k_Omega": 0.0,
+    "C_L_0": 0.28, "C_L_alpha": 3.45, "C_L_q": 0.0, "C_L_delta_e": -0.36,
+    "C_D_0": 0.03, "C_D_alpha": 0.30, "C_D_q": 0.0, "C_D_delta_e": 0.0,
+    "C_m_0": -0.02338, "C_m_alpha": -0.38, "C_m_q": -3.6, "C_m_delta_e": -0.5,
+    "C_Y_0": 0.0, "C_Y_beta": -0.98, "C_Y_p": 0.0, "C_Y_r": 0.0, "C_Y_delta_a": 0.0,
+    "C_Y_delta_r": -0.17,
+    "C_ell_0": 0.0, "C_ell_beta": -0.12, "C_ell_p": -0.26, "C_ell_r": 0.14,
+    "C_ell_delta_a": 0.08, "C_ell_delta_r": 0.105,
+    "C_n_0": 0.0, "C_n_beta": 0.25, "C_n_p": 0.022, "C_n_r": -0.35, "C_n_delta_a": 0.06,
+    "C_n_delta_r": -0.032, "gravity": 9.81,
+}
+
+
+@dataclass(frozen=True)
+class FixedWingConfig(ModelConfig):
+    """Fixed-wing aircraft: mass (kg), ``J_x, J_y, J_z, J_xz`` (kg m^2), air density
+    ``rho``, wing area ``S``, span ``b``, chord ``c``, propeller ``S_prop, C_prop,
+    k_motor, k_T_p, k_Omega`` and the stability and control derivatives ``C_L_*``,
+    ``C_D_*``, ``C_m_*``, ``C_Y_*``, ``C_ell_*``, ``C_n_*`` (per rad) of Beard and McLain
+    (2012) ch. 4. Defaults: the Aerosonde (:data:`AEROSONDE`)."""
+
+    kind: ClassVar[str] = "fixed_wing"
+    mass: float = 13.5
+    J_x: float = 0.8244
+    J_y: float = 1.135
+    J_z: float = 1.759
+    J_xz: float = 0.1204
+    rho: float = 1.2682
+    S: float = 0.55
+    b: float = 2.8956
+    c: float = 0.18994
+    S_prop: float = 0.2027
+    C_prop: float = 1.0
+    k_motor: float = 80.0
+    k_T_p: float = 0.0
+    k_Omega: float = 0.0
+    C_L_0: float = 0.28
+    C_L_alpha: float = 3.45
+    C_L_q: float = 0.0
+    C_L_delta_e: float = -0.36
+    C_D_0: float = 0.03
+    C_D_alpha: float = 0.3
+    C_D_q: float = 0.0
+    C_D_delta_e: float = 0.0
+    C_m_0: float = -0.02338
+    C_m_alpha: float = -0.38
+    C_m_q: float = -3.6
+    C_m_delta_e: float = -0.5
+    C_Y_0: float = 0.0
+    C_Y_beta: float = -0.98
+    C_Y_p: float = 0.0
+    C_Y_r: float = 0.0
+    C_Y_delta_a: float = 0.0
+    C_Y_delta_r: float = -0.17
+    C_ell_0: float = 0.0
+    C_ell_beta: float = -0.12
+    C_ell_p: float = -0.26
+    C_ell_r: float = 0.14
+    C_ell_delta_a: float = 0.08
+    C_ell_delta_r: float = 0.105
+    C_n_0: float = 0.0
+    C_n_beta: float = 0.25
+    C_n_p: float = 0.022
+    C_n_r: float = -0.35
+    C_n_delta_a: float = 0.06
+    C_n_delta_r: float = -0.032
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "J_x", "J_y", "J_z", "rho", "S", "b", "c", "S_prop",
+                        "k_motor")
+        _check_finite(self, *AEROSONDE)
+        j = ((self.J_x, 0.0, -self.J_xz), (0.0, self.J_y, 0.0), (-self.J_xz, 0.0, self.J_z))
+        _inertia(j, "FixedWingConfig (J_x, J_y, J_z, J_xz)")
+
+
 CONFIGS: dict[str, type[ModelConfig]] = {
     c.kind: c
     for c in (
@@ -291,6 +498,9 @@ CONFIGS: dict[str, type[ModelConfig]] = {
         PendulumConfig,
         LinearSystemConfig,
         AUVConfig,
+        RigidBodyConfig,
+        QuadrotorConfig,
+        FixedWingConfig,
     )
 }
 

@@ -402,3 +402,10 @@ from motioncore.linear import AUV, LinearSystem  # noqa: E402
 
 MODELS["linear_system"] = LinearSystem
 MODELS["auv"] = AUV
+
+# The 6-DOF vehicles live in motioncore.aerial (they subclass MotionModel).
+from motioncore.aerial import FixedWing, Quadrotor, RigidBody  # noqa: E402
+
+MODELS["rigid_body"] = RigidBody
+MODELS["quadrotor"] = Quadrotor
+MODELS["fixed_wing"] = FixedWing

@@ -27,6 +27,9 @@ pub enum AnyModel {
     Pendulum(Pendulum),
     LinearSystem(LinearSystem),
     Auv(Auv),
+    RigidBody(RigidBody),
+    Quadrotor(Quadrotor),
+    FixedWing(FixedWing),
 }
 
 /// `with_model!(model, m => expr)` runs `expr` with `m` bound to the concrete model.
@@ -42,6 +45,9 @@ macro_rules! with_model {
             AnyModel::Pendulum($m) => $body,
             AnyModel::LinearSystem($m) => $body,
             AnyModel::Auv($m) => $body,
+            AnyModel::RigidBody($m) => $body,
+            AnyModel::Quadrotor($m) => $body,
+            AnyModel::FixedWing($m) => $body,
         }
     };
 }
@@ -131,6 +137,9 @@ pub const KINDS: &[&str] = &[
     "pendulum",
     "linear_system",
     "auv",
+    "rigid_body",
+    "quadrotor",
+    "fixed_wing",
 ];
 
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
@@ -208,6 +217,9 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
             )
             .map_err(to_py)?,
         ),
+        "rigid_body" => AnyModel::RigidBody(aerial_rigid_body(&mut p)?),
+        "quadrotor" => AnyModel::Quadrotor(aerial_quadrotor(&mut p)?),
+        "fixed_wing" => AnyModel::FixedWing(aerial_fixed_wing(&mut p)?),
         _ => {
             return Err(PyValueError::new_err(format!(
                 "kind: unknown model {kind:?}; expected one of {KINDS:?}"
@@ -216,6 +228,89 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
     };
     p.finish()?;
     Ok(m)
+}
+
+// --- 6-DOF vehicles (models::aerial) ---
+
+fn vec_n(p: &mut Params<'_, '_>, name: &str, n: usize, default: &[f64]) -> PyResult<Vec<f64>> {
+    match p.vec_opt(name)? {
+        None => Ok(default.to_vec()),
+        Some(v) if v.len() == n => Ok(v),
+        Some(v) => Err(PyValueError::new_err(format!(
+            "{}: {name}: expected {n} numbers, got {}",
+            p.kind,
+            v.len()
+        ))),
+    }
+}
+
+const EYE3: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+
+fn aerial_rigid_body(p: &mut Params<'_, '_>) -> PyResult<RigidBody> {
+    use crate::models::aerial::{Attitude, Form};
+    let mass = p.f64_or("mass", 1.0)?;
+    let j = vec_n(p, "inertia", 9, &EYE3)?;
+    let form = Form::from_name(&p.string_or("form", "mixed")?).map_err(to_py)?;
+    let att = Attitude::from_name(&p.string_or("attitude", "quaternion")?).map_err(to_py)?;
+    let g = p.f64_or("gravity", 0.0)?;
+    RigidBody::new(mass, &j, form, att, g).map_err(to_py)
+}
+
+fn aerial_quadrotor(p: &mut Params<'_, '_>) -> PyResult<Quadrotor> {
+    use crate::models::aerial::QuadInputs;
+    let mass = p.f64_or("mass", 0.03)?;
+    let j = vec_n(p, "inertia", 9, &[1.43e-5, 0.0, 0.0, 0.0, 1.43e-5, 0.0, 0.0, 0.0, 2.89e-5])?;
+    let arm = p.f64_or("arm_length", 0.043)?;
+    let layout = p.string_or("layout", "x")?;
+    let angles = match p.vec_opt("arm_angles")? {
+        Some(v) if v.len() == 4 => [v[0], v[1], v[2], v[3]],
+        Some(v) => {
+            return Err(PyValueError::new_err(format!(
+                "quadrotor: arm_angles: expected 4 angles (rad), got {}",
+                v.len()
+            )))
+        }
+        None => Quadrotor::layout_angles(&layout).map_err(to_py)?,
+    };
+    let s = vec_n(p, "spin", 4, &[-1.0, 1.0, -1.0, 1.0])?;
+    let bd = vec_n(p, "body_drag", 3, &[0.0; 3])?;
+    let k_f = p.f64_or("k_f", 2.3e-8)?;
+    let k_m = p.f64_or("k_m", 7.8e-10)?;
+    let kd = p.f64_or("rotor_drag", 0.0)?;
+    let inputs = QuadInputs::from_name(&p.string_or("inputs", "thrusts")?).map_err(to_py)?;
+    let lag = p.f64_or("motor_lag", 0.0)?;
+    let g = p.f64_or("gravity", 9.81)?;
+    // Rotor limits are used by the Python `saturate`, not by the dynamics.
+    p.f64_opt("rotor_speed_min")?;
+    p.f64_opt("rotor_speed_max")?;
+    Quadrotor::new(
+        mass,
+        &j,
+        arm,
+        angles,
+        [s[0], s[1], s[2], s[3]],
+        k_f,
+        k_m,
+        kd,
+        [bd[0], bd[1], bd[2]],
+        inputs,
+        lag,
+        g,
+    )
+    .map_err(to_py)
+}
+
+fn aerial_fixed_wing(p: &mut Params<'_, '_>) -> PyResult<FixedWing> {
+    use crate::models::aerial::fixed_wing::{AEROSONDE, AERO_NAMES};
+    let mass = p.f64_or("mass", 13.5)?;
+    let jx = p.f64_or("J_x", 0.8244)?;
+    let jy = p.f64_or("J_y", 1.135)?;
+    let jz = p.f64_or("J_z", 1.759)?;
+    let mut c = AEROSONDE;
+    for (i, n) in AERO_NAMES.iter().enumerate() {
+        c[i] = p.f64_or(n, c[i])?;
+    }
+    FixedWing::new(mass, jx, jy, jz, c).map_err(to_py)
 }
 
 /// A motion model of the catalogue (base class of the models in `motioncore.models`).
