@@ -17,7 +17,6 @@ import time
 import timeit
 
 import numpy as np
-
 from motioncore.models import Quadrotor
 
 
@@ -97,7 +96,10 @@ def numpy_rk4(x: np.ndarray, u: np.ndarray, dt: float, steps: int, quad: Quadrot
 
 
 def bench_batch() -> None:
-    quad = Quadrotor.preset("crazyflie").with_integrator("rk4")
+    from motioncore import config as cfg
+
+    base = Quadrotor.preset("crazyflie")
+    quad = Quadrotor(cfg.replace(base.config, rotor_drag=0.0), integrator="rk4")
     n, steps, dt, chunk = 10_000, 1000, 0.002, 100
     rng = np.random.default_rng(0)
     x0 = np.tile(quad.hover_state(), (n, 1))
@@ -123,8 +125,11 @@ def bench_batch() -> None:
 
 
 if __name__ == "__main__":
+    import sys
+
     import motioncore
 
     print(f"motioncore {motioncore.__version__}")
-    bench_single()
+    if "--batch-only" not in sys.argv:
+        bench_single()
     bench_batch()

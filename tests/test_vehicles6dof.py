@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from motioncore.aerial import euler_from_quat, quat_from_euler
 from motioncore.linear import integrate_adaptive
 from motioncore.models import FixedWing, Quadrotor, RigidBody
@@ -292,3 +291,22 @@ def test_rotorpy_oracle_2s():
     np.testing.assert_allclose(xs[:, 6:10], sign * ref[:, 6:10], atol=1e-7)
     np.testing.assert_allclose(xs[:, 10:13], ref[:, 10:13], atol=1e-6)
     np.testing.assert_allclose(xs[:, 13:], ref[:, 13:], rtol=1e-9)
+
+
+def test_noisy_rollout_and_toml_round_trip(tmp_path):
+    from motioncore.noise import Disturbance
+
+    q = Quadrotor.preset("hummingbird")
+    x0 = q.hover_state()
+    U = np.tile(q.hover_input(), (50, 1))
+    wind = Disturbance(np.eye(3) * 4.0)
+    a = q.rollout(x0, U, 0.01, noise=wind, n=20, seed=3)
+    b = q.rollout(x0, U, 0.01, noise=wind, n=20, seed=3)
+    np.testing.assert_array_equal(a, b)
+    assert a.shape == (20, 51, 13) and np.abs(a[:, -1, :3]).max() > 1e-4  # gusts push it
+    np.testing.assert_allclose(np.linalg.norm(a[..., 6:10], axis=-1), 1.0, atol=1e-12)
+    for m in (q, FixedWing.preset("aerosonde"), RigidBody(mass=2.0, inertia=J, form="body")):
+        p = tmp_path / f"{m.kind}.toml"
+        m.to_toml(p)
+        m2 = type(m).from_toml(p)
+        assert m2.config == m.config

@@ -237,9 +237,12 @@ class FixedWing(_Vehicle):
         q = x[..., 6:10]
         xq, yq, zq, wq = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
         r = np.stack([
-            np.stack([1 - 2 * (yq**2 + zq**2), 2 * (xq * yq - zq * wq), 2 * (xq * zq + yq * wq)], -1),
-            np.stack([2 * (xq * yq + zq * wq), 1 - 2 * (xq**2 + zq**2), 2 * (yq * zq - xq * wq)], -1),
-            np.stack([2 * (xq * zq - yq * wq), 2 * (yq * zq + xq * wq), 1 - 2 * (xq**2 + yq**2)], -1),
+            np.stack([1 - 2 * (yq**2 + zq**2), 2 * (xq * yq - zq * wq),
+                      2 * (xq * zq + yq * wq)], -1),
+            np.stack([2 * (xq * yq + zq * wq), 1 - 2 * (xq**2 + zq**2),
+                      2 * (yq * zq - xq * wq)], -1),
+            np.stack([2 * (xq * zq - yq * wq), 2 * (yq * zq + xq * wq),
+                      1 - 2 * (xq**2 + yq**2)], -1),
         ], -2)
         vr = x[..., 3:6] - np.einsum("...ji,j->...i", r, np.asarray(wind, dtype=float))
         va = np.linalg.norm(vr, axis=-1)
@@ -274,7 +277,9 @@ class FixedWing(_Vehicle):
             a_mat, b_mat, _ = self.deriv_jacobians(x, u)
             dxda = (state(z[0] + 1e-7) - state(z[0] - 1e-7)) / 2e-7
             jac = np.column_stack([
-                (np.asarray(a_mat) @ dxda)[idx], np.asarray(b_mat)[idx, 0], np.asarray(b_mat)[idx, 3]
+                (np.asarray(a_mat) @ dxda)[idx],
+                np.asarray(b_mat)[idx, 0],
+                np.asarray(b_mat)[idx, 3],
             ])
             z = z - np.linalg.solve(jac, res)
         raise ValueError(f"trim: no convergence at airspeed {airspeed} m/s (residual {res})")

@@ -397,7 +397,9 @@ class QuadrotorConfig(ModelConfig):
         _floats(self, "spin", 4)
         _floats(self, "body_drag", 3, nonneg=True)
         if any(s not in (1.0, -1.0) for s in self.spin):
-            raise ValueError(f"QuadrotorConfig.spin: expected four values +1 or -1, got {self.spin}")
+            raise ValueError(
+                f"QuadrotorConfig.spin: expected four values +1 or -1, got {self.spin}"
+            )
         if self.rotor_speed_max is not None and self.rotor_speed_max <= self.rotor_speed_min:
             raise ValueError("QuadrotorConfig.rotor_speed_max: must exceed rotor_speed_min")
 

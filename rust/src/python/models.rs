@@ -259,7 +259,12 @@ fn aerial_rigid_body(p: &mut Params<'_, '_>) -> PyResult<RigidBody> {
 fn aerial_quadrotor(p: &mut Params<'_, '_>) -> PyResult<Quadrotor> {
     use crate::models::aerial::QuadInputs;
     let mass = p.f64_or("mass", 0.03)?;
-    let j = vec_n(p, "inertia", 9, &[1.43e-5, 0.0, 0.0, 0.0, 1.43e-5, 0.0, 0.0, 0.0, 2.89e-5])?;
+    let j = vec_n(
+        p,
+        "inertia",
+        9,
+        &[1.43e-5, 0.0, 0.0, 0.0, 1.43e-5, 0.0, 0.0, 0.0, 2.89e-5],
+    )?;
     let arm = p.f64_or("arm_length", 0.043)?;
     let layout = p.string_or("layout", "x")?;
     let angles = match p.vec_opt("arm_angles")? {

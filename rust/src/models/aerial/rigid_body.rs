@@ -68,7 +68,7 @@ impl Attitude {
             )),
         }
     }
-    pub fn len(self) -> usize {
+    pub fn dim(self) -> usize {
         match self {
             Attitude::Quaternion => 4,
             Attitude::Euler => 3,
@@ -114,7 +114,7 @@ impl RigidBody {
     /// The rigid-body right-hand side for a body-frame wrench `(f, m)` (gravity added).
     #[inline(always)]
     pub(crate) fn dynamics<T: Arith>(&self, x: &[T], f: [T; 3], m: [T; 3], xdot: &mut [T]) {
-        let na = self.attitude.len();
+        let na = self.attitude.dim();
         let r = self.rot(x);
         let v = [x[3], x[4], x[5]];
         let w_s = [x[6 + na], x[7 + na], x[8 + na]];
@@ -216,7 +216,7 @@ impl Model for RigidBody {
         "rigid_body"
     }
     fn nx(&self) -> usize {
-        9 + self.attitude.len()
+        9 + self.attitude.dim()
     }
     fn nu(&self) -> usize {
         6
@@ -376,11 +376,12 @@ mod tests {
                 [&[0.0; 3][..], &vb, &[phi, th, psi], &wb].concat(),
             ),
         ];
-        let mut reference: Option<(Vec<f64>, [[f64; 3]; 3], [f64; 3], [f64; 3])> = None;
+        type Ends = (Vec<f64>, [[f64; 3]; 3], [f64; 3], [f64; 3]);
+        let mut reference: Option<Ends> = None;
         for (b, x0) in runs {
             let x = simulate(&b, Integrator::Rk4, &x0, &u, 1e-3, 2000);
             let r = b.rot(&x);
-            let na = b.attitude.len();
+            let na = b.attitude.dim();
             let v = [x[3], x[4], x[5]];
             let w = [x[6 + na], x[7 + na], x[8 + na]];
             let v_i = if b.form == Form::Body { mul(&r, v) } else { v };
