@@ -78,7 +78,7 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     ax.plot(xs_a[:, 1], xs_a[:, 0], -xs_a[:, 2], color="tab:blue", label="quadrotor")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")
-    ax.set_zlabel("altitude -p_d (m)", labelpad=8)
+    ax.set_zlabel("altitude -p_d (m)", labelpad=10)
     ax.set_zlim(0.9, 1.1)
     ax.set_title("Crazyflie figure-of-eight (SE(3) control)")
     ax.legend(loc="upper left", fontsize=8)
@@ -99,7 +99,7 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     ax3.set_ylabel("rotor thrust (mN)")
     ax3.set_title(f"rotor thrusts ({int(np.array(sats).any(axis=1).sum())} saturated steps)")
     ax3.legend(fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.02, right=0.98, wspace=0.4, bottom=0.12)
     png = outdir / "quadrotor.png"
     fig.savefig(png, dpi=110)
     plt.close(fig)
