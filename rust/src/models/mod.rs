@@ -1,9 +1,11 @@
 //! The model catalogue. One model per file; see each file for its state, inputs,
 //! disturbance, parameters and equations.
 
+pub mod ground;
 pub mod pendulum;
 pub mod planar;
 
+pub use ground::{DiffDriveDynamics, KinematicSingleTrack, SingleTrack, SkidSteer};
 pub use pendulum::Pendulum;
 pub use planar::{
     Bicycle, BicycleSteered, CarLike, DiffDrive, Drive, Mecanum, Omni3, SynchroDrive, Tricycle,

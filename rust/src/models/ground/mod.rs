@@ -1,0 +1,13 @@
+//! Ground-vehicle dynamics (note 002, "Ground-vehicle dynamics"): the differential drive
+//! with wheel forces, the single-track car (CommonRoad layout) with linear and Pacejka
+//! tires, and the skid-steer / tracked vehicle.
+
+pub mod diff_drive_dynamics;
+pub mod single_track;
+pub mod skid_steer;
+pub mod tire;
+
+pub use diff_drive_dynamics::DiffDriveDynamics;
+pub use single_track::{KinematicSingleTrack, LongitudinalLimits, SingleTrack, SteeringLimits};
+pub use skid_steer::SkidSteer;
+pub use tire::Pacejka;
