@@ -279,6 +279,193 @@ class AUVConfig(ModelConfig):
                 raise ValueError(f"AUVConfig.{n}: expected >= 0, got {getattr(self, n)}")
 
 
+# --- ground vehicles (issue 7) -------------------------------------------------------
+
+
+def _check_nonneg(obj: Any, *names: str) -> None:
+    _check_finite(obj, *names)
+    for n in names:
+        if getattr(obj, n) < 0:
+            raise ValueError(f"{type(obj).__name__}.{n}: expected >= 0, got {getattr(obj, n)}")
+
+
+@dataclass(frozen=True)
+class DiffDriveDynamicsConfig(ModelConfig):
+    """Differential drive with wheel forces (note 002): mass (kg), yaw inertia about the
+    centre of mass (kg m^2), track (m), centre-of-mass offset ahead of the axle (m), linear
+    rolling resistance per wheel (N s/m), and an optional wheel radius (m) that makes the
+    inputs wheel torques."""
+
+    kind: ClassVar[str] = "diff_drive_dynamics"
+    mass: float = 1.0
+    yaw_inertia: float = 0.01
+    track: float = 0.16
+    com_offset: float = 0.0
+    rolling_resistance: float = 0.0
+    wheel_radius: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "yaw_inertia", "track", "wheel_radius")
+        _check_finite(self, "com_offset")
+        _check_nonneg(self, "rolling_resistance")
+
+
+def _check_limits(obj: Any) -> None:
+    _check_finite(obj, "steering_min", "steering_max", "steering_rate_min",
+                  "steering_rate_max", "speed_min", "speed_max")
+    _check_positive(obj, "speed_switch", "acceleration_max")
+    n = type(obj).__name__
+    if obj.steering_min >= obj.steering_max:
+        raise ValueError(f"{n}.steering_max: expected > steering_min = {obj.steering_min}, "
+                         f"got {obj.steering_max}")
+    if obj.steering_rate_min >= obj.steering_rate_max:
+        raise ValueError(f"{n}.steering_rate_max: expected > steering_rate_min = "
+                         f"{obj.steering_rate_min}, got {obj.steering_rate_max}")
+    if obj.speed_min >= obj.speed_max:
+        raise ValueError(f"{n}.speed_max: expected > speed_min = {obj.speed_min}, "
+                         f"got {obj.speed_max}")
+    if not isinstance(obj.strict, bool):
+        raise TypeError(f"{n}.strict: expected a bool, got {type(obj.strict).__name__}")
+
+
+@dataclass(frozen=True)
+class KinematicSingleTrackConfig(ModelConfig):
+    """CommonRoad's kinematic single-track model: wheelbase (m) and CommonRoad's steering
+    and longitudinal limits (rad, rad/s, m/s, m/s^2); ``strict`` rejects states and inputs
+    beyond the limits instead of clipping. Defaults: CommonRoad vehicle 1 (Ford Escort)."""
+
+    kind: ClassVar[str] = "kinematic_single_track"
+    wheelbase: float = 0.88392 + 1.50876
+    steering_min: float = -0.91
+    steering_max: float = 0.91
+    steering_rate_min: float = -0.4
+    steering_rate_max: float = 0.4
+    speed_min: float = -13.9
+    speed_max: float = 45.8
+    speed_switch: float = 4.755
+    acceleration_max: float = 11.5
+    strict: bool = False
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheelbase")
+        _check_limits(self)
+
+
+_CR_MU = 1.0489
+_CR_CS = 21.92 / 1.0489
+
+
+@dataclass(frozen=True)
+class SingleTrackConfig(ModelConfig):
+    """CommonRoad's single-track model with linear tires: mass (kg), yaw inertia (kg m^2),
+    centre of mass to front/rear axle ``lf``/``lr`` (m), centre-of-mass height (m),
+    friction ``mu``, normalized cornering stiffness front/rear (1/rad), CommonRoad's limits,
+    optional air drag ``k_air = rho c_d A / 2`` (kg/m) and rolling resistance ``c_rr``.
+    Defaults: CommonRoad vehicle 1 (Ford Escort)."""
+
+    kind: ClassVar[str] = "single_track"
+    mass: float = 1225.8878467253344
+    yaw_inertia: float = 1538.8533713561394
+    lf: float = 0.88392
+    lr: float = 1.50876
+    h_cg: float = 0.59436
+    friction: float = _CR_MU
+    cornering_stiffness_front: float = _CR_CS
+    cornering_stiffness_rear: float = _CR_CS
+    steering_min: float = -0.91
+    steering_max: float = 0.91
+    steering_rate_min: float = -0.4
+    steering_rate_max: float = 0.4
+    speed_min: float = -13.9
+    speed_max: float = 45.8
+    speed_switch: float = 4.755
+    acceleration_max: float = 11.5
+    air_drag: float = 0.0
+    rolling_resistance: float = 0.0
+    strict: bool = False
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "yaw_inertia", "lf", "lr", "friction",
+                        "cornering_stiffness_front", "cornering_stiffness_rear")
+        _check_nonneg(self, "h_cg", "air_drag", "rolling_resistance")
+        _check_limits(self)
+
+    def kinematic(self) -> KinematicSingleTrackConfig:
+        """The kinematic single-track config of the same car (wheelbase ``lf + lr``)."""
+        keep = {f.name for f in fields(KinematicSingleTrackConfig)}
+        d = {k: v for k, v in self.params().items() if k in keep}
+        return KinematicSingleTrackConfig(wheelbase=self.lf + self.lr, **d)
+
+
+@dataclass(frozen=True)
+class SkidSteerConfig(ModelConfig):
+    """Skid-steer / tracked vehicle, ICR kinematics: wheel (sprocket) radius and track
+    width (m), ICR expansion factor ``chi >= 1``, longitudinal ICR position (m), and
+    longitudinal slip ratios of the right and left tracks in ``[0, 1)``."""
+
+    kind: ClassVar[str] = "skid_steer"
+    wheel_radius: float = 0.1
+    track: float = 0.5
+    icr_expansion: float = 1.0
+    icr_x: float = 0.0
+    slip_right: float = 0.0
+    slip_left: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheel_radius", "track")
+        _check_finite(self, "icr_expansion", "icr_x", "slip_right", "slip_left")
+        if self.icr_expansion < 1:
+            raise ValueError(f"SkidSteerConfig.icr_expansion: expected >= 1, "
+                             f"got {self.icr_expansion}")
+        for n in ("slip_right", "slip_left"):
+            if not 0 <= getattr(self, n) < 1:
+                raise ValueError(f"SkidSteerConfig.{n}: expected a value in [0, 1), "
+                                 f"got {getattr(self, n)}")
+
+
+@dataclass(frozen=True)
+class SingleTrackPacejkaConfig(ModelConfig):
+    """CommonRoad's single-track drift model: Pacejka magic-formula tires (CommonRoad's
+    tire parameter set) and wheel-speed states. Car data as :class:`SingleTrackConfig`
+    plus wheel radius (m), wheel spin inertia (kg m^2) and the front shares of the brake
+    and engine torques. Defaults: CommonRoad vehicle 1 (Ford Escort)."""
+
+    kind: ClassVar[str] = "single_track_pacejka"
+    mass: float = 1225.8878467253344
+    yaw_inertia: float = 1538.8533713561394
+    lf: float = 0.88392
+    lr: float = 1.50876
+    h_cg: float = 0.59436
+    wheel_radius: float = 0.344
+    wheel_inertia: float = 1.7
+    brake_split_front: float = 0.76
+    engine_split_front: float = 1.0
+    steering_min: float = -0.91
+    steering_max: float = 0.91
+    steering_rate_min: float = -0.4
+    steering_rate_max: float = 0.4
+    speed_min: float = -13.9
+    speed_max: float = 45.8
+    speed_switch: float = 4.755
+    acceleration_max: float = 11.5
+    strict: bool = False
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "yaw_inertia", "lf", "lr", "wheel_radius",
+                        "wheel_inertia")
+        _check_nonneg(self, "h_cg", "brake_split_front", "engine_split_front")
+        for n in ("brake_split_front", "engine_split_front"):
+            if getattr(self, n) > 1:
+                raise ValueError(f"SingleTrackPacejkaConfig.{n}: expected a value in [0, 1], "
+                                 f"got {getattr(self, n)}")
+        _check_limits(self)
+
+
+_GROUND_CONFIGS = (DiffDriveDynamicsConfig, KinematicSingleTrackConfig, SingleTrackConfig,
+                   SkidSteerConfig, SingleTrackPacejkaConfig)
+# --- end ground vehicles -------------------------------------------------------------
+
+
 CONFIGS: dict[str, type[ModelConfig]] = {
     c.kind: c
     for c in (
@@ -291,6 +478,7 @@ CONFIGS: dict[str, type[ModelConfig]] = {
         PendulumConfig,
         LinearSystemConfig,
         AUVConfig,
+        *_GROUND_CONFIGS,
     )
 }
 

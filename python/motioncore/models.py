@@ -402,3 +402,19 @@ from motioncore.linear import AUV, LinearSystem  # noqa: E402
 
 MODELS["linear_system"] = LinearSystem
 MODELS["auv"] = AUV
+
+# Ground vehicles and the rolling-polygon gait live in motioncore.ground (issue 7).
+from motioncore.ground import (  # noqa: E402
+    DiffDriveDynamics,
+    KinematicSingleTrack,
+    RollingPolygonGait as RollingPolygonGait,
+    SingleTrack,
+    SingleTrackPacejka,
+    SkidSteer,
+)
+
+MODELS["diff_drive_dynamics"] = DiffDriveDynamics
+MODELS["kinematic_single_track"] = KinematicSingleTrack
+MODELS["single_track"] = SingleTrack
+MODELS["skid_steer"] = SkidSteer
+MODELS["single_track_pacejka"] = SingleTrackPacejka

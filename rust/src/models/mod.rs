@@ -5,7 +5,9 @@ pub mod ground;
 pub mod pendulum;
 pub mod planar;
 
-pub use ground::{DiffDriveDynamics, KinematicSingleTrack, SingleTrack, SkidSteer};
+pub use ground::{
+    DiffDriveDynamics, KinematicSingleTrack, SingleTrack, SingleTrackPacejka, SkidSteer,
+};
 pub use pendulum::Pendulum;
 pub use planar::{
     Bicycle, BicycleSteered, CarLike, DiffDrive, Drive, Mecanum, Omni3, SynchroDrive, Tricycle,

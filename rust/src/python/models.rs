@@ -6,6 +6,7 @@ use crate::integrate::Integrator;
 use crate::jacobian::Target;
 use crate::linear::{Auv, LinearSystem};
 use crate::model::Model;
+use crate::models::ground::{LongitudinalLimits, SteeringLimits};
 use crate::models::*;
 use crate::noise::Gaussian;
 use crate::rollout::{jacobians_batch, rhs_batch, rollout, step_batch, RolloutArgs, Rows};
@@ -27,6 +28,11 @@ pub enum AnyModel {
     Pendulum(Pendulum),
     LinearSystem(LinearSystem),
     Auv(Auv),
+    DiffDriveDynamics(DiffDriveDynamics),
+    KinematicSingleTrack(KinematicSingleTrack),
+    SingleTrack(SingleTrack),
+    SkidSteer(SkidSteer),
+    SingleTrackPacejka(SingleTrackPacejka),
 }
 
 /// `with_model!(model, m => expr)` runs `expr` with `m` bound to the concrete model.
@@ -42,6 +48,11 @@ macro_rules! with_model {
             AnyModel::Pendulum($m) => $body,
             AnyModel::LinearSystem($m) => $body,
             AnyModel::Auv($m) => $body,
+            AnyModel::DiffDriveDynamics($m) => $body,
+            AnyModel::KinematicSingleTrack($m) => $body,
+            AnyModel::SingleTrack($m) => $body,
+            AnyModel::SkidSteer($m) => $body,
+            AnyModel::SingleTrackPacejka($m) => $body,
         }
     };
 }
@@ -104,6 +115,14 @@ impl<'a, 'py> Params<'a, 'py> {
             None => Ok(None),
         }
     }
+    fn bool_or(&mut self, name: &str, default: bool) -> PyResult<bool> {
+        match self.get(name)? {
+            Some(v) => v.extract::<bool>().map_err(|_| {
+                PyTypeError::new_err(format!("{}: parameter {name}: expected a bool", self.kind))
+            }),
+            None => Ok(default),
+        }
+    }
     fn finish(self) -> PyResult<()> {
         if let Some(d) = self.dict {
             for k in d.keys() {
@@ -131,6 +150,11 @@ pub const KINDS: &[&str] = &[
     "pendulum",
     "linear_system",
     "auv",
+    "diff_drive_dynamics",
+    "kinematic_single_track",
+    "single_track",
+    "skid_steer",
+    "single_track_pacejka",
 ];
 
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
@@ -208,6 +232,84 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
             )
             .map_err(to_py)?,
         ),
+        "diff_drive_dynamics" => AnyModel::DiffDriveDynamics(
+            DiffDriveDynamics::new(
+                p.f64_or("mass", 1.0)?,
+                p.f64_or("yaw_inertia", 0.01)?,
+                p.f64_or("track", 0.16)?,
+                p.f64_or("com_offset", 0.0)?,
+                p.f64_or("rolling_resistance", 0.0)?,
+                p.f64_opt("wheel_radius")?,
+            )
+            .map_err(to_py)?,
+        ),
+        "kinematic_single_track" => {
+            let (st, lo) = ground_limits(&mut p)?;
+            let strict = p.bool_or("strict", false)?;
+            AnyModel::KinematicSingleTrack(
+                KinematicSingleTrack::new(
+                    p.f64_or("wheelbase", 0.88392 + 1.50876)?,
+                    st,
+                    lo,
+                    strict,
+                )
+                .map_err(to_py)?,
+            )
+        }
+        "single_track" => {
+            let (st, lo) = ground_limits(&mut p)?;
+            let (mu, ky) = crate::models::ground::single_track::COMMONROAD_TIRE;
+            AnyModel::SingleTrack(
+                SingleTrack::new(
+                    p.f64_or("mass", 1225.8878467253344)?,
+                    p.f64_or("yaw_inertia", 1538.8533713561394)?,
+                    p.f64_or("lf", 0.88392)?,
+                    p.f64_or("lr", 1.50876)?,
+                    p.f64_or("h_cg", 0.59436)?,
+                    p.f64_or("friction", mu)?,
+                    p.f64_or("cornering_stiffness_front", ky / mu)?,
+                    p.f64_or("cornering_stiffness_rear", ky / mu)?,
+                    st,
+                    lo,
+                    p.f64_or("air_drag", 0.0)?,
+                    p.f64_or("rolling_resistance", 0.0)?,
+                    p.bool_or("strict", false)?,
+                )
+                .map_err(to_py)?,
+            )
+        }
+        "single_track_pacejka" => {
+            let (st, lo) = ground_limits(&mut p)?;
+            AnyModel::SingleTrackPacejka(
+                SingleTrackPacejka::new(
+                    p.f64_or("mass", 1225.8878467253344)?,
+                    p.f64_or("yaw_inertia", 1538.8533713561394)?,
+                    p.f64_or("lf", 0.88392)?,
+                    p.f64_or("lr", 1.50876)?,
+                    p.f64_or("h_cg", 0.59436)?,
+                    p.f64_or("wheel_radius", 0.344)?,
+                    p.f64_or("wheel_inertia", 1.7)?,
+                    p.f64_or("brake_split_front", 0.76)?,
+                    p.f64_or("engine_split_front", 1.0)?,
+                    st,
+                    lo,
+                    crate::models::ground::MagicFormulaTire::COMMONROAD,
+                    p.bool_or("strict", false)?,
+                )
+                .map_err(to_py)?,
+            )
+        }
+        "skid_steer" => AnyModel::SkidSteer(
+            SkidSteer::new(
+                p.f64_or("wheel_radius", 0.1)?,
+                p.f64_or("track", 0.5)?,
+                p.f64_or("icr_expansion", 1.0)?,
+                p.f64_or("icr_x", 0.0)?,
+                p.f64_or("slip_right", 0.0)?,
+                p.f64_or("slip_left", 0.0)?,
+            )
+            .map_err(to_py)?,
+        ),
         _ => {
             return Err(PyValueError::new_err(format!(
                 "kind: unknown model {kind:?}; expected one of {KINDS:?}"
@@ -216,6 +318,26 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
     };
     p.finish()?;
     Ok(m)
+}
+
+/// Steering and longitudinal limits of the single-track cars (CommonRoad layout);
+/// defaults: CommonRoad vehicle 1 (Ford Escort).
+fn ground_limits(p: &mut Params<'_, '_>) -> PyResult<(SteeringLimits, LongitudinalLimits)> {
+    let st = SteeringLimits::new(
+        p.f64_or("steering_min", -0.91)?,
+        p.f64_or("steering_max", 0.91)?,
+        p.f64_or("steering_rate_min", -0.4)?,
+        p.f64_or("steering_rate_max", 0.4)?,
+    )
+    .map_err(to_py)?;
+    let lo = LongitudinalLimits::new(
+        p.f64_or("speed_min", -13.9)?,
+        p.f64_or("speed_max", 45.8)?,
+        p.f64_or("speed_switch", 4.755)?,
+        p.f64_or("acceleration_max", 11.5)?,
+    )
+    .map_err(to_py)?;
+    Ok((st, lo))
 }
 
 /// A motion model of the catalogue (base class of the models in `motioncore.models`).

@@ -127,7 +127,7 @@ impl SteeringLimits {
             return Err(Error::invalid(
                 "x[2] (delta)",
                 format!(
-                    "strict mode: expected a steering angle in [{}, {}], got {delta}",
+                    "strict mode: expected the steering angle delta = x[2] in [{}, {}], got {delta}",
                     self.min, self.max
                 ),
             ));
@@ -140,7 +140,7 @@ impl SteeringLimits {
             return Err(Error::invalid(
                 "u[0] (delta_dot)",
                 format!(
-                    "strict mode: expected a steering rate in [{}, {}], got {rate}",
+                    "strict mode: expected the steering rate delta_dot = u[0] in [{}, {}], got {rate}",
                     self.v_min, self.v_max
                 ),
             ));
@@ -205,7 +205,10 @@ impl LongitudinalLimits {
         if a.abs() > self.a_max {
             return Err(Error::invalid(
                 "u[1] (a_long)",
-                format!("strict mode: expected |a_long| <= {}, got {a}", self.a_max),
+                format!(
+                    "strict mode: expected the acceleration a_long = u[1] within +-{}, got {a}",
+                    self.a_max
+                ),
             ));
         }
         Ok(())
@@ -240,6 +243,19 @@ impl KinematicSingleTrack {
             longitudinal,
             strict,
         })
+    }
+}
+
+/// `tanh z` that stays finite for duals at large `|z|` (`(1 - t) / (1 + t)`,
+/// `t = exp(-2 |z|)`).
+#[inline]
+pub(crate) fn tanh<T: Real>(z: T) -> T {
+    if z.re() >= 0.0 {
+        let t = Arith::exp(z * T::c(-2.0));
+        (T::c(1.0) - t) / (T::c(1.0) + t)
+    } else {
+        let t = Arith::exp(z * T::c(2.0));
+        (t - T::c(1.0)) / (T::c(1.0) + t)
     }
 }
 
@@ -405,7 +421,7 @@ impl SingleTrack {
             r += T::c(self.air_drag / self.mass) * v * av;
         }
         if self.rolling_resistance != 0.0 {
-            r += T::c(self.rolling_resistance * GRAVITY) * (v * T::c(100.0)).tanh();
+            r += T::c(self.rolling_resistance * GRAVITY) * tanh(v * T::c(100.0));
         }
         r
     }
