@@ -39,6 +39,7 @@
 //! (and before the constraints).
 
 use crate::error::{check_positive, Error, Result};
+use crate::lanes::{F64x8, LANES};
 use crate::model::Model;
 use crate::models::names;
 use crate::scalar::{Arith, Real};
@@ -400,6 +401,39 @@ impl SingleTrack {
         })
     }
 
+    /// The dynamic branch (`|v| >= 0.1`) of CommonRoad's single-track model after the
+    /// input constraints (`u0`, `u1`), branch-free: used for one state and for 8 lanes.
+    #[inline(always)]
+    fn dynamic<T: Arith>(&self, x: &[T], u0: T, u1: T, f: &mut [T]) {
+        let c = T::c;
+        let lf = c(self.lf);
+        let lr = c(self.lr);
+        let g = c(GRAVITY);
+        let mu = c(self.friction);
+        let m = c(self.mass);
+        let iz = c(self.yaw_inertia);
+        let h = c(self.h_cg);
+        let csf = c(self.cs_front);
+        let csr = c(self.cs_rear);
+        let (s, co) = (x[6] + x[4]).sincos();
+        f[0] = x[3] * co;
+        f[1] = x[3] * s;
+        f[2] = u0;
+        f[3] = u1;
+        f[4] = x[5];
+        let front = g * lr - u1 * h;
+        let rear = g * lf + u1 * h;
+        f[5] = -mu * m / (x[3] * iz * (lr + lf))
+            * (lf * lf * csf * front + lr * lr * csr * rear)
+            * x[5]
+            + mu * m / (iz * (lr + lf)) * (lr * csr * rear - lf * csf * front) * x[6]
+            + mu * m / (iz * (lr + lf)) * lf * csf * front * x[2];
+        f[6] = (mu / (x[3] * x[3] * (lr + lf)) * (csr * rear * lr - csf * front * lf) - c(1.0))
+            * x[5]
+            - mu / (x[3] * (lr + lf)) * (csr * rear + csf * front) * x[6]
+            + mu / (x[3] * (lr + lf)) * (csf * front) * x[2];
+    }
+
     /// Understeer gradient `K = m / l (l_r / C_f - l_f / C_r)` (rad s^2/m) of the linear
     /// tires at zero acceleration, with axle cornering stiffnesses
     /// `C_f = mu C_Sf m g l_r / l`, `C_r = mu C_Sr m g l_f / l` (N/rad): steady-state
@@ -449,11 +483,42 @@ impl Model for SingleTrack {
     fn disturbance_names(&self) -> Vec<String> {
         names(&["e_delta_dot", "e_a"])
     }
+    /// Rollouts run 8 cars at a time: the constraints lane by lane, then the dynamic
+    /// branch on vectors when every lane is above the kinematic switch and there are no
+    /// resistance terms; otherwise lane by lane.
+    const SIMD: bool = true;
+    fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], f: &mut [F64x8]) {
+        let all_dynamic = x[3].0.iter().all(|v| v.abs() >= KINEMATIC_SWITCH);
+        if all_dynamic && self.air_drag == 0.0 && self.rolling_resistance == 0.0 {
+            let (mut u0, mut u1) = (F64x8::splat(0.0), F64x8::splat(0.0));
+            for l in 0..LANES {
+                u0.0[l] = self.steering.apply(x[2].0[l], u[0].0[l]);
+                u1.0[l] = self.longitudinal.apply(x[3].0[l], u[1].0[l]);
+            }
+            self.dynamic(x, u0, u1, f);
+            return;
+        }
+        let (mut xl, mut ul, mut fl) = ([0.0; 7], [0.0; 2], [0.0; 7]);
+        for l in 0..LANES {
+            for i in 0..7 {
+                xl[i] = x[i].0[l];
+            }
+            ul[0] = u[0].0[l];
+            ul[1] = u[1].0[l];
+            self.rhs(&xl, &ul, &[e[0].0[l], e[1].0[l]], &mut fl);
+            for i in 0..7 {
+                f[i].0[l] = fl[i];
+            }
+        }
+    }
+    fn perturb_lanes(&self, _x: &mut [F64x8], u: &mut [F64x8], e: &[F64x8]) {
+        u[0] += e[0];
+        u[1] += e[1];
+    }
     fn rhs<T: Real>(&self, x: &[T], u: &[T], _e: &[T], f: &mut [T]) {
         let c = T::c;
         let u0 = self.steering.apply(x[2], u[0]);
         let u1 = self.longitudinal.apply(x[3], u[1]);
-        let lf = c(self.lf);
         let lr = c(self.lr);
         let lwb = c(self.lf + self.lr);
         if x[3].re().abs() < KINEMATIC_SWITCH {
@@ -476,30 +541,7 @@ impl Model for SingleTrack {
             f[5] = dd_psi;
             f[6] = d_beta;
         } else {
-            let g = c(GRAVITY);
-            let mu = c(self.friction);
-            let m = c(self.mass);
-            let iz = c(self.yaw_inertia);
-            let h = c(self.h_cg);
-            let csf = c(self.cs_front);
-            let csr = c(self.cs_rear);
-            let (s, co) = Arith::sincos(x[6] + x[4]);
-            f[0] = x[3] * co;
-            f[1] = x[3] * s;
-            f[2] = u0;
-            f[3] = u1;
-            f[4] = x[5];
-            let front = g * lr - u1 * h;
-            let rear = g * lf + u1 * h;
-            f[5] = -mu * m / (x[3] * iz * (lr + lf))
-                * (lf * lf * csf * front + lr * lr * csr * rear)
-                * x[5]
-                + mu * m / (iz * (lr + lf)) * (lr * csr * rear - lf * csf * front) * x[6]
-                + mu * m / (iz * (lr + lf)) * lf * csf * front * x[2];
-            f[6] = (mu / (x[3] * x[3] * (lr + lf)) * (csr * rear * lr - csf * front * lf) - c(1.0))
-                * x[5]
-                - mu / (x[3] * (lr + lf)) * (csr * rear + csf * front) * x[6]
-                + mu / (x[3] * (lr + lf)) * (csf * front) * x[2];
+            self.dynamic(x, u0, u1, f);
         }
         if self.air_drag != 0.0 || self.rolling_resistance != 0.0 {
             f[3] -= self.resistance(x[3]);
@@ -708,6 +750,42 @@ mod tests {
                 .is_err()
         );
         assert!(KinematicSingleTrack::new(0.0, s, l, false).is_err());
+    }
+
+    #[test]
+    fn lanes_match_scalar() {
+        let m = SingleTrack::commonroad("vw_vanagon").unwrap();
+        let mut r = Lcg(4);
+        for mixed in [false, true] {
+            let mut xs = vec![r.vec(7, -0.5, 0.5); LANES];
+            let mut us = vec![[0.0; 2]; LANES];
+            for (l, x) in xs.iter_mut().enumerate() {
+                *x = r.vec(7, -0.9, 0.9);
+                x[3] = r.uniform(-10.0, 40.0);
+                if mixed && l == 3 {
+                    x[3] = 0.05;
+                }
+                us[l] = [r.uniform(-0.6, 0.6), r.uniform(-14.0, 14.0)];
+            }
+            let lanes = |i: usize, v: &dyn Fn(usize) -> f64| {
+                let _ = i;
+                F64x8(std::array::from_fn(v))
+            };
+            let xl: Vec<F64x8> = (0..7).map(|i| lanes(i, &|l| xs[l][i])).collect();
+            let ul: Vec<F64x8> = (0..2).map(|i| lanes(i, &|l| us[l][i])).collect();
+            let el = [F64x8::splat(0.0); 2];
+            let mut fl = [F64x8::splat(0.0); 7];
+            m.rhs_lanes(&xl, &ul, &el, &mut fl);
+            for l in 0..LANES {
+                let f = rhs(&m, &xs[l], &us[l]);
+                for i in 0..7 {
+                    assert!(
+                        (fl[i].0[l] - f[i]).abs() <= 1e-14 * (1.0 + f[i].abs()),
+                        "lane {l} component {i}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
