@@ -1,10 +1,12 @@
 //! The model catalogue. One model per file; see each file for its state, inputs,
 //! disturbance, parameters and equations.
 
+pub mod gait;
 pub mod ground;
 pub mod pendulum;
 pub mod planar;
 
+pub use gait::RollingPolygonGait;
 pub use ground::{
     DiffDriveDynamics, KinematicSingleTrack, SingleTrack, SingleTrackPacejka, SkidSteer,
 };

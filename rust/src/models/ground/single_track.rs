@@ -409,9 +409,6 @@ impl SingleTrack {
         let lf = c(self.lf);
         let lr = c(self.lr);
         let g = c(GRAVITY);
-        let mu = c(self.friction);
-        let m = c(self.mass);
-        let iz = c(self.yaw_inertia);
         let h = c(self.h_cg);
         let csf = c(self.cs_front);
         let csr = c(self.cs_rear);
@@ -423,15 +420,18 @@ impl SingleTrack {
         f[4] = x[5];
         let front = g * lr - u1 * h;
         let rear = g * lf + u1 * h;
-        f[5] = -mu * m / (x[3] * iz * (lr + lf))
-            * (lf * lf * csf * front + lr * lr * csr * rear)
-            * x[5]
-            + mu * m / (iz * (lr + lf)) * (lr * csr * rear - lf * csf * front) * x[6]
-            + mu * m / (iz * (lr + lf)) * lf * csf * front * x[2];
-        f[6] = (mu / (x[3] * x[3] * (lr + lf)) * (csr * rear * lr - csf * front * lf) - c(1.0))
-            * x[5]
-            - mu / (x[3] * (lr + lf)) * (csr * rear + csf * front) * x[6]
-            + mu / (x[3] * (lr + lf)) * (csf * front) * x[2];
+        // CommonRoad's expressions with the constant factors folded and one division by
+        // v: mu m / (v I l) = k1 / v, mu / (v^2 l) = k2 / v^2 (equal to rounding).
+        let l = self.lf + self.lr;
+        let k1 = c(self.friction * self.mass / (self.yaw_inertia * l));
+        let k2 = c(self.friction / l);
+        let inv_v = c(1.0) / x[3];
+        f[5] = -k1 * inv_v * (lf * lf * csf * front + lr * lr * csr * rear) * x[5]
+            + k1 * (lr * csr * rear - lf * csf * front) * x[6]
+            + k1 * lf * csf * front * x[2];
+        f[6] = (k2 * inv_v * inv_v * (csr * rear * lr - csf * front * lf) - c(1.0)) * x[5]
+            - k2 * inv_v * (csr * rear + csf * front) * x[6]
+            + k2 * inv_v * (csf * front) * x[2];
     }
 
     /// Understeer gradient `K = m / l (l_r / C_f - l_f / C_r)` (rad s^2/m) of the linear
