@@ -758,7 +758,7 @@ mod tests {
         let mut r = Lcg(4);
         for mixed in [false, true] {
             let mut xs = vec![r.vec(7, -0.5, 0.5); LANES];
-            let mut us = vec![[0.0; 2]; LANES];
+            let mut us = [[0.0; 2]; LANES];
             for (l, x) in xs.iter_mut().enumerate() {
                 *x = r.vec(7, -0.9, 0.9);
                 x[3] = r.uniform(-10.0, 40.0);
@@ -767,12 +767,12 @@ mod tests {
                 }
                 us[l] = [r.uniform(-0.6, 0.6), r.uniform(-14.0, 14.0)];
             }
-            let lanes = |i: usize, v: &dyn Fn(usize) -> f64| {
-                let _ = i;
-                F64x8(std::array::from_fn(v))
-            };
-            let xl: Vec<F64x8> = (0..7).map(|i| lanes(i, &|l| xs[l][i])).collect();
-            let ul: Vec<F64x8> = (0..2).map(|i| lanes(i, &|l| us[l][i])).collect();
+            let xl: Vec<F64x8> = (0..7)
+                .map(|i| F64x8(std::array::from_fn(|l| xs[l][i])))
+                .collect();
+            let ul: Vec<F64x8> = (0..2)
+                .map(|i| F64x8(std::array::from_fn(|l| us[l][i])))
+                .collect();
             let el = [F64x8::splat(0.0); 2];
             let mut fl = [F64x8::splat(0.0); 7];
             m.rhs_lanes(&xl, &ul, &el, &mut fl);
