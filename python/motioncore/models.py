@@ -407,11 +407,11 @@ MODELS["auv"] = AUV
 from motioncore.ground import (  # noqa: E402
     DiffDriveDynamics,
     KinematicSingleTrack,
-    RollingPolygonGait as RollingPolygonGait,
     SingleTrack,
     SingleTrackPacejka,
     SkidSteer,
 )
+from motioncore.ground import RollingPolygonGait as RollingPolygonGait  # noqa: E402
 
 MODELS["diff_drive_dynamics"] = DiffDriveDynamics
 MODELS["kinematic_single_track"] = KinematicSingleTrack

@@ -1,8 +1,9 @@
 """The notes' rolling-polygon gait (note 000, "Legged motion"): leg length = step length
 = 1, 0.5 steps per second. The hip moves on arcs of radius ``l`` about each stance foot;
-the legs at the change of stance are the sides of a rolling polygon (here a hexagon,
-``n = pi / alpha = 6``) whose inscribed circle, of radius the hip height ``h = l cos(alpha)``,
-is drawn in red. Writes ``gait.png`` and ``gait.npz`` (times, hip path, feet, numbers).
+at each change of stance the hip is the centre of a rolling polygon with the feet as
+vertices (here a hexagon, ``n = pi / alpha = 6``), whose inscribed circle, of radius the hip
+height ``h = l cos(alpha)``, is drawn in red. Writes ``gait.png`` and ``gait.npz`` (times,
+hip path, feet, numbers).
 """
 
 from __future__ import annotations
@@ -33,32 +34,31 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     fig, ax = plt.subplots(figsize=(10, 3.8))
     ax.plot(hip[:, 0], hip[:, 1], "-", color="tab:blue", lw=2, label="hip path (arcs about feet)")
     ax.plot(feet, np.zeros_like(feet), "^", color="k", label="stance feet")
-    # Legs at the change of stance, and the polygon they sweep about the middle foot.
+    # At a change of stance both legs touch the ground: the hip is the centre of the rolling
+    # polygon whose vertices are the feet (circumradius l) and whose inscribed circle has
+    # the hip height as radius.
     k = steps // 2
-    foot = feet[k]
+    hx, hz = k * g.step_length, g.hip_height
     alpha, l_ = g.leg_angle, g.leg_length
     for s in (-1, 1):
-        ax.plot([foot, foot + s * l_ * math.sin(alpha)], [0, l_ * math.cos(alpha)], "-",
-                color="0.4", lw=1.5)
-    centre = (foot, 0.0)
-    ang = np.pi / 2 + alpha + 2 * alpha * np.arange(round(g.sides) + 1)
-    poly = np.stack([centre[0] + l_ * np.cos(ang), l_ * np.sin(ang)], 1)
-    ax.plot(poly[:, 0], poly[:, 1] - 0 * poly[:, 1], ":", color="0.5", lw=1,
+        ax.plot([hx, hx + s * l_ * math.sin(alpha)], [hz, 0.0], "-", color="0.4", lw=1.5)
+    ang = -np.pi / 2 + alpha + 2 * alpha * np.arange(round(g.sides) + 1)
+    ax.plot(hx + l_ * np.cos(ang), hz + l_ * np.sin(ang), ":", color="0.5", lw=1,
             label=f"rolling polygon, n = pi/alpha = {g.sides:.0f} sides")
     th = np.linspace(0, 2 * np.pi, 200)
-    ax.plot(foot + g.hip_height * np.cos(th), g.hip_height * np.sin(th), "-", color="red",
-            lw=1.2, label=f"hip height h = l cos(alpha) = {g.hip_height:.3f} m")
+    ax.plot(hx + hz * np.cos(th), hz + hz * np.sin(th), "-", color="red", lw=1.2,
+            label=f"hip height h = l cos(alpha) = {g.hip_height:.3f} m")
     ax.axhline(g.hip_height, color="red", lw=0.6, ls="--")
     ax.axhline(0, color="k", lw=0.8)
     ax.set_aspect("equal")
-    ax.set_ylim(-1.1, 1.4)
+    ax.set_ylim(-0.2, 2.1)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("height (m)")
     ax.set_title(
         f"Rolling-polygon gait: l = d = 1 m, m = 0.5 steps/s, alpha = "
         f"{math.degrees(alpha):.0f} deg, speed m d = {g.speed} m/s"
     )
-    ax.legend(loc="lower right", fontsize=8, ncol=2)
+    ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     png = outdir / "gait.png"
     fig.savefig(png, dpi=120)
