@@ -27,9 +27,12 @@ def best(f, number: int, repeat: int = 5) -> float:
 
 def row(name: str, ours: float, theirs: float, target: float | None, unit: str = "us") -> None:
     ratio = theirs / ours
-    tgt = "" if target is None else f"  (target {target:g}x: {'ok' if ratio >= target else 'BELOW'})"
+    tgt = ""
+    if target is not None:
+        tgt = f"  (target {target:g}x: {'ok' if ratio >= target else 'BELOW'})"
     scale = 1e6 if unit == "us" else 1.0
-    print(f"{name:<52} {ours * scale:10.3f} {unit} {theirs * scale:10.3f} {unit} {ratio:8.1f}x{tgt}")
+    print(f"{name:<52} {ours * scale:10.3f} {unit} {theirs * scale:10.3f} {unit} "
+          f"{ratio:8.1f}x{tgt}")
 
 
 def numpy_st_rhs(p: dict, x: np.ndarray, u: np.ndarray) -> np.ndarray:

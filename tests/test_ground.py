@@ -64,7 +64,8 @@ def test_presets_and_strict_mode():
     assert set(CARS) <= set(mm.KinematicSingleTrack.presets())
     st = mm.SingleTrack.preset("bmw_320i", strict=True)
     x = np.array([0, 0, 1.2, 10, 0, 0, 0.0])
-    with pytest.raises(ValueError, match=r"strict mode: expected the steering angle delta = x\[2\] in \[-1.066, 1.066\], got 1.2"):
+    msg = r"strict mode: expected the steering angle delta = x\[2\] in \[-1.066, 1.066\], got 1.2"
+    with pytest.raises(ValueError, match=msg):
         st.step(x, [0, 0], 0.01)
     with pytest.raises(ValueError, match="strict mode"):
         st.rollout(x, np.zeros((3, 2)), 0.01)
