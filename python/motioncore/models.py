@@ -409,3 +409,18 @@ from motioncore.aerial import FixedWing, Quadrotor, RigidBody  # noqa: E402
 MODELS["rigid_body"] = RigidBody
 MODELS["quadrotor"] = Quadrotor
 MODELS["fixed_wing"] = FixedWing
+# Ground vehicles and the rolling-polygon gait live in motioncore.ground (issue 7).
+from motioncore.ground import (  # noqa: E402
+    DiffDriveDynamics,
+    KinematicSingleTrack,
+    SingleTrack,
+    SingleTrackPacejka,
+    SkidSteer,
+)
+from motioncore.ground import RollingPolygonGait as RollingPolygonGait  # noqa: E402
+
+MODELS["diff_drive_dynamics"] = DiffDriveDynamics
+MODELS["kinematic_single_track"] = KinematicSingleTrack
+MODELS["single_track"] = SingleTrack
+MODELS["skid_steer"] = SkidSteer
+MODELS["single_track_pacejka"] = SingleTrackPacejka

@@ -2,10 +2,17 @@
 //! disturbance, parameters and equations.
 
 pub mod aerial;
+pub mod gait;
+pub mod ground;
 pub mod pendulum;
 pub mod planar;
 
 pub use aerial::{FixedWing, Quadrotor, RigidBody};
+
+pub use gait::RollingPolygonGait;
+pub use ground::{
+    DiffDriveDynamics, KinematicSingleTrack, SingleTrack, SingleTrackPacejka, SkidSteer,
+};
 pub use pendulum::Pendulum;
 pub use planar::{
     Bicycle, BicycleSteered, CarLike, DiffDrive, Drive, Mecanum, Omni3, SynchroDrive, Tricycle,
