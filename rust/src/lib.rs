@@ -19,6 +19,7 @@
 
 pub mod error;
 pub mod fastmath;
+pub mod filters;
 pub mod integrate;
 pub mod jacobian;
 pub mod lanes;
@@ -27,6 +28,7 @@ pub mod model;
 pub mod models;
 pub mod multibody;
 pub mod noise;
+pub mod probabilistic;
 pub mod rollout;
 pub mod scalar;
 #[cfg(test)]

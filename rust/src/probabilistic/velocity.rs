@@ -1,0 +1,291 @@
+//! The velocity motion model (Thrun, Burgard, Fox, *Probabilistic Robotics*, 2005,
+//! section 5.3, tables 5.1 and 5.3).
+//!
+//! State `[x, y, th]`, control `[v, w]`, step `dt`. The executed controls are
+//! `v^ = v + eps_1`, `w^ = w + eps_2`, and a final rotation `g^ = eps_3` is added,
+//! with error variances (book form, [`Parameterization::Variance`])
+//! `b1^2 = a1 v^2 + a2 w^2`, `b2^2 = a3 v^2 + a4 w^2`, `b3^2 = a5 v^2 + a6 w^2`
+//! (or standard deviations `a1 |v| + a2 |w|`, ... in [`Parameterization::LinearStd`]).
+//! The robot then moves on the arc
+//! `x' = x - v^/w^ sin th + v^/w^ sin(th + w^ dt)`,
+//! `y' = y + v^/w^ cos th - v^/w^ cos(th + w^ dt)`, `th' = th + w^ dt + g^ dt`.
+//!
+//! Implementation notes (each tested):
+//! - **Straight-line limit**: the arc is evaluated as
+//!   `x' = x + v^ dt sinc(phi/2) cos(th + phi/2)`, `y' = y + v^ dt sinc(phi/2) sin(th + phi/2)`
+//!   with `phi = w^ dt` — the same formula, with no division by `w^`, exact for `w^ -> 0`.
+//! - **Angle wrapping**: sampled headings are wrapped into `[-pi, pi)`; the density wraps
+//!   heading differences, so it does not depend on the 2 pi representative.
+//! - **Backward driving** (`v < 0`) is the same arc driven in reverse; the density's
+//!   inversion keeps the sign of `v^` (the book's `v^ = dth/dt r*` loses it).
+//! - **Density**: the book's `motion_model_velocity` returns the product of the three
+//!   error probabilities at the controls that explain the pose change, which is not a
+//!   density over poses. [`VelocityModel::log_density`] divides by the Jacobian
+//!   `|det d(x', y', th')/d(v^, w^, g^)| = dt^4 |v^| (1 - cos phi)/phi^2` of the
+//!   sampler's map, so it is the density of the sampler's output on `R^2 x S^1` and
+//!   integrates to one. The inversion takes the principal branch `|w^ dt| < pi`
+//!   (`phi = 2 atan(dy/dx)` in the robot frame; `v^ = sign(dx) |chord| / (dt sinc(phi/2))`,
+//!   `g^ = wrap(th' - th - phi) / dt`): samples with `|w^ dt| >= pi` (more than half a
+//!   turn in one step) are not represented. At `v^ = 0` (pure rotation) the density over
+//!   poses is singular (`+inf` on the set reached).
+
+use crate::error::{Error, Result};
+use crate::noise::particle_rng;
+use crate::probabilistic::{
+    check_alphas, check_rows, row, sinc, wrap_angle, ErrorDist, Parameterization, PAR_MIN,
+};
+use crate::rollout::Rows;
+use rayon::prelude::*;
+
+/// The velocity motion model with its six alphas.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityModel {
+    /// `a1..a6`.
+    pub alphas: [f64; 6],
+    /// Error distribution.
+    pub dist: ErrorDist,
+    /// How the alphas give the variances.
+    pub param: Parameterization,
+}
+
+impl VelocityModel {
+    /// A model from six alphas (finite, `>= 0`).
+    pub fn new(alphas: &[f64], dist: ErrorDist, param: Parameterization) -> Result<Self> {
+        check_alphas(alphas, 6)?;
+        Ok(Self {
+            alphas: std::array::from_fn(|i| alphas[i]),
+            dist,
+            param,
+        })
+    }
+
+    /// The three error variances for the control `[v, w]`.
+    #[inline(always)]
+    pub fn variances(&self, v: f64, w: f64) -> [f64; 3] {
+        let a = &self.alphas;
+        [
+            self.param.var(a[0], a[1], v, w),
+            self.param.var(a[2], a[3], v, w),
+            self.param.var(a[4], a[5], v, w),
+        ]
+    }
+
+    /// The pose after executing `[v^, w^, g^]` from `x` over `dt`.
+    #[inline(always)]
+    pub fn apply(x: &[f64], vh: f64, wh: f64, gh: f64, dt: f64, out: &mut [f64]) {
+        let phi = wh * dt;
+        let half = 0.5 * phi;
+        let m = vh * dt * sinc(half);
+        let (s, c) = (x[2] + half).sin_cos();
+        out[0] = x[0] + m * c;
+        out[1] = x[1] + m * s;
+        out[2] = wrap_angle(x[2] + phi + gh * dt);
+    }
+
+    /// One draw (`sample_motion_model_velocity`, table 5.3).
+    #[inline(always)]
+    pub fn sample_one(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        dt: f64,
+        rng: &mut crate::noise::ParticleRng,
+        out: &mut [f64],
+    ) {
+        let (v, w) = (u[0], u[1]);
+        let var = self.variances(v, w);
+        let vh = v + self.dist.sample(var[0], rng);
+        let wh = w + self.dist.sample(var[1], rng);
+        let gh = self.dist.sample(var[2], rng);
+        Self::apply(x, vh, wh, gh, dt, out);
+    }
+
+    /// The controls `[v^, w^, g^]` that take `x` to `x_next` over `dt` (principal branch;
+    /// see the module docs) and `ln |det|` of the Jacobian of [`VelocityModel::apply`].
+    #[inline(always)]
+    pub fn invert(x_next: &[f64], x: &[f64], dt: f64) -> ([f64; 3], f64) {
+        let (s, c) = x[2].sin_cos();
+        let (dxw, dyw) = (x_next[0] - x[0], x_next[1] - x[1]);
+        let dx = c * dxw + s * dyw;
+        let dy = -s * dxw + c * dyw;
+        let (phi, vh) = if dx == 0.0 && dy == 0.0 {
+            (0.0, 0.0)
+        } else {
+            let phi = 2.0 * (dy / dx).atan();
+            let chord = dx.hypot(dy);
+            (phi, dx.signum() * chord / (dt * sinc(0.5 * phi)))
+        };
+        let wh = phi / dt;
+        let gh = wrap_angle(x_next[2] - x[2] - phi) / dt;
+        let sc = sinc(0.5 * phi);
+        let logdet = (0.5 * dt.powi(4) * vh.abs() * sc * sc).ln();
+        ([vh, wh, gh], logdet)
+    }
+
+    /// `ln p(x_next | x, u)` over `dt` (see the module docs).
+    #[inline(always)]
+    pub fn log_density_one(&self, x_next: &[f64], x: &[f64], u: &[f64], dt: f64) -> f64 {
+        let (v, w) = (u[0], u[1]);
+        let var = self.variances(v, w);
+        let ([vh, wh, gh], logdet) = Self::invert(x_next, x, dt);
+        self.dist.log_prob(vh - v, var[0])
+            + self.dist.log_prob(wh - w, var[1])
+            + self.dist.log_prob(gh, var[2])
+            - logdet
+    }
+
+    /// The book's `motion_model_velocity` value: the product of the three error
+    /// probabilities (not a density over poses; see the module docs), as a logarithm.
+    pub fn log_control_likelihood_one(&self, x_next: &[f64], x: &[f64], u: &[f64], dt: f64) -> f64 {
+        self.log_density_one(x_next, x, u, dt) + Self::invert(x_next, x, dt).1
+    }
+
+    /// `n` draws into `out` (`n x 3`); `x` and `u` shared or per particle. Particle `i`
+    /// draws from `particle_rng(seed, i)`.
+    pub fn sample(
+        &self,
+        x: Rows,
+        u: Rows,
+        n: usize,
+        dt: f64,
+        seed: u64,
+        out: &mut [f64],
+    ) -> Result<()> {
+        check_args(&x, &u, n, dt, out.len(), 3 * n)?;
+        let run = |(i, o): (usize, &mut [f64])| {
+            let mut rng = particle_rng(seed, i as u64);
+            self.sample_one(row(&x, i, 3), row(&u, i, 2), dt, &mut rng, o);
+        };
+        if n < PAR_MIN {
+            out.chunks_exact_mut(3).enumerate().for_each(run);
+        } else {
+            out.par_chunks_exact_mut(3)
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(run);
+        }
+        Ok(())
+    }
+
+    /// `out[i] = ln p(x_next_i | x_i, u_i)` for `n` particles (each shared or per
+    /// particle). `control_only` gives the book's value instead (see
+    /// [`VelocityModel::log_control_likelihood_one`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn log_density(
+        &self,
+        x_next: Rows,
+        x: Rows,
+        u: Rows,
+        n: usize,
+        dt: f64,
+        control_only: bool,
+        out: &mut [f64],
+    ) -> Result<()> {
+        check_args(&x, &u, n, dt, out.len(), n)?;
+        check_rows("x_next", &x_next, n, 3)?;
+        let run = |(i, o): (usize, &mut f64)| {
+            let (a, b, c) = (row(&x_next, i, 3), row(&x, i, 3), row(&u, i, 2));
+            *o = if control_only {
+                self.log_control_likelihood_one(a, b, c, dt)
+            } else {
+                self.log_density_one(a, b, c, dt)
+            };
+        };
+        if n < PAR_MIN {
+            out.iter_mut().enumerate().for_each(run);
+        } else {
+            out.par_iter_mut()
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(run);
+        }
+        Ok(())
+    }
+}
+
+fn check_args(x: &Rows, u: &Rows, n: usize, dt: f64, got: usize, want: usize) -> Result<()> {
+    crate::error::check_positive("dt", dt)?;
+    check_rows("x", x, n, 3)?;
+    check_rows("u", u, n, 2)?;
+    if got != want {
+        return Err(Error::shape(
+            "out",
+            format!("{want} values"),
+            format!("{got}"),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn apply_matches_the_book_and_the_straight_line() {
+        let x = [1.0, -2.0, 0.7];
+        let (v, w, g, dt) = (1.3, 0.4, 0.05, 0.5);
+        let mut o = [0.0; 3];
+        VelocityModel::apply(&x, v, w, g, dt, &mut o);
+        let r = v / w;
+        let bx = x[0] - r * x[2].sin() + r * (x[2] + w * dt).sin();
+        let by = x[1] + r * x[2].cos() - r * (x[2] + w * dt).cos();
+        assert!((o[0] - bx).abs() < 1e-14 && (o[1] - by).abs() < 1e-14);
+        assert!((o[2] - (x[2] + w * dt + g * dt)).abs() < 1e-15);
+        // w -> 0: the straight line, continuously.
+        VelocityModel::apply(&x, v, 0.0, 0.0, dt, &mut o);
+        assert_eq!(o[0], x[0] + v * dt * x[2].cos());
+        VelocityModel::apply(&x, v, 1e-9, 0.0, dt, &mut o);
+        assert!((o[1] - (x[1] + v * dt * x[2].sin())).abs() < 1e-9);
+    }
+
+    #[test]
+    fn invert_recovers_controls_forward_backward_and_straight() {
+        let x = [0.3, 0.1, 3.0];
+        for &(v, w, g) in &[
+            (1.0, 0.5, 0.1),
+            (-0.8, 0.9, -0.2),
+            (0.7, 0.0, 0.0),
+            (-1.2, -1.5, 0.3),
+        ] {
+            let mut o = [0.0; 3];
+            VelocityModel::apply(&x, v, w, g, 0.4, &mut o);
+            let ([vh, wh, gh], _) = VelocityModel::invert(&o, &x, 0.4);
+            assert!((vh - v).abs() < 1e-12, "{vh} {v}");
+            assert!((wh - w).abs() < 1e-12, "{wh} {w}");
+            assert!((gh - g).abs() < 1e-12, "{gh} {g}");
+        }
+    }
+
+    #[test]
+    fn log_det_matches_finite_differences() {
+        let x = [0.0, 0.0, 0.4];
+        let (v, w, g, dt) = (0.9, 0.7, 0.0, 0.3);
+        let f = |p: [f64; 3]| {
+            let mut o = [0.0; 3];
+            VelocityModel::apply(&x, p[0], p[1], p[2], dt, &mut o);
+            o
+        };
+        let h = 1e-6;
+        let mut j = [[0.0; 3]; 3];
+        for k in 0..3 {
+            let mut a = [v, w, g];
+            let mut b = a;
+            a[k] += h;
+            b[k] -= h;
+            let (fa, fb) = (f(a), f(b));
+            for r in 0..3 {
+                j[r][k] = (fa[r] - fb[r]) / (2.0 * h);
+            }
+        }
+        let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
+            - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
+            + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+        let (_, logdet) = VelocityModel::invert(&f([v, w, g]), &x, dt);
+        assert!(
+            (det.abs().ln() - logdet).abs() < 1e-6,
+            "{} {logdet}",
+            det.abs().ln()
+        );
+    }
+}
