@@ -149,6 +149,24 @@ class MotionModel(_core.Model):
             return out
         return res
 
+    def log_density(self, x_next: ArrayLike, x: ArrayLike, u: ArrayLike, dt: float,
+                    noise: _noise.Additive | _noise.Disturbance) -> Any:
+        """``ln p(x_next | x, u)`` of one step (a float, or ``(N,)`` for batched rows).
+
+        - ``Additive(R)``: ``ln N(x_next - F(x, u, 0); 0, R)`` (Cholesky; a singular ``R``
+          is a ``ValueError``);
+        - ``Disturbance(Q)``: by the change of variables ``e -> F(x, u, e)``, supported
+          where it is invertible (``ne == nx``, e.g. a linear system with square ``G``);
+          otherwise ``NotImplementedError`` naming the model (the unicycle's 2
+          disturbances or the pendulum's torque do not spread all ``nx`` states).
+        """
+        if isinstance(noise, _noise.Additive):
+            return _core.model_log_density(self, x_next, x, u, dt, noise.cov, None)
+        if isinstance(noise, _noise.Disturbance):
+            return _core.model_log_density(self, x_next, x, u, dt, None, noise.cov)
+        raise TypeError(
+            f"noise: expected motioncore.noise.Additive or Disturbance, got {type(noise).__name__}")
+
     def __reduce__(self) -> tuple[Any, ...]:
         return (_rebuild, (type(self), self._config, self.integrator))
 

@@ -7,6 +7,7 @@ mod linear;
 mod models;
 mod multibody;
 mod noise;
+mod probabilistic;
 
 use pyo3::prelude::*;
 
@@ -19,5 +20,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     multibody::register(m)?;
     noise::register(m)?;
     linear::register(m)?;
+    probabilistic::register(m)?;
     Ok(())
 }

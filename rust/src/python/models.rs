@@ -45,6 +45,7 @@ macro_rules! with_model {
         }
     };
 }
+pub(super) use with_model;
 
 /// Keyword parameters of a model, with unknown keys rejected.
 struct Params<'a, 'py> {
@@ -221,8 +222,8 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
 /// A motion model of the catalogue (base class of the models in `motioncore.models`).
 #[pyclass(name = "Model", module = "motioncore._core", subclass, frozen)]
 pub struct PyModel {
-    model: AnyModel,
-    integrator: Integrator,
+    pub(super) model: AnyModel,
+    pub(super) integrator: Integrator,
 }
 
 /// Rows of `arr` as a batch of `len`-vectors: `Shared` when `arr` is 1-D, else one per

@@ -1,0 +1,446 @@
+//! Bindings of [`crate::probabilistic`] and [`crate::filters`]: the velocity and
+//! odometry models, model log-densities, EKF/UKF predict and particle-filter steps.
+//! Arrays in, arrays out; errors as `ValueError` (bad input) or `NotImplementedError`
+//! (a density that does not exist for the model).
+
+use super::convert::{detached, f64_array, new_array, shape_err, slice_mut};
+use super::models::{with_model, AnyModel, PyModel};
+use crate::error::Error;
+use crate::filters::{self, particle, Resampling, UkfParams};
+use crate::model::Model;
+use crate::noise::Gaussian;
+use crate::probabilistic::{
+    density::{log_density_additive, log_density_disturbance, GaussianDensity},
+    odometry, ErrorDist, OdometryModel, Parameterization, VelocityModel,
+};
+use crate::rollout::Rows;
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyNotImplementedError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+/// A crate error as a Python exception: `NotImplementedError` for densities that do not
+/// exist, else `ValueError`.
+fn err(e: Error) -> PyErr {
+    match e {
+        Error::Unsupported(m) => PyNotImplementedError::new_err(m),
+        other => PyValueError::new_err(other.to_string()),
+    }
+}
+
+/// Work above this many particles releases the GIL.
+const DETACH_MIN: usize = 2048;
+
+/// The batch size of several `(len,)`-or-`(N, len)` arguments (and an optional `n` for
+/// shared rows): `(n, batched)`.
+fn batch(args: &[(&str, &[usize], usize)], n: Option<usize>) -> PyResult<(usize, bool)> {
+    let mut rows: Option<(usize, &str)> = None;
+    for (name, shape, len) in args {
+        match shape {
+            [l] if l == len => {}
+            [m, l] if l == len => match rows {
+                None => rows = Some((*m, name)),
+                Some((r, other)) if r != *m => {
+                    return Err(PyValueError::new_err(format!(
+                        "{name}: has {m} rows but {other} has {r}; batched arguments need the same number of rows"
+                    )))
+                }
+                _ => {}
+            },
+            s => return Err(shape_err(name, &format!("({len},) or (N, {len})"), s)),
+        }
+    }
+    match (rows, n) {
+        (Some((r, name)), Some(nn)) if nn != r => Err(PyValueError::new_err(format!(
+            "n: {name} has {r} rows but n = {nn}; give n only with unbatched arguments"
+        ))),
+        (Some((r, _)), _) => Ok((r, true)),
+        (None, Some(nn)) => Ok((nn, true)),
+        (None, None) => Ok((1, false)),
+    }
+}
+
+fn rows<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<Rows<'a>> {
+    let s = a.as_slice()?;
+    Ok(if a.ndim() == 1 {
+        Rows::Shared(s)
+    } else {
+        Rows::PerParticle(s)
+    })
+}
+
+fn dist_param(distribution: &str, parameterization: &str) -> PyResult<(ErrorDist, Parameterization)> {
+    Ok((
+        ErrorDist::from_name(distribution).map_err(err)?,
+        Parameterization::from_name(parameterization).map_err(err)?,
+    ))
+}
+
+/// A log-density result: a float for unbatched arguments, else `(N,)`.
+fn ld_out<'py>(py: Python<'py>, n: usize, batched: bool, f: impl FnOnce(&mut [f64]) -> PyResult<()>) -> PyResult<Bound<'py, PyAny>> {
+    if batched {
+        let out = new_array(py, &[n]);
+        f(slice_mut(&out))?;
+        Ok(out.into_any())
+    } else {
+        let mut v = [0.0];
+        f(&mut v)?;
+        Ok(v[0].into_pyobject(py)?.into_any())
+    }
+}
+
+/// The velocity motion model of Probabilistic Robotics (Thrun, Burgard, Fox, 5.3).
+#[pyclass(name = "VelocityModel", module = "motioncore._core", subclass, frozen)]
+pub struct PyVelocityModel {
+    inner: VelocityModel,
+}
+
+#[pymethods]
+impl PyVelocityModel {
+    #[new]
+    #[pyo3(signature = (alphas, distribution="normal", parameterization="variance"))]
+    fn new(alphas: Vec<f64>, distribution: &str, parameterization: &str) -> PyResult<Self> {
+        let (d, p) = dist_param(distribution, parameterization)?;
+        Ok(Self {
+            inner: VelocityModel::new(&alphas, d, p).map_err(err)?,
+        })
+    }
+    /// `a1..a6`.
+    #[getter]
+    fn alphas(&self) -> Vec<f64> {
+        self.inner.alphas.to_vec()
+    }
+    /// `"normal"` or `"triangular"`.
+    #[getter]
+    fn distribution(&self) -> &'static str {
+        self.inner.dist.name()
+    }
+    /// `"variance"` or `"linear_std"`.
+    #[getter]
+    fn parameterization(&self) -> &'static str {
+        self.inner.param.name()
+    }
+
+    /// Draws of `x_t` (public wrapper: `sample`).
+    #[pyo3(signature = (x, u, dt, n=None, seed=0))]
+    fn _sample<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, n: Option<usize>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (xa, ua) = (f64_array(py, x, "x")?, f64_array(py, u, "u")?);
+        let (n, batched) = batch(&[("x", xa.shape(), 3), ("u", ua.shape(), 2)], n)?;
+        let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
+        let o = slice_mut(&out);
+        let (xr, ur) = (rows(&xa)?, rows(&ua)?);
+        let m = &self.inner;
+        if n < DETACH_MIN {
+            m.sample(xr, ur, n, dt, seed, o).map_err(err)?;
+        } else {
+            detached(py, || m.sample(xr, ur, n, dt, seed, o))?;
+        }
+        Ok(out)
+    }
+
+    /// `ln p(x_next | x, u)` over `dt`: a float, or `(N,)` for batched arguments.
+    /// `control_only=True` gives the book's `motion_model_velocity` value (the product of
+    /// the three control-error probabilities, not a density over poses).
+    #[pyo3(signature = (x_next, x, u, dt, control_only=false))]
+    fn log_density<'py>(&self, py: Python<'py>, x_next: &Bound<'py, PyAny>, x: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, control_only: bool) -> PyResult<Bound<'py, PyAny>> {
+        let (xn, xa, ua) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?, f64_array(py, u, "u")?);
+        let (n, batched) = batch(&[("x_next", xn.shape(), 3), ("x", xa.shape(), 3), ("u", ua.shape(), 2)], None)?;
+        let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
+        let m = &self.inner;
+        ld_out(py, n, batched, |o| {
+            if n < DETACH_MIN {
+                m.log_density(a, b, c, n, dt, control_only, o).map_err(err)
+            } else {
+                detached(py, || m.log_density(a, b, c, n, dt, control_only, o))
+            }
+        })
+    }
+}
+
+/// The odometry motion model of Probabilistic Robotics (Thrun, Burgard, Fox, 5.4).
+#[pyclass(name = "OdometryModel", module = "motioncore._core", subclass, frozen)]
+pub struct PyOdometryModel {
+    inner: OdometryModel,
+}
+
+#[pymethods]
+impl PyOdometryModel {
+    #[new]
+    #[pyo3(signature = (alphas, distribution="normal", parameterization="variance"))]
+    fn new(alphas: Vec<f64>, distribution: &str, parameterization: &str) -> PyResult<Self> {
+        let (d, p) = dist_param(distribution, parameterization)?;
+        Ok(Self {
+            inner: OdometryModel::new(&alphas, d, p).map_err(err)?,
+        })
+    }
+    /// `a1..a4`.
+    #[getter]
+    fn alphas(&self) -> Vec<f64> {
+        self.inner.alphas.to_vec()
+    }
+    /// `"normal"` or `"triangular"`.
+    #[getter]
+    fn distribution(&self) -> &'static str {
+        self.inner.dist.name()
+    }
+    /// `"variance"` or `"linear_std"`.
+    #[getter]
+    fn parameterization(&self) -> &'static str {
+        self.inner.param.name()
+    }
+
+    /// `(d_rot1, d_trans, d_rot2)` of the motion from `odom_prev` to `odom_now` (`(3,)`
+    /// each, or `(N, 3)` -> `(N, 3)`).
+    #[staticmethod]
+    fn decompose<'py>(py: Python<'py>, odom_prev: &Bound<'py, PyAny>, odom_now: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (pa, na) = (f64_array(py, odom_prev, "odom_prev")?, f64_array(py, odom_now, "odom_now")?);
+        let (n, batched) = batch(&[("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)], None)?;
+        let (pr, nr) = (rows(&pa)?, rows(&na)?);
+        let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
+        let o = slice_mut(&out);
+        for (i, c) in o.chunks_exact_mut(3).enumerate() {
+            let (a, b) = (crate::probabilistic::row(&pr, i, 3), crate::probabilistic::row(&nr, i, 3));
+            c.copy_from_slice(&odometry::decompose(a, b));
+        }
+        Ok(out)
+    }
+
+    /// Draws of `x_t` (public wrapper: `sample`).
+    #[pyo3(signature = (x, odom_prev, odom_now, n=None, seed=0))]
+    fn _sample<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, odom_prev: &Bound<'py, PyAny>, odom_now: &Bound<'py, PyAny>, n: Option<usize>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (xa, pa, na) = (f64_array(py, x, "x")?, f64_array(py, odom_prev, "odom_prev")?, f64_array(py, odom_now, "odom_now")?);
+        let (n, batched) = batch(&[("x", xa.shape(), 3), ("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)], n)?;
+        let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
+        let o = slice_mut(&out);
+        let (xr, pr, nr) = (rows(&xa)?, rows(&pa)?, rows(&na)?);
+        let m = &self.inner;
+        if n < DETACH_MIN {
+            m.sample(xr, pr, nr, n, seed, o).map_err(err)?;
+        } else {
+            detached(py, || m.sample(xr, pr, nr, n, seed, o))?;
+        }
+        Ok(out)
+    }
+
+    /// `ln p(x_next | x, odom_prev, odom_now)`: a float, or `(N,)` for batched arguments.
+    /// `control_only=True` gives the book's `motion_model_odometry` value.
+    #[pyo3(signature = (x_next, x, odom_prev, odom_now, control_only=false))]
+    fn log_density<'py>(&self, py: Python<'py>, x_next: &Bound<'py, PyAny>, x: &Bound<'py, PyAny>, odom_prev: &Bound<'py, PyAny>, odom_now: &Bound<'py, PyAny>, control_only: bool) -> PyResult<Bound<'py, PyAny>> {
+        let (xn, xa) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?);
+        let (pa, na) = (f64_array(py, odom_prev, "odom_prev")?, f64_array(py, odom_now, "odom_now")?);
+        let (n, batched) = batch(&[("x_next", xn.shape(), 3), ("x", xa.shape(), 3), ("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)], None)?;
+        let (a, b, c, d) = (rows(&xn)?, rows(&xa)?, rows(&pa)?, rows(&na)?);
+        let m = &self.inner;
+        ld_out(py, n, batched, |o| {
+            if n < DETACH_MIN {
+                m.log_density(a, b, c, d, n, control_only, o).map_err(err)
+            } else {
+                detached(py, || m.log_density(a, b, c, d, n, control_only, o))
+            }
+        })
+    }
+}
+
+fn square(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str, d: usize, what: &str) -> PyResult<Vec<f64>> {
+    let a = f64_array(py, obj, name)?;
+    if a.shape() != [d, d] {
+        return Err(shape_err(name, &format!("({d}, {d}) ({what})"), a.shape()));
+    }
+    Ok(a.as_slice()?.to_vec())
+}
+
+/// `ln p(x_next | x, u)` of a catalogue model (public wrapper: `MotionModel.log_density`).
+#[pyfunction]
+#[pyo3(signature = (model, x_next, x, u, dt, additive=None, disturbance=None))]
+#[allow(clippy::too_many_arguments)]
+fn model_log_density<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyModel>,
+    x_next: &Bound<'py, PyAny>,
+    x: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+    additive: Option<&Bound<'py, PyAny>>,
+    disturbance: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let pm = model.get();
+    let (am, integ): (&AnyModel, _) = (&pm.model, pm.integrator);
+    let (nx, nu, ne) = with_model!(am, m => (m.nx(), m.nu(), Model::ne(m)));
+    let (xn, xa, ua) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?, f64_array(py, u, "u")?);
+    let (n, batched) = batch(&[("x_next", xn.shape(), nx), ("x", xa.shape(), nx), ("u", ua.shape(), nu)], None)?;
+    let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
+    let (dens, disturb) = match (additive, disturbance) {
+        (Some(cov), None) => (square(py, cov, "noise", nx, "the additive covariance, nx x nx")?, false),
+        (None, Some(cov)) => {
+            if ne != nx {
+                // Report the missing density before looking at the covariance.
+                let dummy = GaussianDensity::new("noise", &[1.0], 1).map_err(err)?;
+                let mut o = [0.0];
+                return Err(err(with_model!(am, m => log_density_disturbance(m, integ, a, b, c, 1, dt, &dummy, &mut o)).unwrap_err()));
+            }
+            (square(py, cov, "noise", ne, "the disturbance covariance, ne x ne")?, true)
+        }
+        _ => return Err(PyValueError::new_err("noise: give exactly one of an Additive or a Disturbance noise")),
+    };
+    let g = GaussianDensity::new("noise", &dens, if disturb { ne } else { nx }).map_err(err)?;
+    ld_out(py, n, batched, |o| {
+        let mut f = || {
+            with_model!(am, m => if disturb {
+                log_density_disturbance(m, integ, a, b, c, n, dt, &g, o)
+            } else {
+                log_density_additive(m, integ, a, b, c, n, dt, &g, o)
+            })
+        };
+        if n < DETACH_MIN {
+            f().map_err(err)
+        } else {
+            detached(py, f)
+        }
+    })
+}
+
+/// `ekf_predict(model, x, P, u, dt, Q)` -> `(x_pred, P_pred)`: the extended Kalman filter
+/// predict `x^- = F(x, u, 0)`, `P^- = F_x P F_x^T + F_e Q F_e^T` with the exact Jacobians
+/// of the model's step; `Q` is the covariance of the model's disturbance `e` (`(ne, ne)`).
+#[pyfunction]
+#[pyo3(signature = (model, x, P, u, dt, Q))]
+#[allow(non_snake_case)]
+fn ekf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, PyAny>, P: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, Q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+    kf_predict(py, model, x, P, u, dt, Q, None)
+}
+
+/// `ukf_predict(model, x, P, u, dt, Q, alpha=1.0, beta=2.0, kappa=0.0)` -> `(x_pred,
+/// P_pred)`: the unscented predict with sigma points of the state augmented by the
+/// disturbance `e ~ N(0, Q)` (scaled unscented transform, Wan and van der Merwe 2000).
+#[pyfunction]
+#[pyo3(signature = (model, x, P, u, dt, Q, alpha=1.0, beta=2.0, kappa=0.0))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn ukf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, PyAny>, P: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, Q: &Bound<'py, PyAny>, alpha: f64, beta: f64, kappa: f64) -> PyResult<Bound<'py, PyTuple>> {
+    kf_predict(py, model, x, P, u, dt, Q, Some(UkfParams { alpha, beta, kappa }))
+}
+
+#[allow(non_snake_case, clippy::too_many_arguments)]
+fn kf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, PyAny>, P: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, Q: &Bound<'py, PyAny>, ukf: Option<UkfParams>) -> PyResult<Bound<'py, PyTuple>> {
+    let pm = model.get();
+    let integ = pm.integrator;
+    let nx = with_model!(&pm.model, m => m.nx());
+    let ne = with_model!(&pm.model, m => Model::ne(m));
+    let (xa, pa, ua, qa) = (f64_array(py, x, "x")?, f64_array(py, P, "P")?, f64_array(py, u, "u")?, f64_array(py, Q, "Q")?);
+    if xa.ndim() != 1 {
+        return Err(shape_err("x", &format!("({nx},)"), xa.shape()));
+    }
+    if pa.shape() != [nx, nx] {
+        return Err(shape_err("P", &format!("({nx}, {nx})"), pa.shape()));
+    }
+    if qa.shape() != [ne, ne] {
+        return Err(shape_err("Q", &format!("({ne}, {ne}) (the covariance of the model's disturbance e)"), qa.shape()));
+    }
+    let xo = new_array(py, &[nx]);
+    let po = new_array(py, &[nx, nx]);
+    let (xs, ps, us, qs) = (xa.as_slice()?, pa.as_slice()?, ua.as_slice()?, qa.as_slice()?);
+    let (xw, pw) = (slice_mut(&xo), slice_mut(&po));
+    match ukf {
+        None => with_model!(&pm.model, m => filters::ekf_predict(m, integ, xs, ps, us, dt, qs, xw, pw)),
+        Some(prm) => with_model!(&pm.model, m => filters::ukf_predict(m, integ, xs, ps, us, dt, qs, prm, xw, pw)),
+    }
+    .map_err(err)?;
+    PyTuple::new(py, [xo, po])
+}
+
+fn gaussian_opt(py: Python<'_>, c: Option<&Bound<'_, PyAny>>, what: &str, d: usize) -> PyResult<Option<Gaussian>> {
+    c.map(|c| {
+        let v = square(py, c, "noise", d, what)?;
+        Gaussian::new(&format!("noise ({what})"), &v, d).map_err(err)
+    })
+    .transpose()
+}
+
+/// Particle-filter predict: `(N, nx)` particles -> a new `(N, nx)` array of draws of
+/// `F(x_i, u, e) + eps` (public wrapper: `ParticleFilter.predict`).
+#[pyfunction]
+#[pyo3(signature = (model, particles, u, dt, additive=None, disturbance=None, seed=0))]
+#[allow(clippy::too_many_arguments)]
+fn pf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, particles: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, additive: Option<&Bound<'py, PyAny>>, disturbance: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let pm = model.get();
+    let integ = pm.integrator;
+    let (nx, nu, ne) = with_model!(&pm.model, m => (m.nx(), m.nu(), Model::ne(m)));
+    let pa = f64_array(py, particles, "particles")?;
+    let n = match pa.shape() {
+        [n, l] if *l == nx => *n,
+        s => return Err(shape_err("particles", &format!("(N, {nx})"), s)),
+    };
+    let ua = f64_array(py, u, "u")?;
+    let ur = match ua.shape() {
+        [l] if *l == nu => Rows::Shared(ua.as_slice()?),
+        [m, l] if *l == nu && *m == n => Rows::PerParticle(ua.as_slice()?),
+        s => return Err(shape_err("u", &format!("({nu},) or ({n}, {nu})"), s)),
+    };
+    let add = gaussian_opt(py, additive, "additive covariance, nx x nx", nx)?;
+    let dist = gaussian_opt(py, disturbance, "disturbance covariance, ne x ne", ne)?;
+    let out = new_array(py, &[n, nx]);
+    let o = slice_mut(&out);
+    o.copy_from_slice(pa.as_slice()?);
+    let dt = super::convert::positive_dt(dt)?;
+    detached(py, || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add.as_ref(), dist.as_ref(), seed)))?;
+    Ok(out)
+}
+
+/// In place: `log_weights += log_likelihood`, normalized; returns the effective sample
+/// size. Raises `ValueError` on NaN/+inf log-likelihoods or when every weight is zero.
+#[pyfunction]
+fn pf_update(log_weights: &Bound<'_, PyArray1<f64>>, log_likelihood: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let py = log_weights.py();
+    let ll = f64_array(py, log_likelihood, "log_likelihood")?;
+    if ll.ndim() != 1 {
+        return Err(shape_err("log_likelihood", "(N,)", ll.shape()));
+    }
+    let mut w = log_weights.try_readwrite().map_err(|_| PyValueError::new_err("log_weights: not writeable"))?;
+    let ws = w.as_slice_mut()?;
+    let mut tmp = ws.to_vec();
+    let ess = particle::update_log_weights(&mut tmp, ll.as_slice()?).map_err(err)?;
+    ws.copy_from_slice(&tmp);
+    Ok(ess)
+}
+
+/// Effective sample size `1 / sum w_i^2` of normalized log-weights.
+#[pyfunction]
+fn pf_ess(log_weights: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let a = f64_array(log_weights.py(), log_weights, "log_weights")?;
+    Ok(particle::effective_sample_size(a.as_slice()?))
+}
+
+/// Indices `(n,)` (int64) resampled from the log-weights by `"systematic"` or
+/// `"stratified"` resampling.
+#[pyfunction]
+#[pyo3(signature = (log_weights, method="systematic", seed=0, n=None))]
+fn pf_resample<'py>(py: Python<'py>, log_weights: &Bound<'py, PyAny>, method: &str, seed: u64, n: Option<usize>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let a = f64_array(py, log_weights, "log_weights")?;
+    if a.ndim() != 1 {
+        return Err(shape_err("log_weights", "(N,)", a.shape()));
+    }
+    let m = Resampling::from_name(method).map_err(err)?;
+    let lw = a.as_slice()?;
+    let mut idx = vec![0usize; n.unwrap_or(lw.len())];
+    particle::resample(lw, m, seed, &mut idx).map_err(err)?;
+    Ok(PyArray1::from_iter(py, idx.into_iter().map(|i| i as i64)))
+}
+
+/// The seed of step `stream` of a run (SplitMix64 mixing).
+#[pyfunction]
+fn stream_seed(seed: u64, stream: u64) -> u64 {
+    particle::stream_seed(seed, stream)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyVelocityModel>()?;
+    m.add_class::<PyOdometryModel>()?;
+    m.add_function(wrap_pyfunction!(model_log_density, m)?)?;
+    m.add_function(wrap_pyfunction!(ekf_predict, m)?)?;
+    m.add_function(wrap_pyfunction!(ukf_predict, m)?)?;
+    m.add_function(wrap_pyfunction!(pf_predict, m)?)?;
+    m.add_function(wrap_pyfunction!(pf_update, m)?)?;
+    m.add_function(wrap_pyfunction!(pf_ess, m)?)?;
+    m.add_function(wrap_pyfunction!(pf_resample, m)?)?;
+    m.add_function(wrap_pyfunction!(stream_seed, m)?)?;
+    Ok(())
+}
