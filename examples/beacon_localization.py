@@ -13,10 +13,10 @@ Run: ``python examples/beacon_localization.py [--particles 2000] [--steps 200]
 from __future__ import annotations
 
 import argparse
+import functools
 from pathlib import Path
 
 import numpy as np
-
 from motioncore.filters import ParticleFilter, ekf_predict
 from motioncore.models import Unicycle
 from motioncore.noise import Disturbance
@@ -81,7 +81,7 @@ def run(particles: int = 2000, steps: int = 200, seed: int = 0,
         x_true = model.step(x_true, u, dt, e)
         z = measure(x_true) + rng.normal(size=(len(BEACONS), 2)) * [SIGMA_R, SIGMA_B]
         pf.predict(u, dt)
-        if pf.update(lambda p: loglik(p, z)) < 0.5 * pf.n:
+        if pf.update(functools.partial(loglik, z=z)) < 0.5 * pf.n:
             pf.resample("systematic")
             resamples += 1
         xe, Pe = ekf_predict(model, xe, Pe, u, dt, Q)

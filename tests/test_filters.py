@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from motioncore.filters import (
     DegeneracyWarning,
     FilterDegeneracyError,
@@ -46,7 +45,7 @@ def test_ekf_and_ukf_unicycle_match_monte_carlo_covariance():
     pf.predict(u, dt)
     C = np.cov(pf.particles.T)
     # First order: agreement to Monte Carlo error (~sqrt(2/N) ~ 0.5%) plus O(sigma^2).
-    np.testing.assert_allclose(Pp, C, rtol=0.03, atol=0.03 * np.sqrt(np.outer(np.diag(C), np.diag(C))).max())
+    np.testing.assert_allclose(Pp, C, rtol=0.03, atol=0.03 * np.diag(C).max())
     np.testing.assert_allclose(xp, pf.particles.mean(0), atol=3e-4)
     xu, Pk = ukf_predict(m, x, Pu, u, dt, Qu)
     np.testing.assert_allclose(Pk, C, rtol=0.03, atol=0.03 * np.diag(C).max())

@@ -25,7 +25,6 @@ import secrets
 import warnings
 from collections.abc import Callable
 
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 

@@ -70,7 +70,7 @@ impl GaussianDensity {
         let mut half_logdet = 0.0;
         for i in 0..dim {
             let p = lm[(i, i)];
-            if !(p * p > PIVOT_FLOOR * maxd) {
+            if p.is_nan() || p * p <= PIVOT_FLOOR * maxd {
                 return Err(singular());
             }
             half_logdet += p.ln();

@@ -228,7 +228,7 @@ pub(crate) fn check_alphas(alphas: &[f64], k: usize) -> Result<()> {
 #[inline(always)]
 pub(crate) fn log_add_exp(a: f64, b: f64) -> f64 {
     let m = a.max(b);
-    if m == f64::NEG_INFINITY || m == f64::INFINITY {
+    if m.is_infinite() {
         return m;
     }
     m + ((a - m).exp() + (b - m).exp()).ln()

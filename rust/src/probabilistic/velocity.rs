@@ -104,34 +104,72 @@ impl VelocityModel {
     /// see the module docs) and `ln |det|` of the Jacobian of [`VelocityModel::apply`].
     #[inline(always)]
     pub fn invert(x_next: &[f64], x: &[f64], dt: f64) -> ([f64; 3], f64) {
-        let (s, c) = x[2].sin_cos();
+        let (s, c) = crate::fastmath::sin_cos(x[2]);
+        let (vh, phi, sc) = Self::invert_sc(x_next, x, s, c, dt);
+        let gh = wrap_angle(x_next[2] - x[2] - phi) / dt;
+        let logdet = (vh.abs() * sc * sc).ln() + (0.5 * dt.powi(4)).ln();
+        ([vh, phi / dt, gh], logdet)
+    }
+
+    /// `(v^, phi = w^ dt, sinc(phi / 2))` from the pose change, given `sin th, cos th`:
+    /// `phi / 2 = atan(dy / dx)` in the robot frame, `sin(phi / 2) = sign(dx) dy / chord`,
+    /// `v^ = sign(dx) chord / (dt sinc(phi / 2))` (one `atan`, one `sqrt`).
+    #[inline(always)]
+    fn invert_sc(x_next: &[f64], x: &[f64], s: f64, c: f64, dt: f64) -> (f64, f64, f64) {
         let (dxw, dyw) = (x_next[0] - x[0], x_next[1] - x[1]);
         let dx = c * dxw + s * dyw;
         let dy = -s * dxw + c * dyw;
-        let (phi, vh) = if dx == 0.0 && dy == 0.0 {
-            (0.0, 0.0)
+        if dx == 0.0 && dy == 0.0 {
+            return (0.0, 0.0, 1.0);
+        }
+        let half = (dy / dx).atan();
+        let chord = (dx * dx + dy * dy).sqrt();
+        let sgn = if dx.is_sign_negative() { -1.0 } else { 1.0 };
+        let sc = if half.abs() < 1e-4 {
+            let h2 = half * half;
+            1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)
         } else {
-            let phi = 2.0 * (dy / dx).atan();
-            let chord = dx.hypot(dy);
-            (phi, dx.signum() * chord / (dt * sinc(0.5 * phi)))
+            sgn * dy / chord / half
         };
-        let wh = phi / dt;
-        let gh = wrap_angle(x_next[2] - x[2] - phi) / dt;
-        let sc = sinc(0.5 * phi);
-        let logdet = (0.5 * dt.powi(4) * vh.abs() * sc * sc).ln();
-        ([vh, wh, gh], logdet)
+        (sgn * chord / (dt * sc), 2.0 * half, sc)
     }
 
     /// `ln p(x_next | x, u)` over `dt` (see the module docs).
     #[inline(always)]
     pub fn log_density_one(&self, x_next: &[f64], x: &[f64], u: &[f64], dt: f64) -> f64 {
-        let (v, w) = (u[0], u[1]);
-        let var = self.variances(v, w);
-        let ([vh, wh, gh], logdet) = Self::invert(x_next, x, dt);
-        self.dist.log_prob(vh - v, var[0])
-            + self.dist.log_prob(wh - w, var[1])
-            + self.dist.log_prob(gh, var[2])
-            - logdet
+        let k = Consts::new(self, u, dt);
+        let (s, c) = crate::fastmath::sin_cos(x[2]);
+        self.log_density_with(&k, x_next, x, s, c, dt)
+    }
+
+    #[inline(always)]
+    fn log_density_with(
+        &self,
+        k: &Consts,
+        x_next: &[f64],
+        x: &[f64],
+        s: f64,
+        c: f64,
+        dt: f64,
+    ) -> f64 {
+        let (vh, phi, sc) = Self::invert_sc(x_next, x, s, c, dt);
+        let gh = wrap_fast(x_next[2] - x[2] - phi) / dt;
+        let logdet = (vh.abs() * sc * sc).ln() + k.log_half_dt4;
+        let e = [vh - k.u[0], phi / dt - k.u[1], gh];
+        let mut lp = -logdet;
+        match self.dist {
+            ErrorDist::Normal if k.regular => {
+                for i in 0..3 {
+                    lp -= e[i] * e[i] * k.half_inv_var[i] + k.log_norm[i];
+                }
+            }
+            d => {
+                for i in 0..3 {
+                    lp += d.log_prob(e[i], k.var[i]);
+                }
+            }
+        }
+        lp
     }
 
     /// The book's `motion_model_velocity` value: the product of the three error
@@ -152,6 +190,10 @@ impl VelocityModel {
         out: &mut [f64],
     ) -> Result<()> {
         check_args(&x, &u, n, dt, out.len(), 3 * n)?;
+        if self.dist == ErrorDist::Normal {
+            self.sample_lanes(x, u, n, dt, seed, out);
+            return Ok(());
+        }
         let run = |(i, o): (usize, &mut [f64])| {
             let mut rng = particle_rng(seed, i as u64);
             self.sample_one(row(&x, i, 3), row(&u, i, 2), dt, &mut rng, o);
@@ -165,6 +207,137 @@ impl VelocityModel {
                 .for_each(run);
         }
         Ok(())
+    }
+
+    /// The normal-error sampler on 8 particles at a time: Box–Muller normals from the 8
+    /// streams `particle_state(seed, i)` side by side ([`crate::noise::lane_rng`]), and
+    /// the arc in vector arithmetic. Particle `i`'s draw depends on `(seed, i)` alone.
+    fn sample_lanes(&self, x: Rows, u: Rows, n: usize, dt: f64, seed: u64, out: &mut [f64]) {
+        use crate::lanes::{sin_cos, F64x8, LANES};
+        let a = self.alphas;
+        let param = self.param;
+        let shared_sd = match u {
+            Rows::Shared(r) => {
+                let v = self.variances(r[0], r[1]);
+                Some((
+                    F64x8::splat(v[0].sqrt()),
+                    F64x8::splat(v[1].sqrt()),
+                    F64x8::splat(v[2].sqrt()),
+                ))
+            }
+            Rows::PerParticle(_) => None,
+        };
+        let run = |(ch, o): (usize, &mut [f64])| {
+            let first = ch * LANES;
+            let np = o.len() / 3;
+            let mut rng = crate::noise::lane_rng(seed, first as u64);
+            let p_of = |l: usize| first + l.min(np - 1);
+            let gather = |rows: &Rows, len: usize, k: usize| match *rows {
+                Rows::Shared(r) => F64x8::splat(r[k]),
+                Rows::PerParticle(_) => F64x8(std::array::from_fn(|l| row(rows, p_of(l), len)[k])),
+            };
+            let (x0, x1, x2) = (gather(&x, 3, 0), gather(&x, 3, 1), gather(&x, 3, 2));
+            let (v, w) = (gather(&u, 2, 0), gather(&u, 2, 1));
+            let (b0, b1, b2) = match shared_sd {
+                Some(b) => b,
+                None => {
+                    let sd = |p: f64, q: f64| -> F64x8 {
+                        F64x8(std::array::from_fn(|l| {
+                            param.var(p, q, v.0[l], w.0[l]).sqrt()
+                        }))
+                    };
+                    (sd(a[0], a[1]), sd(a[2], a[3]), sd(a[4], a[5]))
+                }
+            };
+            let (n0, n1, n2) = (rng.normal(), rng.normal(), rng.normal());
+            let vh = v + b0 * n0;
+            let wh = w + b1 * n1;
+            let gh = b2 * n2;
+            let dtv = F64x8::splat(dt);
+            let phi = wh * dtv;
+            let half = phi * F64x8::splat(0.5);
+            let (sh, _) = sin_cos(half);
+            let sc = F64x8(std::array::from_fn(|l| {
+                let h = half.0[l];
+                if h.abs() < 1e-4 {
+                    let h2 = h * h;
+                    1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)
+                } else {
+                    sh.0[l] / h
+                }
+            }));
+            let m = vh * dtv * sc;
+            let (s, c) = sin_cos(x2 + half);
+            let ox = x0 + m * c;
+            let oy = x1 + m * s;
+            let th = x2 + phi + gh * dtv;
+            for p in 0..np {
+                o[3 * p] = ox.0[p];
+                o[3 * p + 1] = oy.0[p];
+                o[3 * p + 2] = wrap_fast(th.0[p]);
+            }
+        };
+        if n < PAR_MIN {
+            out.chunks_mut(3 * LANES).enumerate().for_each(run);
+        } else {
+            out.par_chunks_mut(3 * LANES)
+                .enumerate()
+                .with_min_len(256)
+                .for_each(run);
+        }
+    }
+
+    /// The normal-error density with a shared control on 8 particles at a time (the same
+    /// arithmetic as [`VelocityModel::log_density_one`], with the logarithm in lanes).
+    #[allow(clippy::too_many_arguments)]
+    fn log_density_lanes(
+        &self,
+        k: &Consts,
+        x_next: Rows,
+        x: Rows,
+        shared_x: Option<(f64, f64)>,
+        n: usize,
+        dt: f64,
+        out: &mut [f64],
+    ) {
+        use crate::lanes::{ln, F64x8, LANES};
+        let run = |(ch, o): (usize, &mut [f64])| {
+            let first = ch * LANES;
+            let mut arg = [1.0; LANES];
+            let mut rest = [0.0; LANES];
+            for l in 0..o.len() {
+                let i = first + l;
+                let (a, b) = (row(&x_next, i, 3), row(&x, i, 3));
+                let (s, c) = shared_x.unwrap_or_else(|| crate::fastmath::sin_cos(b[2]));
+                let (vh, phi, sc) = Self::invert_sc(a, b, s, c, dt);
+                let gh = wrap_fast(a[2] - b[2] - phi) / dt;
+                let e = [vh - k.u[0], phi / dt - k.u[1], gh];
+                let mut lp = -k.log_half_dt4;
+                for j in 0..3 {
+                    lp -= e[j] * e[j] * k.half_inv_var[j] + k.log_norm[j];
+                }
+                rest[l] = lp;
+                arg[l] = vh.abs() * sc * sc;
+            }
+            let lg = ln(F64x8(arg)).0;
+            for (l, ol) in o.iter_mut().enumerate() {
+                let a = arg[l];
+                let lv = if a.is_normal() && a > 0.0 {
+                    lg[l]
+                } else {
+                    a.ln()
+                };
+                *ol = rest[l] - lv;
+            }
+        };
+        if n < PAR_MIN {
+            out.chunks_mut(LANES).enumerate().for_each(run);
+        } else {
+            out.par_chunks_mut(LANES)
+                .enumerate()
+                .with_min_len(512)
+                .for_each(run);
+        }
     }
 
     /// `out[i] = ln p(x_next_i | x_i, u_i)` for `n` particles (each shared or per
@@ -183,12 +356,31 @@ impl VelocityModel {
     ) -> Result<()> {
         check_args(&x, &u, n, dt, out.len(), n)?;
         check_rows("x_next", &x_next, n, 3)?;
+        let shared_u = match u {
+            Rows::Shared(r) => Some(Consts::new(self, r, dt)),
+            Rows::PerParticle(_) => None,
+        };
+        let shared_x = match x {
+            Rows::Shared(r) => Some(crate::fastmath::sin_cos(r[2])),
+            Rows::PerParticle(_) => None,
+        };
+        if let (false, ErrorDist::Normal, Some(k)) = (control_only, self.dist, &shared_u) {
+            if k.regular {
+                self.log_density_lanes(k, x_next, x, shared_x, n, dt, out);
+                return Ok(());
+            }
+        }
         let run = |(i, o): (usize, &mut f64)| {
             let (a, b, c) = (row(&x_next, i, 3), row(&x, i, 3), row(&u, i, 2));
             *o = if control_only {
                 self.log_control_likelihood_one(a, b, c, dt)
             } else {
-                self.log_density_one(a, b, c, dt)
+                let k = match &shared_u {
+                    Some(k) => *k,
+                    None => Consts::new(self, c, dt),
+                };
+                let (s, co) = shared_x.unwrap_or_else(|| crate::fastmath::sin_cos(b[2]));
+                self.log_density_with(&k, a, b, s, co, dt)
             };
         };
         if n < PAR_MIN {
@@ -196,11 +388,56 @@ impl VelocityModel {
         } else {
             out.par_iter_mut()
                 .enumerate()
-                .with_min_len(1024)
+                .with_min_len(4096)
                 .for_each(run);
         }
         Ok(())
     }
+}
+
+/// Per-control constants of the density.
+#[derive(Clone, Copy, Debug)]
+struct Consts {
+    u: [f64; 2],
+    var: [f64; 3],
+    half_inv_var: [f64; 3],
+    log_norm: [f64; 3],
+    log_half_dt4: f64,
+    /// Every variance is positive.
+    regular: bool,
+}
+
+impl Consts {
+    #[inline(always)]
+    fn new(m: &VelocityModel, u: &[f64], dt: f64) -> Self {
+        let var = m.variances(u[0], u[1]);
+        Self {
+            u: [u[0], u[1]],
+            var,
+            half_inv_var: var.map(|v| 0.5 / v),
+            log_norm: var.map(|v| 0.5 * (2.0 * std::f64::consts::PI * v).ln()),
+            log_half_dt4: (0.5 * dt.powi(4)).ln(),
+            regular: var.iter().all(|v| *v > 0.0),
+        }
+    }
+}
+
+/// [`wrap_angle`] without the remainder for angles within one turn of the range.
+#[inline(always)]
+fn wrap_fast(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a >= PI {
+        if a < PI + TAU {
+            return a - TAU;
+        }
+    } else if a < -PI {
+        if a >= -PI - TAU {
+            return a + TAU;
+        }
+    } else {
+        return a;
+    }
+    wrap_angle(a)
 }
 
 fn check_args(x: &Rows, u: &Rows, n: usize, dt: f64, got: usize, want: usize) -> Result<()> {
@@ -287,5 +524,42 @@ mod tests {
             "{} {logdet}",
             det.abs().ln()
         );
+    }
+
+    #[test]
+    fn batched_lane_paths_equal_the_scalar_ones() {
+        let m = VelocityModel::new(
+            &[0.02, 0.01, 0.01, 0.02, 0.01, 0.01],
+            ErrorDist::Normal,
+            Parameterization::Variance,
+        )
+        .unwrap();
+        let (x, u, dt, n) = ([0.5, -0.2, 0.3], [1.0, 0.5], 0.1, 37);
+        let mut s = vec![0.0; 3 * n];
+        m.sample(Rows::Shared(&x), Rows::Shared(&u), n, dt, 9, &mut s)
+            .unwrap();
+        let mut s2 = vec![0.0; 3 * 10];
+        m.sample(Rows::Shared(&x), Rows::Shared(&u), 10, dt, 9, &mut s2)
+            .unwrap();
+        assert_eq!(&s[..30], &s2[..]);
+        let mut ld = vec![0.0; n];
+        m.log_density(
+            Rows::PerParticle(&s),
+            Rows::Shared(&x),
+            Rows::Shared(&u),
+            n,
+            dt,
+            false,
+            &mut ld,
+        )
+        .unwrap();
+        for i in 0..n {
+            let want = m.log_density_one(&s[3 * i..3 * i + 3], &x, &u, dt);
+            assert!(
+                (ld[i] - want).abs() < 1e-12 * want.abs().max(1.0),
+                "{i}: {} {want}",
+                ld[i]
+            );
+        }
     }
 }

@@ -69,7 +69,10 @@ fn rows<'a>(a: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<Rows<'a>> {
     })
 }
 
-fn dist_param(distribution: &str, parameterization: &str) -> PyResult<(ErrorDist, Parameterization)> {
+fn dist_param(
+    distribution: &str,
+    parameterization: &str,
+) -> PyResult<(ErrorDist, Parameterization)> {
     Ok((
         ErrorDist::from_name(distribution).map_err(err)?,
         Parameterization::from_name(parameterization).map_err(err)?,
@@ -77,7 +80,12 @@ fn dist_param(distribution: &str, parameterization: &str) -> PyResult<(ErrorDist
 }
 
 /// A log-density result: a float for unbatched arguments, else `(N,)`.
-fn ld_out<'py>(py: Python<'py>, n: usize, batched: bool, f: impl FnOnce(&mut [f64]) -> PyResult<()>) -> PyResult<Bound<'py, PyAny>> {
+fn ld_out<'py>(
+    py: Python<'py>,
+    n: usize,
+    batched: bool,
+    f: impl FnOnce(&mut [f64]) -> PyResult<()>,
+) -> PyResult<Bound<'py, PyAny>> {
     if batched {
         let out = new_array(py, &[n]);
         f(slice_mut(&out))?;
@@ -123,7 +131,15 @@ impl PyVelocityModel {
 
     /// Draws of `x_t` (public wrapper: `sample`).
     #[pyo3(signature = (x, u, dt, n=None, seed=0))]
-    fn _sample<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, n: Option<usize>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn _sample<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        n: Option<usize>,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (xa, ua) = (f64_array(py, x, "x")?, f64_array(py, u, "u")?);
         let (n, batched) = batch(&[("x", xa.shape(), 3), ("u", ua.shape(), 2)], n)?;
         let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
@@ -142,9 +158,28 @@ impl PyVelocityModel {
     /// `control_only=True` gives the book's `motion_model_velocity` value (the product of
     /// the three control-error probabilities, not a density over poses).
     #[pyo3(signature = (x_next, x, u, dt, control_only=false))]
-    fn log_density<'py>(&self, py: Python<'py>, x_next: &Bound<'py, PyAny>, x: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, control_only: bool) -> PyResult<Bound<'py, PyAny>> {
-        let (xn, xa, ua) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?, f64_array(py, u, "u")?);
-        let (n, batched) = batch(&[("x_next", xn.shape(), 3), ("x", xa.shape(), 3), ("u", ua.shape(), 2)], None)?;
+    fn log_density<'py>(
+        &self,
+        py: Python<'py>,
+        x_next: &Bound<'py, PyAny>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: f64,
+        control_only: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (xn, xa, ua) = (
+            f64_array(py, x_next, "x_next")?,
+            f64_array(py, x, "x")?,
+            f64_array(py, u, "u")?,
+        );
+        let (n, batched) = batch(
+            &[
+                ("x_next", xn.shape(), 3),
+                ("x", xa.shape(), 3),
+                ("u", ua.shape(), 2),
+            ],
+            None,
+        )?;
         let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
         let m = &self.inner;
         ld_out(py, n, batched, |o| {
@@ -192,14 +227,27 @@ impl PyOdometryModel {
     /// `(d_rot1, d_trans, d_rot2)` of the motion from `odom_prev` to `odom_now` (`(3,)`
     /// each, or `(N, 3)` -> `(N, 3)`).
     #[staticmethod]
-    fn decompose<'py>(py: Python<'py>, odom_prev: &Bound<'py, PyAny>, odom_now: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (pa, na) = (f64_array(py, odom_prev, "odom_prev")?, f64_array(py, odom_now, "odom_now")?);
-        let (n, batched) = batch(&[("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)], None)?;
+    fn decompose<'py>(
+        py: Python<'py>,
+        odom_prev: &Bound<'py, PyAny>,
+        odom_now: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (pa, na) = (
+            f64_array(py, odom_prev, "odom_prev")?,
+            f64_array(py, odom_now, "odom_now")?,
+        );
+        let (n, batched) = batch(
+            &[("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)],
+            None,
+        )?;
         let (pr, nr) = (rows(&pa)?, rows(&na)?);
         let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
         let o = slice_mut(&out);
         for (i, c) in o.chunks_exact_mut(3).enumerate() {
-            let (a, b) = (crate::probabilistic::row(&pr, i, 3), crate::probabilistic::row(&nr, i, 3));
+            let (a, b) = (
+                crate::probabilistic::row(&pr, i, 3),
+                crate::probabilistic::row(&nr, i, 3),
+            );
             c.copy_from_slice(&odometry::decompose(a, b));
         }
         Ok(out)
@@ -207,9 +255,28 @@ impl PyOdometryModel {
 
     /// Draws of `x_t` (public wrapper: `sample`).
     #[pyo3(signature = (x, odom_prev, odom_now, n=None, seed=0))]
-    fn _sample<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, odom_prev: &Bound<'py, PyAny>, odom_now: &Bound<'py, PyAny>, n: Option<usize>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (xa, pa, na) = (f64_array(py, x, "x")?, f64_array(py, odom_prev, "odom_prev")?, f64_array(py, odom_now, "odom_now")?);
-        let (n, batched) = batch(&[("x", xa.shape(), 3), ("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)], n)?;
+    fn _sample<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        odom_prev: &Bound<'py, PyAny>,
+        odom_now: &Bound<'py, PyAny>,
+        n: Option<usize>,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (xa, pa, na) = (
+            f64_array(py, x, "x")?,
+            f64_array(py, odom_prev, "odom_prev")?,
+            f64_array(py, odom_now, "odom_now")?,
+        );
+        let (n, batched) = batch(
+            &[
+                ("x", xa.shape(), 3),
+                ("odom_prev", pa.shape(), 3),
+                ("odom_now", na.shape(), 3),
+            ],
+            n,
+        )?;
         let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
         let o = slice_mut(&out);
         let (xr, pr, nr) = (rows(&xa)?, rows(&pa)?, rows(&na)?);
@@ -225,10 +292,29 @@ impl PyOdometryModel {
     /// `ln p(x_next | x, odom_prev, odom_now)`: a float, or `(N,)` for batched arguments.
     /// `control_only=True` gives the book's `motion_model_odometry` value.
     #[pyo3(signature = (x_next, x, odom_prev, odom_now, control_only=false))]
-    fn log_density<'py>(&self, py: Python<'py>, x_next: &Bound<'py, PyAny>, x: &Bound<'py, PyAny>, odom_prev: &Bound<'py, PyAny>, odom_now: &Bound<'py, PyAny>, control_only: bool) -> PyResult<Bound<'py, PyAny>> {
+    fn log_density<'py>(
+        &self,
+        py: Python<'py>,
+        x_next: &Bound<'py, PyAny>,
+        x: &Bound<'py, PyAny>,
+        odom_prev: &Bound<'py, PyAny>,
+        odom_now: &Bound<'py, PyAny>,
+        control_only: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let (xn, xa) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?);
-        let (pa, na) = (f64_array(py, odom_prev, "odom_prev")?, f64_array(py, odom_now, "odom_now")?);
-        let (n, batched) = batch(&[("x_next", xn.shape(), 3), ("x", xa.shape(), 3), ("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)], None)?;
+        let (pa, na) = (
+            f64_array(py, odom_prev, "odom_prev")?,
+            f64_array(py, odom_now, "odom_now")?,
+        );
+        let (n, batched) = batch(
+            &[
+                ("x_next", xn.shape(), 3),
+                ("x", xa.shape(), 3),
+                ("odom_prev", pa.shape(), 3),
+                ("odom_now", na.shape(), 3),
+            ],
+            None,
+        )?;
         let (a, b, c, d) = (rows(&xn)?, rows(&xa)?, rows(&pa)?, rows(&na)?);
         let m = &self.inner;
         ld_out(py, n, batched, |o| {
@@ -241,7 +327,13 @@ impl PyOdometryModel {
     }
 }
 
-fn square(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str, d: usize, what: &str) -> PyResult<Vec<f64>> {
+fn square(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    d: usize,
+    what: &str,
+) -> PyResult<Vec<f64>> {
     let a = f64_array(py, obj, name)?;
     if a.shape() != [d, d] {
         return Err(shape_err(name, &format!("({d}, {d}) ({what})"), a.shape()));
@@ -266,11 +358,25 @@ fn model_log_density<'py>(
     let pm = model.get();
     let (am, integ): (&AnyModel, _) = (&pm.model, pm.integrator);
     let (nx, nu, ne) = with_model!(am, m => (m.nx(), m.nu(), Model::ne(m)));
-    let (xn, xa, ua) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?, f64_array(py, u, "u")?);
-    let (n, batched) = batch(&[("x_next", xn.shape(), nx), ("x", xa.shape(), nx), ("u", ua.shape(), nu)], None)?;
+    let (xn, xa, ua) = (
+        f64_array(py, x_next, "x_next")?,
+        f64_array(py, x, "x")?,
+        f64_array(py, u, "u")?,
+    );
+    let (n, batched) = batch(
+        &[
+            ("x_next", xn.shape(), nx),
+            ("x", xa.shape(), nx),
+            ("u", ua.shape(), nu),
+        ],
+        None,
+    )?;
     let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
     let (dens, disturb) = match (additive, disturbance) {
-        (Some(cov), None) => (square(py, cov, "noise", nx, "the additive covariance, nx x nx")?, false),
+        (Some(cov), None) => (
+            square(py, cov, "noise", nx, "the additive covariance, nx x nx")?,
+            false,
+        ),
         (None, Some(cov)) => {
             if ne != nx {
                 // Report the missing density before looking at the covariance.
@@ -278,9 +384,16 @@ fn model_log_density<'py>(
                 let mut o = [0.0];
                 return Err(err(with_model!(am, m => log_density_disturbance(m, integ, a, b, c, 1, dt, &dummy, &mut o)).unwrap_err()));
             }
-            (square(py, cov, "noise", ne, "the disturbance covariance, ne x ne")?, true)
+            (
+                square(py, cov, "noise", ne, "the disturbance covariance, ne x ne")?,
+                true,
+            )
         }
-        _ => return Err(PyValueError::new_err("noise: give exactly one of an Additive or a Disturbance noise")),
+        _ => {
+            return Err(PyValueError::new_err(
+                "noise: give exactly one of an Additive or a Disturbance noise",
+            ))
+        }
     };
     let g = GaussianDensity::new("noise", &dens, if disturb { ne } else { nx }).map_err(err)?;
     ld_out(py, n, batched, |o| {
@@ -305,7 +418,15 @@ fn model_log_density<'py>(
 #[pyfunction]
 #[pyo3(signature = (model, x, P, u, dt, Q))]
 #[allow(non_snake_case)]
-fn ekf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, PyAny>, P: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, Q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
+fn ekf_predict<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyModel>,
+    x: &Bound<'py, PyAny>,
+    P: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+    Q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyTuple>> {
     kf_predict(py, model, x, P, u, dt, Q, None)
 }
 
@@ -315,17 +436,51 @@ fn ekf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py,
 #[pyfunction]
 #[pyo3(signature = (model, x, P, u, dt, Q, alpha=1.0, beta=2.0, kappa=0.0))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
-fn ukf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, PyAny>, P: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, Q: &Bound<'py, PyAny>, alpha: f64, beta: f64, kappa: f64) -> PyResult<Bound<'py, PyTuple>> {
-    kf_predict(py, model, x, P, u, dt, Q, Some(UkfParams { alpha, beta, kappa }))
+fn ukf_predict<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyModel>,
+    x: &Bound<'py, PyAny>,
+    P: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+    Q: &Bound<'py, PyAny>,
+    alpha: f64,
+    beta: f64,
+    kappa: f64,
+) -> PyResult<Bound<'py, PyTuple>> {
+    kf_predict(
+        py,
+        model,
+        x,
+        P,
+        u,
+        dt,
+        Q,
+        Some(UkfParams { alpha, beta, kappa }),
+    )
 }
 
 #[allow(non_snake_case, clippy::too_many_arguments)]
-fn kf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, PyAny>, P: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, Q: &Bound<'py, PyAny>, ukf: Option<UkfParams>) -> PyResult<Bound<'py, PyTuple>> {
+fn kf_predict<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyModel>,
+    x: &Bound<'py, PyAny>,
+    P: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+    Q: &Bound<'py, PyAny>,
+    ukf: Option<UkfParams>,
+) -> PyResult<Bound<'py, PyTuple>> {
     let pm = model.get();
     let integ = pm.integrator;
     let nx = with_model!(&pm.model, m => m.nx());
     let ne = with_model!(&pm.model, m => Model::ne(m));
-    let (xa, pa, ua, qa) = (f64_array(py, x, "x")?, f64_array(py, P, "P")?, f64_array(py, u, "u")?, f64_array(py, Q, "Q")?);
+    let (xa, pa, ua, qa) = (
+        f64_array(py, x, "x")?,
+        f64_array(py, P, "P")?,
+        f64_array(py, u, "u")?,
+        f64_array(py, Q, "Q")?,
+    );
     if xa.ndim() != 1 {
         return Err(shape_err("x", &format!("({nx},)"), xa.shape()));
     }
@@ -333,11 +488,20 @@ fn kf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, 
         return Err(shape_err("P", &format!("({nx}, {nx})"), pa.shape()));
     }
     if qa.shape() != [ne, ne] {
-        return Err(shape_err("Q", &format!("({ne}, {ne}) (the covariance of the model's disturbance e)"), qa.shape()));
+        return Err(shape_err(
+            "Q",
+            &format!("({ne}, {ne}) (the covariance of the model's disturbance e)"),
+            qa.shape(),
+        ));
     }
     let xo = new_array(py, &[nx]);
     let po = new_array(py, &[nx, nx]);
-    let (xs, ps, us, qs) = (xa.as_slice()?, pa.as_slice()?, ua.as_slice()?, qa.as_slice()?);
+    let (xs, ps, us, qs) = (
+        xa.as_slice()?,
+        pa.as_slice()?,
+        ua.as_slice()?,
+        qa.as_slice()?,
+    );
     let (xw, pw) = (slice_mut(&xo), slice_mut(&po));
     match ukf {
         None => with_model!(&pm.model, m => filters::ekf_predict(m, integ, xs, ps, us, dt, qs, xw, pw)),
@@ -347,7 +511,12 @@ fn kf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, x: &Bound<'py, 
     PyTuple::new(py, [xo, po])
 }
 
-fn gaussian_opt(py: Python<'_>, c: Option<&Bound<'_, PyAny>>, what: &str, d: usize) -> PyResult<Option<Gaussian>> {
+fn gaussian_opt(
+    py: Python<'_>,
+    c: Option<&Bound<'_, PyAny>>,
+    what: &str,
+    d: usize,
+) -> PyResult<Option<Gaussian>> {
     c.map(|c| {
         let v = square(py, c, "noise", d, what)?;
         Gaussian::new(&format!("noise ({what})"), &v, d).map_err(err)
@@ -360,7 +529,16 @@ fn gaussian_opt(py: Python<'_>, c: Option<&Bound<'_, PyAny>>, what: &str, d: usi
 #[pyfunction]
 #[pyo3(signature = (model, particles, u, dt, additive=None, disturbance=None, seed=0))]
 #[allow(clippy::too_many_arguments)]
-fn pf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, particles: &Bound<'py, PyAny>, u: &Bound<'py, PyAny>, dt: f64, additive: Option<&Bound<'py, PyAny>>, disturbance: Option<&Bound<'py, PyAny>>, seed: u64) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+fn pf_predict<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyModel>,
+    particles: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+    dt: f64,
+    additive: Option<&Bound<'py, PyAny>>,
+    disturbance: Option<&Bound<'py, PyAny>>,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let pm = model.get();
     let integ = pm.integrator;
     let (nx, nu, ne) = with_model!(&pm.model, m => (m.nx(), m.nu(), Model::ne(m)));
@@ -381,20 +559,28 @@ fn pf_predict<'py>(py: Python<'py>, model: &Bound<'py, PyModel>, particles: &Bou
     let o = slice_mut(&out);
     o.copy_from_slice(pa.as_slice()?);
     let dt = super::convert::positive_dt(dt)?;
-    detached(py, || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add.as_ref(), dist.as_ref(), seed)))?;
+    detached(
+        py,
+        || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add.as_ref(), dist.as_ref(), seed)),
+    )?;
     Ok(out)
 }
 
 /// In place: `log_weights += log_likelihood`, normalized; returns the effective sample
 /// size. Raises `ValueError` on NaN/+inf log-likelihoods or when every weight is zero.
 #[pyfunction]
-fn pf_update(log_weights: &Bound<'_, PyArray1<f64>>, log_likelihood: &Bound<'_, PyAny>) -> PyResult<f64> {
+fn pf_update(
+    log_weights: &Bound<'_, PyArray1<f64>>,
+    log_likelihood: &Bound<'_, PyAny>,
+) -> PyResult<f64> {
     let py = log_weights.py();
     let ll = f64_array(py, log_likelihood, "log_likelihood")?;
     if ll.ndim() != 1 {
         return Err(shape_err("log_likelihood", "(N,)", ll.shape()));
     }
-    let mut w = log_weights.try_readwrite().map_err(|_| PyValueError::new_err("log_weights: not writeable"))?;
+    let mut w = log_weights
+        .try_readwrite()
+        .map_err(|_| PyValueError::new_err("log_weights: not writeable"))?;
     let ws = w.as_slice_mut()?;
     let mut tmp = ws.to_vec();
     let ess = particle::update_log_weights(&mut tmp, ll.as_slice()?).map_err(err)?;
@@ -413,7 +599,13 @@ fn pf_ess(log_weights: &Bound<'_, PyAny>) -> PyResult<f64> {
 /// `"stratified"` resampling.
 #[pyfunction]
 #[pyo3(signature = (log_weights, method="systematic", seed=0, n=None))]
-fn pf_resample<'py>(py: Python<'py>, log_weights: &Bound<'py, PyAny>, method: &str, seed: u64, n: Option<usize>) -> PyResult<Bound<'py, PyArray1<i64>>> {
+fn pf_resample<'py>(
+    py: Python<'py>,
+    log_weights: &Bound<'py, PyAny>,
+    method: &str,
+    seed: u64,
+    n: Option<usize>,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
     let a = f64_array(py, log_weights, "log_weights")?;
     if a.ndim() != 1 {
         return Err(shape_err("log_weights", "(N,)", a.shape()));
