@@ -14,6 +14,10 @@
 //! - **Straight-line limit**: the arc is evaluated as
 //!   `x' = x + v^ dt sinc(phi/2) cos(th + phi/2)`, `y' = y + v^ dt sinc(phi/2) sin(th + phi/2)`
 //!   with `phi = w^ dt` — the same formula, with no division by `w^`, exact for `w^ -> 0`.
+//! - **Sampling**: particle `i` draws from its own stream seeded by `(seed, i)`
+//!   ([`crate::noise::particle_state`]); normal errors are drawn 8 particles at a time
+//!   (Box–Muller on the 8 streams side by side, [`crate::lanes::LaneRng`]), triangular ones
+//!   per particle. Results depend on `(seed, i)` only, not on `n`, chunking or threads.
 //! - **Angle wrapping**: sampled headings are wrapped into `[-pi, pi)`; the density wraps
 //!   heading differences, so it does not depend on the 2 pi representative.
 //! - **Backward driving** (`v < 0`) is the same arc driven in reverse; the density's
@@ -216,6 +220,13 @@ impl VelocityModel {
         use crate::lanes::{sin_cos, F64x8, LANES};
         let a = self.alphas;
         let param = self.param;
+        let shared_th = match x {
+            Rows::Shared(r) => {
+                let (s0, c0) = crate::fastmath::sin_cos(r[2]);
+                Some((F64x8::splat(s0), F64x8::splat(c0)))
+            }
+            Rows::PerParticle(_) => None,
+        };
         let shared_sd = match u {
             Rows::Shared(r) => {
                 let v = self.variances(r[0], r[1]);
@@ -256,7 +267,7 @@ impl VelocityModel {
             let dtv = F64x8::splat(dt);
             let phi = wh * dtv;
             let half = phi * F64x8::splat(0.5);
-            let (sh, _) = sin_cos(half);
+            let (sh, ch) = sin_cos(half);
             let sc = F64x8(std::array::from_fn(|l| {
                 let h = half.0[l];
                 if h.abs() < 1e-4 {
@@ -267,7 +278,11 @@ impl VelocityModel {
                 }
             }));
             let m = vh * dtv * sc;
-            let (s, c) = sin_cos(x2 + half);
+            // sin/cos(th + phi/2) by the addition formulas when th is shared.
+            let (s, c) = match shared_th {
+                Some((s0, c0)) => (s0 * ch + c0 * sh, c0 * ch - s0 * sh),
+                None => sin_cos(x2 + half),
+            };
             let ox = x0 + m * c;
             let oy = x1 + m * s;
             let th = x2 + phi + gh * dtv;
