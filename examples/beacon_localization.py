@@ -73,7 +73,10 @@ def run(particles: int = 2000, steps: int = 200, seed: int = 0,
     x_true = np.array([3.0, 0.5, 0.0])
     x0_cov = np.diag([0.5, 0.5, 0.2]) ** 2
     pf = ParticleFilter(model, rng.multivariate_normal(x_true, x0_cov, size=particles),
-                        noise=Disturbance(Q), seed=seed)
+                        noise=Disturbance(Q), seed=seed,
+                        # Five beacons make a sharp likelihood: warn (DegeneracyWarning)
+                        # only when fewer than 0.5% of the particles carry the weight.
+                        ess_warn=0.005)
     xe, Pe = x_true + rng.multivariate_normal(np.zeros(3), x0_cov), x0_cov.copy()
     truth, est_pf, est_ekf, resamples = [x_true], [pf.estimate()[0]], [xe], 0
     for _ in range(steps):
@@ -107,7 +110,7 @@ def run(particles: int = 2000, steps: int = 200, seed: int = 0,
         a0.set_aspect("equal")
         a0.set_xlabel("x (m)")
         a0.set_ylabel("y (m)")
-        a0.legend(loc="upper right", fontsize=8)
+        a0.legend(loc="center", fontsize=8)
         a0.set_title("unicycle among range-bearing beacons")
         t = np.arange(len(T)) * dt
         a1.plot(t, err_pf, "C0", label="particle filter")
