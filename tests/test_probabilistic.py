@@ -7,7 +7,7 @@ import pytest
 scipy_stats = pytest.importorskip("scipy.stats")
 
 from motioncore.linear import LinearSystem  # noqa: E402
-from motioncore.models import DiffDrive, Pendulum, Unicycle  # noqa: E402
+from motioncore.models import DiffDrive, Mecanum, Omni3, Pendulum, Unicycle  # noqa: E402
 from motioncore.noise import Additive, Disturbance  # noqa: E402
 from motioncore.probabilistic import OdometryModel, VelocityModel  # noqa: E402
 
@@ -78,8 +78,23 @@ def test_disturbance_density_change_of_variables_and_not_implemented():
         Unicycle().log_density(np.zeros(3), np.zeros(3), [1, 0], 0.1, Disturbance(np.eye(2)))
     with pytest.raises(NotImplementedError, match="^pendulum: .*velocity row"):
         Pendulum().log_density(np.zeros(2), np.zeros(2), [0], 0.1, Disturbance(np.eye(1)))
+    with pytest.raises(NotImplementedError, match="^mecanum: .*integrated out"):
+        Mecanum().log_density(np.zeros(3), np.zeros(3), np.zeros(4), 0.1, Disturbance(np.eye(4)))
     with pytest.raises(TypeError, match="noise"):
         Unicycle().log_density(np.zeros(3), np.zeros(3), [1, 0], 0.1, np.eye(3))
+
+
+def test_disturbance_density_omni3_is_the_linearized_gaussian():
+    # With Euler the omni robot's step is linear in its wheel-speed disturbances:
+    # x_t = F(x, u, 0) + F_e e, so x_t ~ N(F(x, u, 0), F_e Q F_e^T) exactly.
+    m = Omni3()
+    rng = np.random.default_rng(4)
+    x, u, dt = np.array([0.2, -0.1, 0.7]), np.array([3.0, -2.0, 1.0]), 0.1
+    Q = np.diag([0.5, 0.3, 0.4])
+    _, _, Fe = m.jacobians(x, u, dt)
+    xn = m.step(x, u, dt) + rng.normal(scale=0.01, size=(10, 3))
+    want = scipy_stats.multivariate_normal(m.step(x, u, dt), Fe @ Q @ Fe.T).logpdf(xn)
+    np.testing.assert_allclose(m.log_density(xn, x, u, dt, Disturbance(Q)), want, rtol=1e-9)
 
 
 # --- velocity and odometry models ---------------------------------------------------------

@@ -156,9 +156,10 @@ class MotionModel(_core.Model):
         - ``Additive(R)``: ``ln N(x_next - F(x, u, 0); 0, R)`` (Cholesky; a singular ``R``
           is a ``ValueError``);
         - ``Disturbance(Q)``: by the change of variables ``e -> F(x, u, e)``, supported
-          where it is invertible (``ne == nx``, e.g. a linear system with square ``G``);
-          otherwise ``NotImplementedError`` naming the model (the unicycle's 2
-          disturbances or the pendulum's torque do not spread all ``nx`` states).
+          where it is invertible (``ne == nx``: a linear system with square ``G``, the
+          omni robot); otherwise ``NotImplementedError`` naming the model (the unicycle's 2
+          disturbances or the pendulum's torque do not spread all ``nx`` states; the
+          mecanum's 4 would need one integrated out).
         """
         if isinstance(noise, _noise.Additive):
             return _core.model_log_density(self, x_next, x, u, dt, noise.cov, None)

@@ -17,8 +17,11 @@
 //! `ln p = ln N(e; 0, Q) - ln |det F_e|` (change of variables). For `ne < nx` (the
 //! unicycle's `[e_v, e_th]` drives three states; the pendulum's torque enters only the
 //! velocity row, so with explicit Euler the angle row is deterministic) the distribution
-//! of `x_t` is concentrated on a lower-dimensional set and has no density on `R^nx`:
-//! [`Error::Unsupported`] naming the model.
+//! of `x_t` is concentrated on a lower-dimensional set and has no density on `R^nx`; for
+//! `ne > nx` (the mecanum's four wheel disturbances for three states) the density exists
+//! but needs `ne - nx` dimensions integrated out, which is not implemented. Both are
+//! [`Error::Unsupported`] naming the model. Supported: e.g. the omnidirectional robot
+//! (three wheel disturbances, three states) and linear systems with a square `G`.
 
 use crate::error::{check_finite, Error, Result};
 use crate::integrate::Integrator;
@@ -217,11 +220,19 @@ pub fn log_density_disturbance<M: Model>(
                 .to_string(),
             _ => String::new(),
         };
+        let what = if ne < nx {
+            format!("x_t lies on a lower-dimensional set and has no density on R^{nx}")
+        } else {
+            format!(
+                "the map is not injective, and the density would need {} disturbance \
+                 dimension(s) integrated out, which is not implemented",
+                ne - nx
+            )
+        };
         return Err(Error::Unsupported(format!(
             "{}: the density of x_t under disturbance noise needs e -> F(x, u, e) to be \
              invertible, but the model has ne = {ne} disturbances for nx = {nx} states{why}: \
-             x_t lies on a lower-dimensional set and has no density on R^{nx}. Use additive \
-             noise (motioncore.noise.Additive) for a density",
+             {what}. Use additive noise (motioncore.noise.Additive) for a density",
             model.name()
         )));
     }
