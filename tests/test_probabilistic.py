@@ -255,3 +255,27 @@ def test_bad_input():
         m.log_density(np.zeros(3), [np.nan, 0, 0], [1, 0], 0.1)
     with pytest.raises(ValueError, match="seed"):
         m.sample(np.zeros(3), [1, 0], 0.1, seed=-1)
+
+
+def test_sampling_does_not_depend_on_the_thread_count():
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, hashlib\n"
+        "from motioncore.probabilistic import VelocityModel, OdometryModel\n"
+        "a = VelocityModel([0.1] * 6).sample([0, 0, 0.3], [1, 0.4], 0.1, n=50_000, seed=8)\n"
+        "b = VelocityModel([0.1] * 6, distribution='triangular').sample("
+        "[0, 0, 0.3], [1, 0.4], 0.1, n=50_000, seed=8)\n"
+        "c = OdometryModel([0.1] * 4).sample([0, 0, 0], [0, 0, 0], [1, 0.2, 0.1],"
+        " n=50_000, seed=8)\n"
+        "print(hashlib.sha256(np.concatenate([a, b, c]).tobytes()).hexdigest())\n"
+    )
+    out = []
+    for threads in ["1", "2", "3"]:
+        env = dict(os.environ, RAYON_NUM_THREADS=threads)
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True)
+        out.append(r.stdout.strip())
+    assert out[0] == out[1] == out[2]
