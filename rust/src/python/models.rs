@@ -62,6 +62,7 @@ macro_rules! with_model {
         }
     };
 }
+pub(super) use with_model;
 
 /// Keyword parameters of a model, with unknown keys rejected.
 struct Params<'a, 'py> {
@@ -443,8 +444,8 @@ fn ground_limits(p: &mut Params<'_, '_>) -> PyResult<(SteeringLimits, Longitudin
 /// A motion model of the catalogue (base class of the models in `motioncore.models`).
 #[pyclass(name = "Model", module = "motioncore._core", subclass, frozen)]
 pub struct PyModel {
-    model: AnyModel,
-    integrator: Integrator,
+    pub(super) model: AnyModel,
+    pub(super) integrator: Integrator,
 }
 
 /// Rows of `arr` as a batch of `len`-vectors: `Shared` when `arr` is 1-D, else one per
