@@ -140,3 +140,12 @@ def test_example_runs():
     spec.loader.exec_module(mod)
     out = mod.main(None, n=2000)
     assert np.load(out).shape == (2000, 101, 3)
+
+
+def test_progress_bar_while_tasks_run(client, capsys):
+    model = mm.Unicycle()
+    arr = md.rollout(client, model, [0, 0, 0], np.tile([1.0, 0.3], (5, 1)), 0.1, n=400,
+                     seed=1, chunk=100, progress=True)
+    err = capsys.readouterr().err
+    assert "rollout [" in err and "100.0%" in err
+    assert arr.shape == (400, 6, 3)
