@@ -37,6 +37,7 @@ pub mod crba;
 pub mod data;
 pub mod dh;
 pub mod energy;
+pub mod floating;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;

@@ -233,3 +233,33 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
     }
     Ok(b.build())
 }
+
+/// A floating-base model from URDF text: the root link becomes a free-flying base (see
+/// [`super::floating`]); every link fixed to the root is merged into the base. Error if
+/// the merged base has no mass.
+pub fn from_urdf_str_floating(text: &str) -> Result<super::floating::FloatingModel> {
+    let robot = urdf_rs::read_from_string(text)
+        .map_err(|e| Error::invalid("urdf", format!("malformed URDF: {e}")))?;
+    let tree = from_urdf_robot(&robot)?;
+    let mut base = Inertia::zero();
+    let mut base_name = String::new();
+    for f in tree.frames() {
+        if f.body.is_some() {
+            continue;
+        }
+        if base_name.is_empty() {
+            base_name = f.name.clone();
+        }
+        if let Some(l) = robot.links.iter().find(|l| l.name == f.name) {
+            let i = &l.inertial;
+            let t = &i.inertia;
+            let ic = Matrix3::new(
+                t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+            );
+            let li =
+                Inertia::from_com(i.mass.value, Vector3::zeros(), ic).transformed(&pose(&i.origin));
+            base = base.add(&li.transformed(&f.placement));
+        }
+    }
+    super::floating::FloatingModel::new(tree, base, &base_name)
+}

@@ -3,6 +3,7 @@
 //! The module is `motioncore._core`; the public Python API lives in `python/motioncore`.
 
 mod convert;
+mod floating;
 mod linear;
 mod models;
 mod multibody;
@@ -18,6 +19,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     models::register(m)?;
     multibody::register(m)?;
+    floating::register(m)?;
     noise::register(m)?;
     linear::register(m)?;
     probabilistic::register(m)?;

@@ -1,0 +1,608 @@
+//! Floating-base trees: a free-flyer root joint (Featherstone 2008, ch. 9; Pinocchio's
+//! `JointModelFreeFlyer` conventions).
+//!
+//! The tree of a [`Model`] is placed on a free rigid body, the *base* (the URDF root link
+//! with every link fixed to it merged in). Configuration and velocity are Pinocchio's:
+//!
+//! - `q = [p (3), quaternion x y z w (4), joint positions (nb)]`, `nq = nb + 7`: the pose
+//!   `world_M_base = (R(quat), p)`;
+//! - `v = [linear, angular velocity of the base, both in base coordinates, joint
+//!   velocities]`, `nv = nb + 6`; `a` and `tau` follow `v` (the 6 base entries of `tau`
+//!   are the wrench `[force; moment]` applied to the base, in base coordinates).
+//!
+//! In the tree [`Model`] the bodies whose parent is `None` hang from the base (their
+//! `origin` is in base coordinates), and the frames on `None` are frames of the base.
+//! The algorithms here are the fixed-base ones with the base as body "-1": its velocity
+//! is `v_base`, its acceleration `a_base` (minus gravity, Featherstone §5.3), and the
+//! base step of ABA solves the 6x6 articulated-inertia system (RBDA Table 9.x).
+//! The fixed-base algorithms are untouched.
+
+use super::data::Data;
+use super::model::Model;
+use super::spatial::{ArtInertia, Force, Inertia, Motion, Se3};
+use crate::error::{Error, Result};
+use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3, Vector6};
+
+/// A floating-base model: the tree on a free-flying base.
+#[derive(Clone, Debug)]
+pub struct FloatingModel {
+    /// The tree, placed in the base frame.
+    pub tree: Model<f64>,
+    /// Spatial inertia of the base in its frame (root link and the links fixed to it).
+    pub base_inertia: Inertia<f64>,
+    /// Name of the base link.
+    pub base_name: String,
+}
+
+/// Read a quaternion `x y z w` (normalized; error on a zero or non-finite norm).
+pub fn quat_of(name: &str, q: &[f64]) -> Result<UnitQuaternion<f64>> {
+    let qq = Quaternion::new(q[3], q[0], q[1], q[2]);
+    let n = qq.norm();
+    if !n.is_finite() || n < 1e-12 {
+        return Err(Error::invalid(
+            name,
+            format!(
+                "the base quaternion q[3:7] (x y z w) must have a non-zero norm, got {:?} (norm {n})",
+                &q[..4]
+            ),
+        ));
+    }
+    Ok(UnitQuaternion::new_unchecked(qq / n))
+}
+
+#[inline]
+fn motion6(v: &[f64]) -> Motion<f64> {
+    // Pinocchio order [linear; angular] -> ours [angular; linear]
+    Motion::new(
+        Vector3::new(v[3], v[4], v[5]),
+        Vector3::new(v[0], v[1], v[2]),
+    )
+}
+
+#[inline]
+fn put_force(f: &Force<f64>, out: &mut [f64]) {
+    out[0] = f.f.x;
+    out[1] = f.f.y;
+    out[2] = f.f.z;
+    out[3] = f.n.x;
+    out[4] = f.n.y;
+    out[5] = f.n.z;
+}
+
+impl FloatingModel {
+    /// Wrap `tree` on a base of inertia `base_inertia` (error if the base is massless).
+    pub fn new(tree: Model<f64>, base_inertia: Inertia<f64>, base_name: &str) -> Result<Self> {
+        if base_inertia.mass.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Err(Error::invalid(
+                format!("link {base_name:?}"),
+                format!(
+                    "a floating base needs a root link with inertia (mass > 0), got mass {}",
+                    base_inertia.mass
+                ),
+            ));
+        }
+        Ok(Self {
+            tree,
+            base_inertia,
+            base_name: base_name.to_string(),
+        })
+    }
+    /// Number of joints of the tree.
+    pub fn nb(&self) -> usize {
+        self.tree.nb()
+    }
+    /// `nb + 7`.
+    pub fn nq(&self) -> usize {
+        self.nb() + 7
+    }
+    /// `nb + 6`.
+    pub fn nv(&self) -> usize {
+        self.nb() + 6
+    }
+    /// Total mass (kg), base included.
+    pub fn total_mass(&self) -> f64 {
+        self.base_inertia.mass + self.tree.total_mass()
+    }
+
+    /// Length checks of `q` and the `v`-like arguments; returns the base pose.
+    pub fn check(&self, q: &[f64], vs: &[(&str, &[f64])]) -> Result<Se3<f64>> {
+        if q.len() != self.nq() {
+            return Err(Error::shape(
+                "q",
+                format!(
+                    "length {} (nq = 7 base coordinates [x y z qx qy qz qw] + {} joints)",
+                    self.nq(),
+                    self.nb()
+                ),
+                format!("length {}", q.len()),
+            ));
+        }
+        for (name, v) in vs {
+            if v.len() != self.nv() {
+                return Err(Error::shape(
+                    *name,
+                    format!(
+                        "length {} (nv = 6 base velocities [v; w] + {} joints)",
+                        self.nv(),
+                        self.nb()
+                    ),
+                    format!("length {}", v.len()),
+                ));
+            }
+        }
+        let r = quat_of("q", &q[3..7])?;
+        Ok(Se3::new(
+            r.to_rotation_matrix().into_inner(),
+            Vector3::new(q[0], q[1], q[2]),
+        ))
+    }
+
+    /// Inverse dynamics: `tau` (nv) for `(q, v, a)`, optional external forces (one per
+    /// body, base first then `tree` bodies, body coordinates, `[n; f]`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn rnea(
+        &self,
+        data: &mut Data<f64>,
+        q: &[f64],
+        v: &[f64],
+        a: &[f64],
+        f_ext: Option<&[Force<f64>]>,
+        gravity: bool,
+        tau: &mut [f64],
+    ) -> Result<()> {
+        let base = self.check(q, &[("v", v), ("a", a), ("tau", tau)])?;
+        if let Some(fe) = f_ext {
+            if fe.len() != self.nb() + 1 {
+                return Err(Error::shape(
+                    "f_ext",
+                    format!("{} bodies (base first)", self.nb() + 1),
+                    format!("{}", fe.len()),
+                ));
+            }
+        }
+        let m = &self.tree;
+        let g = if gravity { m.gravity } else { Vector3::zeros() };
+        let gb = base.rot.tr_mul(&g);
+        let vb = motion6(&v[..6]);
+        let mut ab = motion6(&a[..6]);
+        ab.v -= gb;
+        let ib = &self.base_inertia;
+        let mut fb = ib.mul_motion(&ab) + vb.cross_force(&ib.mul_motion(&vb));
+        if let Some(fe) = f_ext {
+            fb -= fe[0];
+        }
+        let (qj, vj_, aj) = (&q[7..], &v[6..], &a[6..]);
+        for i in 0..m.nb() {
+            let x = m.joint_placement(i, qj[i]);
+            data.li_m_i[i] = x;
+            let s = m.motion_subspace(i);
+            let vj = s.scale(vj_[i]);
+            let (vp, ap) = match m.parent[i] {
+                Some(p) => (data.v[p], data.a[p]),
+                None => (vb, ab),
+            };
+            let vi = x.act_inv_motion(&vp) + vj;
+            let ai = x.act_inv_motion(&ap) + s.scale(aj[i]) + vi.cross_motion(&vj);
+            let inertia = &m.inertia[i];
+            let mut f = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
+            if let Some(fe) = f_ext {
+                f -= fe[i + 1];
+            }
+            data.v[i] = vi;
+            data.a[i] = ai;
+            data.f[i] = f;
+        }
+        for i in (0..m.nb()).rev() {
+            tau[6 + i] = m.project(i, &data.f[i]);
+            let fp = data.li_m_i[i].act_force(&data.f[i]);
+            match m.parent[i] {
+                Some(p) => data.f[p] += fp,
+                None => fb += fp,
+            }
+        }
+        put_force(&fb, &mut tau[..6]);
+        Ok(())
+    }
+
+    /// The mass matrix `M(q)` (nv x nv, row-major, base rows/columns first).
+    pub fn crba(&self, data: &mut Data<f64>, q: &[f64], out: &mut [f64]) -> Result<()> {
+        self.check(q, &[])?;
+        let nv = self.nv();
+        if out.len() != nv * nv {
+            return Err(Error::shape(
+                "M",
+                format!("length {}", nv * nv),
+                format!("length {}", out.len()),
+            ));
+        }
+        let m = &self.tree;
+        let qj = &q[7..];
+        for i in 0..m.nb() {
+            data.li_m_i[i] = m.joint_placement(i, qj[i]);
+            data.ycrb[i] = m.inertia[i];
+        }
+        out.iter_mut().for_each(|x| *x = 0.0);
+        let mut yb = self.base_inertia;
+        let mut col = [0.0; 6];
+        for i in (0..m.nb()).rev() {
+            let ii = 6 + i;
+            let mut f = data.ycrb[i].mul_motion(m.motion_subspace(i));
+            out[ii * nv + ii] = m.project(i, &f);
+            let mut j = i;
+            loop {
+                f = data.li_m_i[j].act_force(&f);
+                match m.parent[j] {
+                    Some(p) => {
+                        j = p;
+                        let mij = m.project(j, &f);
+                        out[ii * nv + 6 + j] = mij;
+                        out[(6 + j) * nv + ii] = mij;
+                    }
+                    None => {
+                        put_force(&f, &mut col);
+                        for r in 0..6 {
+                            out[r * nv + ii] = col[r];
+                            out[ii * nv + r] = col[r];
+                        }
+                        break;
+                    }
+                }
+            }
+            let y = data.ycrb[i].transformed(&data.li_m_i[i]);
+            match m.parent[i] {
+                Some(p) => data.ycrb[p] = data.ycrb[p].add(&y),
+                None => yb = yb.add(&y),
+            }
+        }
+        // base block: [lin; ang] order of the composite inertia
+        let mb = yb.to_matrix();
+        for r in 0..6 {
+            for c in 0..6 {
+                out[r * nv + c] = mb[((r + 3) % 6, (c + 3) % 6)];
+            }
+        }
+        Ok(())
+    }
+
+    /// Forward dynamics (ABA with a floating base): `a` (nv) under `tau` at `(q, v)`.
+    pub fn aba(
+        &self,
+        data: &mut Data<f64>,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        f_ext: Option<&[Force<f64>]>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let base = self.check(q, &[("v", v), ("tau", tau), ("out", out)])?;
+        if let Some(fe) = f_ext {
+            if fe.len() != self.nb() + 1 {
+                return Err(Error::shape(
+                    "f_ext",
+                    format!("{} bodies (base first)", self.nb() + 1),
+                    format!("{}", fe.len()),
+                ));
+            }
+        }
+        let m = &self.tree;
+        let (qj, vj_, tj) = (&q[7..], &v[6..], &tau[6..]);
+        let vb = motion6(&v[..6]);
+        let ib = &self.base_inertia;
+        let mut iab = ArtInertia::from_rigid(ib);
+        let mut pab = vb.cross_force(&ib.mul_motion(&vb));
+        if let Some(fe) = f_ext {
+            pab -= fe[0];
+        }
+        for i in 0..m.nb() {
+            let x = m.joint_placement(i, qj[i]);
+            data.li_m_i[i] = x;
+            let vj = m.motion_subspace(i).scale(vj_[i]);
+            let vp = match m.parent[i] {
+                Some(p) => data.v[p],
+                None => vb,
+            };
+            let vi = x.act_inv_motion(&vp) + vj;
+            let inertia = &m.inertia[i];
+            let mut pa = vi.cross_force(&inertia.mul_motion(&vi));
+            if let Some(fe) = f_ext {
+                pa -= fe[i + 1];
+            }
+            data.v[i] = vi;
+            data.c[i] = vi.cross_motion(&vj);
+            data.ia[i] = ArtInertia::from_rigid(inertia);
+            data.pa[i] = pa;
+        }
+        for i in (0..m.nb()).rev() {
+            let s = m.motion_subspace(i);
+            let u = data.ia[i].mul_motion(s);
+            let d = m.project(i, &u);
+            if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                return Err(Error::Singular(format!(
+                    "joint {:?}: articulated inertia about the joint axis is {d} (a massless subtree?)",
+                    m.joint_names[i]
+                )));
+            }
+            let dinv = 1.0 / d;
+            let uu = tj[i] - m.project(i, &data.pa[i]);
+            data.u[i] = u;
+            data.dinv[i] = dinv;
+            data.uu[i] = uu;
+            let ia = data.ia[i].sub_rank1(&u, dinv);
+            let pa = data.pa[i] + ia.mul_motion(&data.c[i]) + u.scale(uu * dinv);
+            let x = &data.li_m_i[i];
+            let iap = ia.transformed(x);
+            let pap = x.act_force(&pa);
+            match m.parent[i] {
+                Some(p) => {
+                    data.ia[p].add_assign(&iap);
+                    data.pa[p] += pap;
+                }
+                None => {
+                    iab.add_assign(&iap);
+                    pab += pap;
+                }
+            }
+        }
+        // base step: I^A a' = tau_b - p^A, a' = a_base - g (base coordinates)
+        let taub = Force::new(
+            Vector3::new(tau[3], tau[4], tau[5]),
+            Vector3::new(tau[0], tau[1], tau[2]),
+        );
+        let rhs = (taub - pab).to_vector();
+        let chol = iab.to_matrix().cholesky().ok_or_else(|| {
+            Error::Singular("the articulated inertia of the base is not positive definite".into())
+        })?;
+        let ap = Motion::from_vector(&chol.solve(&rhs));
+        let gb = base.rot.tr_mul(&m.gravity);
+        for i in 0..m.nb() {
+            let x = &data.li_m_i[i];
+            let app = match m.parent[i] {
+                Some(p) => x.act_inv_motion(&data.a[p]) + data.c[i],
+                None => x.act_inv_motion(&ap) + data.c[i],
+            };
+            let u = &data.u[i];
+            let qddi = (data.uu[i] - (u.n.dot(&app.w) + u.f.dot(&app.v))) * data.dinv[i];
+            out[6 + i] = qddi;
+            data.a[i] = app + m.motion_subspace(i).scale(qddi);
+        }
+        let lin = ap.v + gb;
+        out[..3].copy_from_slice(lin.as_slice());
+        out[3..6].copy_from_slice(ap.w.as_slice());
+        Ok(())
+    }
+
+    /// Body poses `world_M_i` into `data.o_m_i`; returns the base pose.
+    pub fn body_poses(&self, data: &mut Data<f64>, q: &[f64]) -> Result<Se3<f64>> {
+        let base = self.check(q, &[])?;
+        let m = &self.tree;
+        for i in 0..m.nb() {
+            let x = m.joint_placement(i, q[7 + i]);
+            data.li_m_i[i] = x;
+            data.o_m_i[i] = match m.parent[i] {
+                Some(p) => data.o_m_i[p].mul(&x),
+                None => base.mul(&x),
+            };
+        }
+        Ok(base)
+    }
+
+    /// World poses of every frame as row-major 4x4 matrices (`n_frames * 16` values).
+    pub fn frame_poses(&self, data: &mut Data<f64>, q: &[f64], out: &mut [f64]) -> Result<()> {
+        let nf = self.tree.frames.len();
+        if out.len() != 16 * nf {
+            return Err(Error::shape(
+                "out",
+                format!("{} values", 16 * nf),
+                format!("{}", out.len()),
+            ));
+        }
+        let base = self.body_poses(data, q)?;
+        for (k, f) in self.tree.frames.iter().enumerate() {
+            let x = match f.body {
+                Some(b) => data.o_m_i[b].mul(&f.placement),
+                None => base.mul(&f.placement),
+            };
+            x.write_homogeneous(&mut out[16 * k..16 * k + 16]);
+        }
+        Ok(())
+    }
+
+    /// Kinetic energy (J).
+    pub fn kinetic_energy(&self, data: &mut Data<f64>, q: &[f64], v: &[f64]) -> Result<f64> {
+        self.check(q, &[("v", v)])?;
+        let m = &self.tree;
+        let vb = motion6(&v[..6]);
+        let mut e = vb.dot(&self.base_inertia.mul_motion(&vb));
+        for i in 0..m.nb() {
+            let x = m.joint_placement(i, q[7 + i]);
+            let vj = m.motion_subspace(i).scale(v[6 + i]);
+            let vp = match m.parent[i] {
+                Some(p) => data.v[p],
+                None => vb,
+            };
+            let vi = x.act_inv_motion(&vp) + vj;
+            data.v[i] = vi;
+            e += vi.dot(&m.inertia[i].mul_motion(&vi));
+        }
+        Ok(0.5 * e)
+    }
+
+    /// `sum m_i c_i` (world) of all bodies, base included.
+    fn mass_moment(&self, data: &mut Data<f64>, q: &[f64]) -> Result<(Se3<f64>, Vector3<f64>)> {
+        let base = self.body_poses(data, q)?;
+        let ib = &self.base_inertia;
+        let mut mc = base.rot * ib.h + base.pos * ib.mass;
+        for i in 0..self.nb() {
+            let x = &data.o_m_i[i];
+            let inertia = &self.tree.inertia[i];
+            mc += x.rot * inertia.h + x.pos * inertia.mass;
+        }
+        Ok((base, mc))
+    }
+
+    /// Potential energy `-sum m_i g . c_i` (J).
+    pub fn potential_energy(&self, data: &mut Data<f64>, q: &[f64]) -> Result<f64> {
+        let (_, mc) = self.mass_moment(data, q)?;
+        Ok(-self.tree.gravity.dot(&mc))
+    }
+
+    /// Centre of mass (world, m).
+    pub fn com(&self, data: &mut Data<f64>, q: &[f64]) -> Result<Vector3<f64>> {
+        let (_, mc) = self.mass_moment(data, q)?;
+        Ok(mc / self.total_mass())
+    }
+
+    /// The centroidal momentum matrix `A_G` (6 x nv, row-major, rows `[linear; angular]`
+    /// momentum about the centre of mass, world-aligned axes) into `out`; returns the
+    /// centre of mass. Uses `M`'s base rows (the system momentum in base coordinates).
+    pub fn ccrba(
+        &self,
+        data: &mut Data<f64>,
+        q: &[f64],
+        mbuf: &mut [f64],
+        out: &mut [f64],
+    ) -> Result<Vector3<f64>> {
+        let nv = self.nv();
+        if out.len() != 6 * nv {
+            return Err(Error::shape(
+                "out",
+                format!("{} values", 6 * nv),
+                format!("{}", out.len()),
+            ));
+        }
+        self.crba(data, q, mbuf)?;
+        let (base, mc) = self.mass_moment(data, q)?;
+        let c = mc / self.total_mass();
+        let r = base.rot;
+        let d = base.pos - c; // moment about c: n_c = n_b + (p - c) x f
+        for k in 0..nv {
+            let f = r * Vector3::new(mbuf[k], mbuf[nv + k], mbuf[2 * nv + k]);
+            let n = r * Vector3::new(mbuf[3 * nv + k], mbuf[4 * nv + k], mbuf[5 * nv + k])
+                + d.cross(&f);
+            for t in 0..3 {
+                out[t * nv + k] = f[t];
+                out[(3 + t) * nv + k] = n[t];
+            }
+        }
+        Ok(c)
+    }
+
+    /// Gravity-free base rows of RNEA turned into world coordinates: the rate of change
+    /// of the spatial momentum `[dl/dt; dk/dt]` about the centre of mass (world axes).
+    pub fn momentum_rate(
+        &self,
+        data: &mut Data<f64>,
+        q: &[f64],
+        v: &[f64],
+        a: &[f64],
+        tau: &mut [f64],
+    ) -> Result<Vector6<f64>> {
+        self.rnea(data, q, v, a, None, false, tau)?;
+        let (base, mc) = self.mass_moment(data, q)?;
+        let c = mc / self.total_mass();
+        let f = base.rot * Vector3::new(tau[0], tau[1], tau[2]);
+        let n = base.rot * Vector3::new(tau[3], tau[4], tau[5]) + (base.pos - c).cross(&f);
+        Ok(Vector6::new(f.x, f.y, f.z, n.x, n.y, n.z))
+    }
+}
+
+/// `exp` of a twist `[v; w]` (body coordinates): the relative pose `(R, p)`.
+fn exp6(v: &Vector3<f64>, w: &Vector3<f64>) -> (UnitQuaternion<f64>, Vector3<f64>) {
+    let th2 = w.norm_squared();
+    let th = th2.sqrt();
+    let (a, b) = if th < 1e-4 {
+        // (1 - cos t)/t^2, (t - sin t)/t^3 by series
+        (
+            0.5 - th2 / 24.0 + th2 * th2 / 720.0,
+            1.0 / 6.0 - th2 / 120.0 + th2 * th2 / 5040.0,
+        )
+    } else {
+        ((1.0 - th.cos()) / th2, (th - th.sin()) / (th2 * th))
+    };
+    let wx = Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
+    let vmat = Matrix3::identity() + wx * a + wx * wx * b;
+    (UnitQuaternion::from_scaled_axis(*w), vmat * v)
+}
+
+/// `log` of a relative pose: the twist `[v; w]` (body coordinates).
+fn log6(r: &UnitQuaternion<f64>, p: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let mut qq = *r.quaternion();
+    if qq.w < 0.0 {
+        qq = -qq;
+    }
+    let s = qq.imag().norm();
+    let th = 2.0 * s.atan2(qq.w);
+    let w = if s < 1e-12 {
+        qq.imag() * 2.0
+    } else {
+        qq.imag() * (th / s)
+    };
+    let th2 = th * th;
+    let wx = Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
+    let c = if th < 1e-4 {
+        1.0 / 12.0 + th2 / 720.0
+    } else {
+        (1.0 - th * th.sin() / (2.0 * (1.0 - th.cos()))) / th2
+    };
+    let vinv = Matrix3::identity() - wx * 0.5 + wx * wx * c;
+    (vinv * p, w)
+}
+
+impl FloatingModel {
+    /// `q (+) v dt`: the base moves by `exp(v_base dt)` in its own frame, the joints by
+    /// `v dt`; the quaternion stays unit.
+    pub fn integrate(&self, q: &[f64], v: &[f64], dt: f64, out: &mut [f64]) -> Result<()> {
+        let base = self.check(q, &[("v", v)])?;
+        if out.len() != self.nq() {
+            return Err(Error::shape(
+                "out",
+                format!("length {}", self.nq()),
+                format!("length {}", out.len()),
+            ));
+        }
+        let r0 = quat_of("q", &q[3..7])?;
+        let lin = Vector3::new(v[0], v[1], v[2]) * dt;
+        let ang = Vector3::new(v[3], v[4], v[5]) * dt;
+        let (dr, dp) = exp6(&lin, &ang);
+        let p = base.pos + base.rot * dp;
+        let mut r = r0 * dr;
+        // Pinocchio keeps w's sign from the product; renormalize
+        r.renormalize();
+        out[..3].copy_from_slice(p.as_slice());
+        let c = r.quaternion().coords; // x y z w
+        out[3..7].copy_from_slice(c.as_slice());
+        for i in 0..self.nb() {
+            out[7 + i] = q[7 + i] + v[6 + i] * dt;
+        }
+        Ok(())
+    }
+
+    /// `q1 (-) q0`: the velocity `v` with `integrate(q0, v, 1) = q1`.
+    pub fn difference(&self, q0: &[f64], q1: &[f64], out: &mut [f64]) -> Result<()> {
+        let b0 = self.check(q0, &[("out", out)])?;
+        if q1.len() != self.nq() {
+            return Err(Error::shape(
+                "q1",
+                format!("length {}", self.nq()),
+                format!("length {}", q1.len()),
+            ));
+        }
+        let r0 = quat_of("q0", &q0[3..7])?;
+        let r1 = quat_of("q1", &q1[3..7])?;
+        let dr = r0.inverse() * r1;
+        let dp = b0.rot.tr_mul(&(Vector3::new(q1[0], q1[1], q1[2]) - b0.pos));
+        let (v, w) = log6(&dr, &dp);
+        out[..3].copy_from_slice(v.as_slice());
+        out[3..6].copy_from_slice(w.as_slice());
+        for i in 0..self.nb() {
+            out[6 + i] = q1[7 + i] - q0[7 + i];
+        }
+        Ok(())
+    }
+}
+
+/// Spatial inertia matrix in Pinocchio's `[linear; angular]` order (tests).
+pub fn inertia_lin_ang(i: &Inertia<f64>) -> Matrix6<f64> {
+    let m = i.to_matrix();
+    Matrix6::from_fn(|r, c| m[((r + 3) % 6, (c + 3) % 6)])
+}
