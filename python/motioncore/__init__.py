@@ -2,9 +2,9 @@
 
 from motioncore import _core
 from motioncore import models as _models  # noqa: F401  (before linear, which subclasses it)
-from motioncore.dynamics import DHRow, Robot
+from motioncore.dynamics import DHRow, FloatingRobot, Robot
 from motioncore.linear import discretize
 
 __version__: str = _core.__version__
 
-__all__ = ["DHRow", "Robot", "__version__", "discretize"]
+__all__ = ["DHRow", "FloatingRobot", "Robot", "__version__", "discretize"]

@@ -39,7 +39,7 @@ from typing import Any
 
 from motioncore import _core
 
-__all__ = ["DHRow", "Robot"]
+__all__ = ["DHRow", "FloatingRobot", "Robot"]
 
 
 @dataclass(frozen=True)
@@ -118,10 +118,14 @@ class Robot(_core.Robot):
 
     @classmethod
     def from_urdf(
-        cls, path: str | os.PathLike[str], gravity: Sequence[float] | None = None
-    ) -> Robot:
+        cls, path: str | os.PathLike[str], gravity: Sequence[float] | None = None,
+        floating_base: bool = False,
+    ) -> Any:
         """Load a URDF file (meshes and visuals ignored; fixed joints merged, their link
-        frames kept). The root link is fixed to the world."""
+        frames kept). The root link is fixed to the world, or with ``floating_base=True``
+        a free-flying base: a :class:`FloatingRobot` (Pinocchio's free-flyer conventions)."""
+        if floating_base:
+            return FloatingRobot(os.fspath(path), kind="urdf", gravity=_g(gravity))
         return cls(os.fspath(path), kind="urdf", gravity=_g(gravity))
 
     @classmethod
@@ -163,3 +167,78 @@ def _g(gravity: Sequence[float] | None) -> list[float] | None:
     if len(g) != 3:
         raise ValueError(f"gravity: expected 3 values, got {len(g)}")
     return g
+
+
+def _rebuild_floating(cls: type, text: str, gravity: list[float]) -> FloatingRobot:
+    return cls(text, kind="urdf_string", gravity=gravity)
+
+
+class FloatingRobot(_core.FloatingRobot):
+    """A kinematic tree on a free-flying base (``Robot.from_urdf(path, floating_base=True)``).
+
+    Pinocchio's ``JointModelFreeFlyer`` conventions: ``q = [p (3), quaternion x y z w (4),
+    joints]`` (``nq = n_joints + 7``), ``v = [linear, angular velocity of the base in the
+    base frame, joint velocities]`` (``nv = n_joints + 6``); ``a`` and ``tau`` follow ``v``
+    (the 6 base entries of ``tau`` are the wrench ``[force; moment]`` on the base, base
+    frame; zero for an unactuated base). ``joint_names`` are the movable joints after the
+    root; ``body_names`` (rows of ``f_ext``) start with the base. Every method takes one
+    row or a batch ``(N, len)``. The base is the URDF root link with every link fixed to
+    it; it must have mass. Continuous joints keep one coordinate (Pinocchio uses cos/sin).
+    """
+
+    _text: str
+
+    def __new__(cls, source: Any, kind: str = "urdf",
+                gravity: Sequence[float] | None = None) -> FloatingRobot:
+        obj = super().__new__(cls, source, kind, gravity)
+        if kind == "urdf":
+            with open(os.fspath(source), encoding="utf-8") as f:
+                source = f.read()
+        obj._text = source
+        return obj
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild_floating, (type(self), self._text, list(self.gravity_vector)))
+
+    def neutral(self) -> Any:
+        """The neutral configuration: base at the origin, identity quaternion, joints 0."""
+        import numpy as np
+
+        q = np.zeros(self.nq)
+        q[6] = 1.0
+        return q
+
+    def random_configuration(self, rng: Any = None) -> Any:
+        """A random configuration: base position uniform in ``[-1, 1]^3``, a uniformly
+        random unit quaternion, joints uniform within their limits (``[-pi, pi]`` where a
+        limit is infinite). ``rng``: a ``numpy.random.Generator`` or a seed."""
+        import numpy as np
+
+        g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+        q = np.empty(self.nq)
+        q[:3] = g.uniform(-1.0, 1.0, 3)
+        quat = g.normal(size=4)
+        q[3:7] = quat / np.linalg.norm(quat)
+        lo = np.array(self.lower_limits, dtype=float)
+        hi = np.array(self.upper_limits, dtype=float)
+        lo = np.where(np.isfinite(lo), lo, -np.pi)
+        hi = np.where(np.isfinite(hi), hi, np.pi)
+        q[7:] = g.uniform(lo, hi)
+        return q
+
+    def centroidal_momentum(self, q: Any, v: Any) -> Any:
+        """``h_G = A_G v`` (6,): ``[linear (kg m/s); angular (kg m^2/s)]`` momentum about
+        the centre of mass, world axes (Pinocchio's ``computeCentroidalMomentum``)."""
+        import numpy as np
+
+        ag = self.centroidal_momentum_matrix(q)
+        return np.einsum("...ij,...j->...i", ag, np.asarray(v, dtype=float))
+
+    def com_velocity(self, q: Any, v: Any) -> Any:
+        """Velocity of the centre of mass (world, m/s)."""
+        return self.centroidal_momentum(q, v)[..., :3] / self.total_mass
+
+    def com_acceleration(self, q: Any, v: Any, a: Any) -> Any:
+        """Acceleration of the centre of mass (world, m/s^2) for the generalized
+        acceleration ``a``."""
+        return self.centroidal_momentum_rate(q, v, a)[..., :3] / self.total_mass

@@ -1,0 +1,326 @@
+"""Floating-base dynamics (issue 9): a free-flyer root joint with Pinocchio's conventions.
+
+Oracle: Pinocchio (test extra) with ``JointModelFreeFlyer()`` on the Solo12, ANYmal C and
+Talos (reduced) URDFs of example-robot-data; identities of the configuration manifold, of
+the centroidal momentum, and of a robot thrown in zero gravity.
+"""
+
+from __future__ import annotations
+
+import pickle
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pytest
+from motioncore import FloatingRobot, Robot
+
+TOL = 1e-9
+
+URDFS = {
+    "solo12": "solo_description/robots/solo12.urdf",
+    "anymal_c": "anymal_c_simple_description/urdf/anymal.urdf",
+    "talos_reduced": "talos_data/robots/talos_reduced.urdf",
+}
+
+
+def erd_path(sub: str) -> Path:
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
+    if not p.exists():
+        pytest.skip(f"{sub} not in example-robot-data")
+    return p
+
+
+def rel_err(a, b) -> float:
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.abs(a - b).max() / max(1.0, np.abs(b).max()))
+
+
+class Pair:
+    """Our robot and Pinocchio's model, with the index maps between the joint orders."""
+
+    def __init__(self, name: str):
+        self.pin = pin = pytest.importorskip("pinocchio")
+        path = erd_path(URDFS[name])
+        self.pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+        self.pd = self.pm.createData()
+        self.r = Robot.from_urdf(path, floating_base=True)
+        names = list(self.pm.names)[2:]
+        assert sorted(names) == sorted(self.r.joint_names)
+        perm = np.array([self.r.joint_names.index(n) for n in names])
+        self.iv = np.r_[0:6, 6 + perm]  # ours[iv] is in pin's order
+        self.iq = np.r_[0:7, 7 + perm]
+
+    def q_ours(self, qp):
+        q = np.empty_like(qp)
+        q[self.iq] = qp
+        return q
+
+    def v_ours(self, vp):
+        v = np.empty_like(vp)
+        v[self.iv] = vp
+        return v
+
+    def sample(self, seed: int):
+        rng = np.random.default_rng(seed)
+        q = self.pin.randomConfiguration(self.pm)
+        q[:3] = rng.normal(size=3)
+        v, a, tau = (rng.normal(size=self.pm.nv) for _ in range(3))
+        return q, v, a, tau
+
+
+@pytest.fixture(scope="module", params=list(URDFS))
+def pair(request):
+    return Pair(request.param)
+
+
+def test_shapes_and_names(pair):
+    r, pm = pair.r, pair.pm
+    assert isinstance(r, FloatingRobot)
+    assert (r.nq, r.nv) == (pm.nq, pm.nv) == (r.n_joints + 7, r.n_joints + 6)
+    assert len(r.body_names) == r.n_joints + 1
+    assert r.total_mass == pytest.approx(pair.pin.computeTotalMass(pm), rel=1e-12)
+
+
+def test_dynamics_against_pinocchio(pair):
+    pin, pm, pd, r = pair.pin, pair.pm, pair.pd, pair.r
+    for seed in range(3):
+        qp, vp, ap, taup = pair.sample(seed)
+        q, v, a, tau = pair.q_ours(qp), pair.v_ours(vp), pair.v_ours(ap), pair.v_ours(taup)
+        iv = pair.iv
+        assert rel_err(r.rnea(q, v, a)[iv], pin.rnea(pm, pd, qp, vp, ap)) < TOL
+        assert rel_err(r.gravity(q)[iv], pin.computeGeneralizedGravity(pm, pd, qp)) < TOL
+        assert rel_err(r.nonlinear_effects(q, v)[iv],
+                       pin.nonLinearEffects(pm, pd, qp, vp)) < TOL
+        m_pin = pin.crba(pm, pd, qp)
+        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T
+        assert rel_err(r.mass_matrix(q)[np.ix_(iv, iv)], m_pin) < TOL
+        assert rel_err(r.forward_dynamics(q, v, tau)[iv], pin.aba(pm, pd, qp, vp, taup)) < TOL
+        assert r.kinetic_energy(q, v) == pytest.approx(
+            pin.computeKineticEnergy(pm, pd, qp, vp), rel=TOL)
+        assert r.potential_energy(q) == pytest.approx(
+            pin.computePotentialEnergy(pm, pd, qp), rel=TOL, abs=1e-9)
+
+
+def test_external_forces_against_pinocchio(pair):
+    pin, pm, pd, r = pair.pin, pair.pm, pair.pd, pair.r
+    qp, vp, ap, taup = pair.sample(7)
+    q, v, a, tau = pair.q_ours(qp), pair.v_ours(vp), pair.v_ours(ap), pair.v_ours(taup)
+    rng = np.random.default_rng(3)
+    fe = rng.normal(size=(r.n_joints + 1, 6))  # ours: [n; f], base first
+    # pin: one force per joint, universe first, [f; n] in the joint frame
+    names = list(pm.names)
+    body_of_joint = {"root_joint": 0} | {n: 1 + k for k, n in enumerate(r.joint_names)}
+    fext = [pin.Force.Zero()]
+    for n in names[1:]:
+        row = fe[body_of_joint[n]]
+        fext.append(pin.Force(row[3:], row[:3]))
+    assert rel_err(r.rnea(q, v, a, f_ext=fe)[pair.iv], pin.rnea(pm, pd, qp, vp, ap, fext)) < TOL
+    assert rel_err(r.forward_dynamics(q, v, tau, f_ext=fe)[pair.iv],
+                   pin.aba(pm, pd, qp, vp, taup, fext)) < TOL
+
+
+def test_configuration_manifold_against_pinocchio(pair):
+    pin, pm, r = pair.pin, pair.pm, pair.r
+    for seed in range(3):
+        qp, vp, _, _ = pair.sample(seed)
+        q1p, _, _, _ = pair.sample(seed + 10)
+        q, v, q1 = pair.q_ours(qp), pair.v_ours(vp), pair.q_ours(q1p)
+        assert rel_err(r.integrate(q, v, 0.7)[pair.iq], pin.integrate(pm, qp, 0.7 * vp)) < TOL
+        assert rel_err(r.difference(q, q1)[pair.iv], pin.difference(pm, qp, q1p)) < TOL
+        # identity difference(q, integrate(q, v, 1)) == v, and a unit quaternion
+        qn = r.integrate(q, v, 1.0)
+        assert np.linalg.norm(qn[3:7]) == pytest.approx(1.0, abs=1e-15)
+        assert np.abs(r.difference(q, qn) - v).max() < 1e-12 * max(1, np.abs(v).max())
+    n = r.neutral()
+    assert rel_err(n[pair.iq], pin.neutral(pm)) == 0
+    qr = r.random_configuration(5)
+    assert np.linalg.norm(qr[3:7]) == pytest.approx(1.0)
+    lo, hi = np.array(r.lower_limits), np.array(r.upper_limits)
+    assert np.all((qr[7:] >= np.where(np.isfinite(lo), lo, -np.pi))
+                  & (qr[7:] <= np.where(np.isfinite(hi), hi, np.pi)))
+
+
+def test_centroidal_against_pinocchio(pair):
+    pin, pm, pd, r = pair.pin, pair.pm, pair.pd, pair.r
+    qp, vp, ap, _ = pair.sample(2)
+    q, v, a = pair.q_ours(qp), pair.v_ours(vp), pair.v_ours(ap)
+    ag = pin.ccrba(pm, pd, qp, vp)
+    assert rel_err(r.centroidal_momentum_matrix(q)[:, pair.iv], ag) < TOL
+    h = pin.computeCentroidalMomentum(pm, pd, qp, vp)
+    assert rel_err(r.centroidal_momentum(q, v), h.vector) < TOL
+    pin.centerOfMass(pm, pd, qp, vp, ap)
+    assert rel_err(r.center_of_mass(q), pd.com[0]) < TOL
+    assert rel_err(r.com_velocity(q, v), pd.vcom[0]) < TOL
+    assert rel_err(r.com_acceleration(q, v, a), pd.acom[0]) < TOL
+    dh = pin.computeCentroidalMomentumTimeVariation(pm, pd, qp, vp, ap)
+    assert rel_err(r.centroidal_momentum_rate(q, v, a), pd.dhg.vector) < TOL
+    assert dh is not None
+
+
+def test_frames_against_pinocchio(pair):
+    pin, pm, pd, r = pair.pin, pair.pm, pair.pd, pair.r
+    qp, _, _, _ = pair.sample(4)
+    pin.framesForwardKinematics(pm, pd, qp)
+    poses = r.forward_kinematics(pair.q_ours(qp))
+    checked = 0
+    for k, name in enumerate(r.frame_names):
+        if pm.existFrame(name, pin.BODY):
+            fid = pm.getFrameId(name, pin.BODY)
+            assert rel_err(poses[k], pd.oMf[fid].homogeneous) < TOL
+            checked += 1
+    assert checked >= r.n_joints
+
+
+def test_batches_match_single_rows():
+    p = Pair("solo12")
+    r = p.r
+    rng = np.random.default_rng(0)
+    n = 40
+    q = np.array([r.random_configuration(rng) for _ in range(n)])
+    v, a = rng.normal(size=(n, r.nv)), rng.normal(size=(n, r.nv))
+    tau = rng.normal(size=r.nv)  # shared row
+    for k in (0, 17, 39):
+        assert np.array_equal(r.rnea(q, v, a)[k], r.rnea(q[k], v[k], a[k]))
+        assert np.array_equal(r.forward_dynamics(q, v, tau)[k],
+                              r.forward_dynamics(q[k], v[k], tau))
+        assert np.array_equal(r.mass_matrix(q)[k], r.mass_matrix(q[k]))
+        assert np.array_equal(r.integrate(q, v, 0.1)[k], r.integrate(q[k], v[k], 0.1))
+        assert np.array_equal(r.difference(q, q[::-1])[k], r.difference(q[k], q[n - 1 - k]))
+        assert np.array_equal(r.forward_kinematics(q)[k], r.forward_kinematics(q[k]))
+        assert r.kinetic_energy(q, v)[k] == r.kinetic_energy(q[k], v[k])
+        assert r.potential_energy(q)[k] == r.potential_energy(q[k])
+        assert np.array_equal(r.centroidal_momentum_matrix(q)[k],
+                              r.centroidal_momentum_matrix(q[k]))
+
+
+def _world_momentum(r, q, v):
+    """Spatial momentum about the world origin, world axes, [linear; angular]."""
+    h = r.centroidal_momentum(q, v)
+    c = r.center_of_mass(q)
+    return np.r_[h[:3], h[3:] + np.cross(c, h[:3])]
+
+
+def _rot(q):
+    x, y, z, w = q[3:7]
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+@pytest.mark.parametrize("name", ["solo12", "talos_reduced"])
+def test_base_rows_are_momentum_rate_minus_gravity(name):
+    """The 6 base rows of rnea(q, v, a) (the wrench on the base, base frame) equal
+    d/dt of the total spatial momentum minus the gravity wrench; d/dt by central
+    differences along q(t) = q (+) (t v + t^2/2 a), v(t) = v + t a (error O(t^2))."""
+    r = Pair(name).r
+    rng = np.random.default_rng(1)
+    q = r.random_configuration(rng)
+    v, a = rng.normal(size=r.nv), rng.normal(size=r.nv)
+    eps = 1e-4
+
+    def h_at(t):
+        return _world_momentum(r, r.integrate(q, t * v + 0.5 * t * t * a, 1.0), v + t * a)
+
+    dh = (h_at(eps) - h_at(-eps)) / (2 * eps)
+    tau = r.rnea(q, v, a)
+    rot, p = _rot(q), q[:3]
+    f = rot @ tau[:3]
+    wrench = np.r_[f, rot @ tau[3:6] + np.cross(p, f)]
+    mg = r.total_mass * np.array(r.gravity_vector)
+    c = r.center_of_mass(q)
+    gravity_wrench = np.r_[mg, np.cross(c, mg)]
+    assert rel_err(wrench, dh - gravity_wrench) < 1e-6
+
+
+def test_thrown_robot_keeps_momentum():
+    """No gravity, no torques: RK4 on the manifold (stage velocities combined in the base
+    tangent space without the dexp correction, so globally second order in the base
+    rotation), 300 steps of 1 ms. The centroidal momentum is conserved and the centre of
+    mass moves on a straight line at h_lin / m: bound 1e-7 relative (measured 1.1e-8 on
+    the momentum)."""
+    r = Pair("solo12").r
+    r.gravity_vector = [0.0, 0.0, 0.0]
+    rng = np.random.default_rng(2)
+    q = r.random_configuration(rng)
+    v = rng.normal(size=r.nv)
+    zero = np.zeros(r.nv)
+    h0 = r.centroidal_momentum(q, v)
+    c0 = r.center_of_mass(q)
+    dt, steps = 1e-3, 300
+
+    def fd(q, v):
+        return r.forward_dynamics(q, v, zero)
+
+    for _ in range(steps):
+        k1v, k1a = v, fd(q, v)
+        k2v = v + 0.5 * dt * k1a
+        k2a = fd(r.integrate(q, k1v, 0.5 * dt), k2v)
+        k3v = v + 0.5 * dt * k2a
+        k3a = fd(r.integrate(q, k2v, 0.5 * dt), k3v)
+        k4v = v + dt * k3a
+        k4a = fd(r.integrate(q, k3v, dt), k4v)
+        q = r.integrate(q, (k1v + 2 * k2v + 2 * k3v + k4v) / 6, dt)
+        v = v + dt * (k1a + 2 * k2a + 2 * k3a + k4a) / 6
+    h1 = r.centroidal_momentum(q, v)
+    assert rel_err(h1, h0) < 1e-7
+    c_line = c0 + steps * dt * h0[:3] / r.total_mass
+    assert np.abs(r.center_of_mass(q) - c_line).max() < 1e-7
+
+
+def test_energies_and_mass_matrix_agree():
+    r = Pair("solo12").r
+    rng = np.random.default_rng(4)
+    q = r.random_configuration(rng)
+    v = rng.normal(size=r.nv)
+    assert r.kinetic_energy(q, v) == pytest.approx(0.5 * v @ r.mass_matrix(q) @ v, rel=1e-12)
+
+
+BAD_ROOT = """<robot name="b"><link name="root"/>
+<link name="arm"><inertial><mass value="1"/>
+<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+<joint name="j" type="revolute"><parent link="root"/><child link="arm"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"""
+
+
+def test_bad_input(tmp_path):
+    p = tmp_path / "bad.urdf"
+    p.write_text(BAD_ROOT)
+    with pytest.raises(ValueError, match="root link with inertia"):
+        Robot.from_urdf(p, floating_base=True)
+    Robot.from_urdf(p)  # fine with a fixed base
+    r = Pair("solo12").r
+    q = r.neutral()
+    v = np.zeros(r.nv)
+    q0 = q.copy()
+    q0[3:7] = 0.0
+    for f in (lambda: r.rnea(q0, v, v), lambda: r.mass_matrix(q0),
+              lambda: r.forward_dynamics(q0, v, v), lambda: r.integrate(q0, v, 1.0),
+              lambda: r.difference(q, q0)):
+        with pytest.raises(ValueError, match="non-zero norm"):
+            f()
+    with pytest.raises(ValueError, match="q"):
+        r.rnea(q[:-1], v, v)
+    with pytest.raises(ValueError, match="v"):
+        r.rnea(q, v[:-1], v)
+    with pytest.raises(ValueError, match="f_ext"):
+        r.rnea(q, v, v, f_ext=np.zeros((3, 6)))
+    qn = q.copy()
+    qn[0] = np.nan
+    with pytest.raises(ValueError):
+        r.gravity(qn)
+
+
+def test_pickle_and_fixed_base_unchanged():
+    p = Pair("solo12")
+    r2 = pickle.loads(pickle.dumps(p.r))
+    q = p.r.random_configuration(0)
+    assert np.array_equal(r2.gravity(q), p.r.gravity(q))
+    fixed = Robot.from_urdf(erd_path(URDFS["solo12"]))
+    assert fixed.nq == fixed.nv == 12
