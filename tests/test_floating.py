@@ -324,3 +324,21 @@ def test_pickle_and_fixed_base_unchanged():
     assert np.array_equal(r2.gravity(q), p.r.gravity(q))
     fixed = Robot.from_urdf(erd_path(URDFS["solo12"]))
     assert fixed.nq == fixed.nv == 12
+
+
+def test_coriolis_matrix(pair):
+    """C v = nle - g; Mdot - 2C skew (Mdot by central differences along q (+) t v);
+    against Pinocchio's computeCoriolisMatrix (the same factorization)."""
+    pin, pm, pd, r = pair.pin, pair.pm, pair.pd, pair.r
+    qp, vp, _, _ = pair.sample(6)
+    q, v = pair.q_ours(qp), pair.v_ours(vp)
+    c = r.coriolis_matrix(q, v)
+    assert rel_err(c @ v, r.nonlinear_effects(q, v) - r.gravity(q)) < TOL
+    eps = 1e-6
+    mdot = (r.mass_matrix(r.integrate(q, v, eps)) - r.mass_matrix(r.integrate(q, v, -eps))) / (
+        2 * eps)
+    s = mdot - 2 * c
+    assert np.abs(s + s.T).max() < 1e-6 * max(1.0, np.abs(mdot).max())
+    c_pin = pin.computeCoriolisMatrix(pm, pd, qp, vp)
+    assert rel_err(c[np.ix_(pair.iv, pair.iv)], c_pin) < TOL
+    assert np.array_equal(r.coriolis_matrix(np.stack([q, q]), v)[1], c)

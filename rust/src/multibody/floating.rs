@@ -606,3 +606,114 @@ pub fn inertia_lin_ang(i: &Inertia<f64>) -> Matrix6<f64> {
     let m = i.to_matrix();
     Matrix6::from_fn(|r, c| m[((r + 3) % 6, (c + 3) % 6)])
 }
+
+impl FloatingModel {
+    /// The Coriolis matrix `C(q, v)` (nv x nv, row-major) with `Mdot - 2C` skew-symmetric
+    /// and `C v = nonlinear_effects - gravity`: the factorization of
+    /// [`super::coriolis`] with the base as a 6-DoF joint (world-frame columns
+    /// `S_b = Ad(world_M_base) e_k`, `Sdot_b = v_base x S_b`).
+    pub fn coriolis(
+        &self,
+        data: &mut Data<f64>,
+        q: &[f64],
+        v: &[f64],
+        c: &mut [f64],
+    ) -> Result<()> {
+        let nv = self.nv();
+        let base = self.check(q, &[("v", v)])?;
+        if c.len() != nv * nv {
+            return Err(Error::shape(
+                "C",
+                format!("length {}", nv * nv),
+                format!("length {}", c.len()),
+            ));
+        }
+        self.body_poses(data, q)?;
+        let m = &self.tree;
+        let vb = motion6(&v[..6]);
+        let bterm = |inertia: &Inertia<f64>, o: &Se3<f64>, vl: &Motion<f64>| {
+            let vw = o.act_motion(vl);
+            let iw = inertia.transformed(o);
+            let im = iw.to_matrix();
+            let hv = iw.mul_motion(&vw);
+            let crm = vw.cross_matrix();
+            let crf = -crm.transpose();
+            (im, (crf * im + hv.cross_bar_matrix() - im * crm) * 0.5, vw)
+        };
+        let (mut icb, mut bcb, vbw) = bterm(&self.base_inertia, &base, &vb);
+        for i in 0..m.nb() {
+            let x = &data.li_m_i[i];
+            let vj = m.motion_subspace(i).scale(v[6 + i]);
+            let vp = match m.parent[i] {
+                Some(p) => data.v[p],
+                None => vb,
+            };
+            let vi = x.act_inv_motion(&vp) + vj;
+            data.v[i] = vi;
+            let o = data.o_m_i[i];
+            let (im, bm, vw) = bterm(&m.inertia[i], &o, &vi);
+            let sw = o.act_motion(m.motion_subspace(i));
+            data.s_w[i] = sw.to_vector();
+            data.sd_w[i] = vw.cross_motion(&sw).to_vector();
+            data.ic_w[i] = im;
+            data.bc_w[i] = bm;
+        }
+        for i in (0..m.nb()).rev() {
+            let (ic, bc) = (data.ic_w[i], data.bc_w[i]);
+            match m.parent[i] {
+                Some(p) => {
+                    data.ic_w[p] += ic;
+                    data.bc_w[p] += bc;
+                }
+                None => {
+                    icb += ic;
+                    bcb += bc;
+                }
+            }
+        }
+        // base columns in Pinocchio's order [linear; angular]
+        let mut sb = [Vector6::zeros(); 6];
+        let mut sdb = [Vector6::zeros(); 6];
+        for k in 0..6 {
+            let mut e = Vector3::zeros();
+            e[k % 3] = 1.0;
+            let ml = if k < 3 {
+                Motion::new(Vector3::zeros(), e)
+            } else {
+                Motion::new(e, Vector3::zeros())
+            };
+            let sw = base.act_motion(&ml);
+            sb[k] = sw.to_vector();
+            sdb[k] = vbw.cross_motion(&sw).to_vector();
+        }
+        c.iter_mut().for_each(|x| *x = 0.0);
+        for j in 0..m.nb() {
+            let jj = 6 + j;
+            let (ic, bc) = (&data.ic_w[j], &data.bc_w[j]);
+            let sj = &data.s_w[j];
+            let col = bc * sj + ic * data.sd_w[j];
+            c[jj * nv + jj] = sj.dot(&col);
+            let mut k = j;
+            while let Some(p) = m.parent[k] {
+                k = p;
+                let sk = &data.s_w[k];
+                c[(6 + k) * nv + jj] = sk.dot(&col);
+                c[jj * nv + 6 + k] = sj.dot(&(bc * sk + ic * data.sd_w[k]));
+            }
+            for r in 0..6 {
+                c[r * nv + jj] = sb[r].dot(&col);
+                c[jj * nv + r] = sj.dot(&(bc * sb[r] + ic * sdb[r]));
+            }
+        }
+        let mut colb = [Vector6::zeros(); 6];
+        for l in 0..6 {
+            colb[l] = bcb * sb[l] + icb * sdb[l];
+        }
+        for r in 0..6 {
+            for l in 0..6 {
+                c[r * nv + l] = sb[r].dot(&colb[l]);
+            }
+        }
+        Ok(())
+    }
+}

@@ -311,6 +311,22 @@ impl PyFloatingRobot {
         })
     }
 
+    /// The Coriolis matrix `C(q, v)` `(nv, nv)`, `Mdot - 2C` skew-symmetric.
+    fn coriolis_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = (self.model().nq(), self.model().nv());
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv)],
+            &[nv, nv],
+            &|m, d, s, o| m.coriolis(d, s[0], s[1], o),
+        )
+    }
+
     /// Mass matrix `(nv, nv)` (CRBA), base rows/columns first.
     fn mass_matrix<'py>(
         &self,
