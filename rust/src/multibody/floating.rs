@@ -717,3 +717,117 @@ impl FloatingModel {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::multibody::urdf::from_urdf_str_floating;
+
+    const URDF: &str = r#"<robot name="q">
+      <link name="base"><inertial><origin xyz="0.01 0.02 -0.03"/><mass value="3"/>
+        <inertia ixx="0.1" ixy="0.01" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial></link>
+      <link name="deco"><inertial><mass value="0.5"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+      <joint name="fix" type="fixed"><parent link="base"/><child link="deco"/>
+        <origin xyz="0.1 0 0" rpy="0 0.3 0"/></joint>
+      <link name="a"><inertial><origin xyz="0 0 -0.1"/><mass value="1"/>
+        <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.01"/></inertial></link>
+      <joint name="ja" type="revolute"><parent link="base"/><child link="a"/>
+        <origin xyz="0.2 0.1 0" rpy="0.1 0 0.2"/><axis xyz="0 1 0"/>
+        <limit lower="-2" upper="2" effort="5" velocity="5"/></joint>
+      <link name="b"><inertial><origin xyz="0 0 -0.1"/><mass value="0.7"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.005"/></inertial></link>
+      <joint name="jb" type="prismatic"><parent link="a"/><child link="b"/>
+        <origin xyz="0 0 -0.2"/><axis xyz="0.3 0 1"/>
+        <limit lower="-1" upper="1" effort="5" velocity="5"/></joint>
+      <link name="c"><inertial><origin xyz="0.05 0 0"/><mass value="0.4"/>
+        <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.005"/></inertial></link>
+      <joint name="jc" type="continuous"><parent link="base"/><child link="c"/>
+        <origin xyz="-0.2 0 0.05"/><axis xyz="1 0 0"/></joint>
+    </robot>"#;
+
+    fn state(m: &FloatingModel) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut q = vec![0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.8];
+        q.extend([0.4, -0.3, 1.1]);
+        let n = (q[3..7].iter().map(|x| x * x).sum::<f64>()).sqrt();
+        q[3..7].iter_mut().for_each(|x| *x /= n);
+        let v: Vec<f64> = (0..m.nv()).map(|k| 0.3 * (k as f64) - 0.7).collect();
+        let a: Vec<f64> = (0..m.nv()).map(|k| 0.5 - 0.2 * (k as f64)).collect();
+        (q, v, a)
+    }
+
+    #[test]
+    fn rnea_crba_aba_are_consistent() {
+        let m = from_urdf_str_floating(URDF).unwrap();
+        assert_eq!((m.nq(), m.nv()), (10, 9));
+        assert!((m.total_mass() - 5.6).abs() < 1e-12);
+        let mut d = Data::new(&m.tree);
+        let (q, v, a) = state(&m);
+        let nv = m.nv();
+        let (mut t, mut t0, mut mm) = (vec![0.0; nv], vec![0.0; nv], vec![0.0; nv * nv]);
+        m.rnea(&mut d, &q, &v, &a, None, true, &mut t).unwrap();
+        m.rnea(&mut d, &q, &v, &vec![0.0; nv], None, true, &mut t0)
+            .unwrap();
+        m.crba(&mut d, &q, &mut mm).unwrap();
+        for r in 0..nv {
+            let ma: f64 = (0..nv).map(|c| mm[r * nv + c] * a[c]).sum();
+            assert!((t[r] - t0[r] - ma).abs() < 1e-12, "row {r}");
+            for c in 0..nv {
+                assert!((mm[r * nv + c] - mm[c * nv + r]).abs() < 1e-14);
+            }
+        }
+        let mut acc = vec![0.0; nv];
+        m.aba(&mut d, &q, &v, &t, None, &mut acc).unwrap();
+        for k in 0..nv {
+            assert!((acc[k] - a[k]).abs() < 1e-11, "{k}: {} vs {}", acc[k], a[k]);
+        }
+        // kinetic energy is 1/2 v^T M v
+        let ke = m.kinetic_energy(&mut d, &q, &v).unwrap();
+        let vmv: f64 = (0..nv)
+            .map(|r| (0..nv).map(|c| v[r] * mm[r * nv + c] * v[c]).sum::<f64>())
+            .sum();
+        assert!((ke - 0.5 * vmv).abs() < 1e-12);
+        // C v = nle - g
+        let mut c = vec![0.0; nv * nv];
+        m.coriolis(&mut d, &q, &v, &mut c).unwrap();
+        let mut g = vec![0.0; nv];
+        let z = vec![0.0; nv];
+        m.rnea(&mut d, &q, &z, &z, None, true, &mut g).unwrap();
+        for r in 0..nv {
+            let cv: f64 = (0..nv).map(|k| c[r * nv + k] * v[k]).sum();
+            assert!((cv - (t0[r] - g[r])).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn integrate_difference_roundtrip() {
+        let m = from_urdf_str_floating(URDF).unwrap();
+        let (q, v, _) = state(&m);
+        let mut q1 = vec![0.0; m.nq()];
+        let mut dv = vec![0.0; m.nv()];
+        for dt in [1.0, 1e-7, 0.0] {
+            m.integrate(&q, &v, dt, &mut q1).unwrap();
+            m.difference(&q, &q1, &mut dv).unwrap();
+            for k in 0..m.nv() {
+                assert!((dv[k] - dt * v[k]).abs() < 1e-13, "dt {dt} k {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let m = from_urdf_str_floating(URDF).unwrap();
+        let mut d = Data::new(&m.tree);
+        let (mut q, v, a) = state(&m);
+        let mut t = vec![0.0; m.nv()];
+        assert!(m.rnea(&mut d, &q[..9], &v, &a, None, true, &mut t).is_err());
+        q[3..7].iter_mut().for_each(|x| *x = 0.0);
+        let e = m.rnea(&mut d, &q, &v, &a, None, true, &mut t).unwrap_err();
+        assert!(e.to_string().contains("non-zero norm"));
+        let massless = URDF
+            .replace(r#"<mass value="3"/>"#, r#"<mass value="0"/>"#)
+            .replace(r#"<mass value="0.5"/>"#, r#"<mass value="0"/>"#);
+        let e = from_urdf_str_floating(&massless).unwrap_err();
+        assert!(e.to_string().contains("root link with inertia"), "{e}");
+    }
+}
