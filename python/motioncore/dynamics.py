@@ -28,6 +28,17 @@ shared by every row). External forces ``f_ext`` are ``(n_bodies, 6)`` (or ``(N, 
 one ``[moment; force]`` row per moving body in the order of :attr:`Robot.body_names`,
 **expressed in that body's frame**, moment about its origin (Pinocchio's ``fext``). Results
 can be written into a preallocated ``out=`` array of the right shape.
+
+Floating base: ``Robot.from_urdf(path, floating_base=True)`` returns a :class:`FloatingRobot`
+(the URDF root link, with every link fixed to it, becomes a free-flying base) with
+Pinocchio's free-flyer conventions: ``q = [p, quaternion x y z w, joints]`` (``nq = n + 7``),
+``v = [linear, angular base velocity in the base frame, joints]`` (``nv = n + 6``), ``tau``
+with the 6 base entries first. The same algorithms (``rnea``, ``gravity``,
+``nonlinear_effects``, ``coriolis_matrix``, ``mass_matrix``, ``forward_dynamics``,
+``forward_kinematics``, energies), the configuration manifold (``integrate``,
+``difference``, ``neutral``, ``random_configuration``) and centroidal quantities
+(``total_mass``, ``center_of_mass``, ``com_velocity``, ``com_acceleration``,
+``centroidal_momentum_matrix``, ``centroidal_momentum``, ``centroidal_momentum_rate``).
 """
 
 from __future__ import annotations
