@@ -454,14 +454,9 @@ impl FloatingModel {
 
     /// The centroidal momentum matrix `A_G` (6 x nv, row-major, rows `[linear; angular]`
     /// momentum about the centre of mass, world-aligned axes) into `out`; returns the
-    /// centre of mass. Uses `M`'s base rows (the system momentum in base coordinates).
-    pub fn ccrba(
-        &self,
-        data: &mut Data<f64>,
-        q: &[f64],
-        mbuf: &mut [f64],
-        out: &mut [f64],
-    ) -> Result<Vector3<f64>> {
+    /// centre of mass. Column of joint `i`: `I^c_i S_i` carried to the base (the system
+    /// momentum per unit joint velocity); base columns: the composite inertia of the tree.
+    pub fn ccrba(&self, data: &mut Data<f64>, q: &[f64], out: &mut [f64]) -> Result<Vector3<f64>> {
         let nv = self.nv();
         if out.len() != 6 * nv {
             return Err(Error::shape(
@@ -470,21 +465,52 @@ impl FloatingModel {
                 format!("{}", out.len()),
             ));
         }
-        self.crba(data, q, mbuf)?;
-        let (base, mc) = self.mass_moment(data, q)?;
-        let c = mc / self.total_mass();
-        let r = base.rot;
-        let d = base.pos - c; // moment about c: n_c = n_b + (p - c) x f
-        for k in 0..nv {
-            let f = r * Vector3::new(mbuf[k], mbuf[nv + k], mbuf[2 * nv + k]);
-            let n = r * Vector3::new(mbuf[3 * nv + k], mbuf[4 * nv + k], mbuf[5 * nv + k])
-                + d.cross(&f);
-            for t in 0..3 {
-                out[t * nv + k] = f[t];
-                out[(3 + t) * nv + k] = n[t];
+        let base = self.check(q, &[])?;
+        let m = &self.tree;
+        // forward: base_M_i in data.o_m_i; composite inertias from the leaves
+        for i in 0..m.nb() {
+            let x = m.joint_placement(i, q[7 + i]);
+            data.li_m_i[i] = x;
+            data.o_m_i[i] = match m.parent[i] {
+                Some(p) => data.o_m_i[p].mul(&x),
+                None => x,
+            };
+            data.ycrb[i] = m.inertia[i];
+        }
+        let mut yb = self.base_inertia;
+        for i in (0..m.nb()).rev() {
+            let y = data.ycrb[i].transformed(&data.li_m_i[i]);
+            match m.parent[i] {
+                Some(p) => data.ycrb[p] = data.ycrb[p].add(&y),
+                None => yb = yb.add(&y),
             }
         }
-        Ok(c)
+        let cb = yb.h / yb.mass; // centre of mass, base coordinates
+        let r = base.rot;
+        let mut put = |k: usize, f: &Force<f64>| {
+            // about the centre of mass, world axes: R (n - c_b x f), R f
+            let fw = r * f.f;
+            let nw = r * (f.n - cb.cross(&f.f));
+            for t in 0..3 {
+                out[t * nv + k] = fw[t];
+                out[(3 + t) * nv + k] = nw[t];
+            }
+        };
+        for k in 0..6 {
+            let mut e = Vector3::zeros();
+            e[k % 3] = 1.0;
+            let ml = if k < 3 {
+                Motion::new(Vector3::zeros(), e)
+            } else {
+                Motion::new(e, Vector3::zeros())
+            };
+            put(k, &yb.mul_motion(&ml));
+        }
+        for i in 0..m.nb() {
+            let f = data.ycrb[i].mul_motion(m.motion_subspace(i));
+            put(6 + i, &data.o_m_i[i].act_force(&f));
+        }
+        Ok(base.act_point(&cb))
     }
 
     /// Gravity-free base rows of RNEA turned into world coordinates: the rate of change

@@ -455,8 +455,7 @@ impl PyFloatingRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run(py, &[("q", q, nq)], &[6, nv], &|m, d, s, o| {
-            let mut mb = vec![0.0; nv * nv];
-            m.ccrba(d, s[0], &mut mb, o).map(|_| ())
+            m.ccrba(d, s[0], o).map(|_| ())
         })
     }
 
