@@ -28,6 +28,7 @@ pub mod model;
 pub mod models;
 pub mod multibody;
 pub mod noise;
+pub mod nonholonomic;
 pub mod probabilistic;
 pub mod rollout;
 pub mod scalar;
