@@ -7,6 +7,7 @@ mod linear;
 mod models;
 mod multibody;
 mod noise;
+mod nonholonomic;
 mod probabilistic;
 
 use pyo3::prelude::*;
@@ -21,5 +22,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     noise::register(m)?;
     linear::register(m)?;
     probabilistic::register(m)?;
+    nonholonomic::register(m)?;
     Ok(())
 }

@@ -1,0 +1,433 @@
+//! Bindings of [`crate::nonholonomic`]: constraint matrices and input fields, null spaces,
+//! the holonomy test, chained-form maps, and the reduced dynamics helpers. Arrays in,
+//! arrays out (`(len,)` or `(N, len)`), errors as `ValueError`.
+
+use super::convert::{detached, f64_array, new_array, shape_err, slice_mut, to_py};
+use crate::error::{check_finite, Error, Result};
+use crate::nonholonomic::chained::{map_rows, ChainedMap};
+use crate::nonholonomic::constraints::apply_g;
+use crate::nonholonomic::reduced::{lagrange_accel, pfl_torque, pseudo_velocities, reduced_terms};
+use crate::nonholonomic::{
+    is_holonomic, null_space, Bicycle, BicycleChained, BicycleDyn, Constrained, Drive, Unicycle,
+    UnicycleChained, UnicycleDyn,
+};
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+/// A built-in kinematic system.
+#[derive(Clone, Copy)]
+enum Kin {
+    Uni(Unicycle),
+    Bike(Bicycle),
+}
+
+impl Kin {
+    fn new(kind: &str, wheelbase: f64, drive: &str) -> Result<Self> {
+        match kind {
+            "unicycle" => Ok(Kin::Uni(Unicycle)),
+            "bicycle" => Ok(Kin::Bike(Bicycle::new(
+                wheelbase,
+                Drive::from_name(drive)?,
+            )?)),
+            _ => Err(Error::invalid(
+                "kind",
+                format!("expected \"unicycle\" or \"bicycle\", got {kind:?}"),
+            )),
+        }
+    }
+    fn nk(&self) -> (usize, usize) {
+        match self {
+            Kin::Uni(_) => (3, 1),
+            Kin::Bike(_) => (4, 2),
+        }
+    }
+    fn a(&self, q: &[f64], out: &mut [f64]) {
+        match self {
+            Kin::Uni(u) => u.a(q, out),
+            Kin::Bike(b) => b.a(q, out),
+        }
+    }
+    fn g(&self, q: &[f64], out: &mut [f64]) -> Result<()> {
+        match self {
+            Kin::Uni(u) => u.g(q, out),
+            Kin::Bike(b) => b.g(q, out),
+        }
+    }
+}
+
+/// `(n_rows, batched)` of an array that is `(len,)` or `(N, len)`.
+fn rows_of(name: &str, a: &PyReadonlyArrayDyn<'_, f64>, len: usize) -> PyResult<(usize, bool)> {
+    match a.shape() {
+        [l] if *l == len => Ok((1, false)),
+        [n, l] if *l == len => Ok((*n, true)),
+        s => Err(shape_err(name, &format!("({len},) or (N, {len})"), s)),
+    }
+}
+
+fn out_array<'py>(
+    py: Python<'py>,
+    n: usize,
+    batched: bool,
+    tail: &[usize],
+) -> Bound<'py, PyArrayDyn<f64>> {
+    let mut shape = if batched { vec![n] } else { vec![] };
+    shape.extend_from_slice(tail);
+    new_array(py, &shape)
+}
+
+/// Run a row map, releasing the GIL; `inp` has `ni` per row, `out` `no` per row.
+fn run_rows<'py, F>(
+    py: Python<'py>,
+    inp: &[f64],
+    ni: usize,
+    n: usize,
+    batched: bool,
+    tail: &[usize],
+    f: F,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>>
+where
+    F: Fn(usize, &[f64], &mut [f64]) -> Result<()> + Sync + Send,
+{
+    let out = out_array(py, n, batched, tail);
+    let no: usize = tail.iter().product();
+    {
+        let o = slice_mut(&out);
+        detached(py, || {
+            check_finite("input", inp)?;
+            map_rows(inp, ni, o, no, f)
+        })?;
+    }
+    Ok(out)
+}
+
+/// `_nh_matrix(kind, wheelbase, drive, which, q)`: `A(q)` (`which = "A"`) or `G(q)`.
+#[pyfunction]
+fn _nh_matrix<'py>(
+    py: Python<'py>,
+    kind: &str,
+    wheelbase: f64,
+    drive: &str,
+    which: &str,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let sys = Kin::new(kind, wheelbase, drive).map_err(to_py)?;
+    let (n, k) = sys.nk();
+    let q = f64_array(py, q, "q")?;
+    let (rows, batched) = rows_of("q", &q, n)?;
+    let qs = q.as_slice()?;
+    match which {
+        "A" => run_rows(py, qs, n, rows, batched, &[n, k], |_, q, o| {
+            sys.a(q, o);
+            Ok(())
+        }),
+        "G" => run_rows(py, qs, n, rows, batched, &[n, n - k], |_, q, o| sys.g(q, o)),
+        _ => Err(PyValueError::new_err(format!(
+            "which: expected \"A\" or \"G\", got {which:?}"
+        ))),
+    }
+}
+
+/// `_nh_qdot(kind, wheelbase, drive, q, u)`: `G(q) u`; `q` and `u` have the same rows.
+#[pyfunction]
+fn _nh_qdot<'py>(
+    py: Python<'py>,
+    kind: &str,
+    wheelbase: f64,
+    drive: &str,
+    q: &Bound<'py, PyAny>,
+    u: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let sys = Kin::new(kind, wheelbase, drive).map_err(to_py)?;
+    let (n, k) = sys.nk();
+    let m = n - k;
+    let (q, u) = (f64_array(py, q, "q")?, f64_array(py, u, "u")?);
+    let (rows, batched) = rows_of("q", &q, n)?;
+    let (ru, bu) = rows_of("u", &u, m)?;
+    if (ru, bu) != (rows, batched) {
+        return Err(PyValueError::new_err(format!(
+            "u: expected shape {} to match q, got {}",
+            if batched {
+                format!("({rows}, {m})")
+            } else {
+                format!("({m},)")
+            },
+            super::convert::shape_str(u.shape())
+        )));
+    }
+    let (qs, us) = (q.as_slice()?, u.as_slice()?);
+    check_finite("u", us).map_err(to_py)?;
+    run_rows(py, qs, n, rows, batched, &[n], |r, q, o| {
+        let mut g = [0.0; 8];
+        sys.g(q, &mut g[..n * m])?;
+        apply_g(&g[..n * m], &us[r * m..(r + 1) * m], o);
+        Ok(())
+    })
+}
+
+/// `_nh_null_space(A, tol)`: `(basis, rank, tol, singular_values)` for an `(n, k)` `A`.
+#[pyfunction]
+#[pyo3(signature = (a, tol=None))]
+fn _nh_null_space<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    tol: Option<f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let a = f64_array(py, a, "A")?;
+    let (n, k) = match a.shape() {
+        [n, k] => (*n, *k),
+        [n] => (*n, 1),
+        s => return Err(shape_err("A", "(n, k)", s)),
+    };
+    let ns = null_space(a.as_slice()?, n, k, tol).map_err(to_py)?;
+    let basis = new_array(py, &[n, ns.dim]);
+    slice_mut(&basis).copy_from_slice(&ns.basis);
+    (basis, ns.rank, ns.tol, ns.singular_values).into_pyobject(py)
+}
+
+/// `_nh_is_holonomic(fields, q, m, rtol)`: `(holonomic, rank, m, n, singular_values)`;
+/// `fields(q)` returns `G(q)` as an `(n, m)` array.
+#[pyfunction]
+#[pyo3(signature = (fields, q, m, rtol=None))]
+fn _nh_is_holonomic<'py>(
+    py: Python<'py>,
+    fields: &Bound<'py, PyAny>,
+    q: Vec<f64>,
+    m: usize,
+    rtol: Option<f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let cell: std::cell::RefCell<Option<PyErr>> = std::cell::RefCell::new(None);
+    let f = |x: &[f64]| -> Result<Vec<f64>> {
+        let call = || -> PyResult<Vec<f64>> {
+            let arr = numpy::PyArray1::from_slice(py, x);
+            let r = fields.call1((arr,))?;
+            let g = f64_array(py, &r, "G(q)")?;
+            Ok(g.as_slice()?.to_vec())
+        };
+        call().map_err(|e| {
+            let msg = e.to_string();
+            *cell.borrow_mut() = Some(e);
+            Error::invalid("fields", msg)
+        })
+    };
+    match is_holonomic(&f, &q, m, rtol) {
+        Ok(h) => (h.holonomic, h.rank, h.m, h.n, h.singular_values).into_pyobject(py),
+        Err(e) => Err(cell.borrow_mut().take().unwrap_or_else(|| to_py(e))),
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Chain {
+    Uni(UnicycleChained),
+    Bike(BicycleChained),
+}
+
+macro_rules! with_chain {
+    ($c:expr, $m:ident => $body:expr) => {
+        match $c {
+            Chain::Uni($m) => $body,
+            Chain::Bike($m) => $body,
+        }
+    };
+}
+
+/// `_nh_chained(kind, wheelbase, op, a, b)`: `op` one of `to`, `from` (`a` only),
+/// `inputs_to` (`a = q`, `b = u`), `inputs_from` (`a = z`, `b = v`).
+#[pyfunction]
+#[pyo3(signature = (kind, wheelbase, op, a, b=None))]
+fn _nh_chained<'py>(
+    py: Python<'py>,
+    kind: &str,
+    wheelbase: f64,
+    op: &str,
+    a: &Bound<'py, PyAny>,
+    b: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let ch = match kind {
+        "unicycle" => Chain::Uni(UnicycleChained),
+        "bicycle" => Chain::Bike(BicycleChained::new(wheelbase).map_err(to_py)?),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "kind: expected \"unicycle\" or \"bicycle\", got {kind:?}"
+            )))
+        }
+    };
+    let n = match ch {
+        Chain::Uni(_) => 3,
+        Chain::Bike(_) => 4,
+    };
+    let (an, bn) = match op {
+        "to" => ("q", None),
+        "from" => ("z", None),
+        "inputs_to" => ("q", Some("u")),
+        "inputs_from" => ("z", Some("v")),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "op: unknown chained-form operation {op:?}"
+            )))
+        }
+    };
+    let a = f64_array(py, a, an)?;
+    let (rows, batched) = rows_of(an, &a, n)?;
+    let s = a.as_slice()?;
+    match (bn, b) {
+        (None, _) => run_rows(
+            py,
+            s,
+            n,
+            rows,
+            batched,
+            &[n],
+            move |_, x, o| with_chain!(ch, c => if op == "to" { c.to_chained(x, o) } else { c.from_chained(x, o) }),
+        ),
+        (Some(bn), Some(b)) => {
+            let b = f64_array(py, b, bn)?;
+            let (rb, bb) = rows_of(bn, &b, 2)?;
+            if (rb, bb) != (rows, batched) {
+                return Err(PyValueError::new_err(format!(
+                    "{bn}: expected shape {} to match {an}, got {}",
+                    if batched {
+                        format!("({rows}, 2)")
+                    } else {
+                        "(2,)".to_string()
+                    },
+                    super::convert::shape_str(b.shape())
+                )));
+            }
+            let bs = b.as_slice()?;
+            check_finite(bn, bs).map_err(to_py)?;
+            let to = op == "inputs_to";
+            run_rows(py, s, n, rows, batched, &[2], move |r, x, o| {
+                let w = &bs[2 * r..2 * r + 2];
+                with_chain!(ch, c => if to { c.inputs_to_chained(x, w, o) } else { c.inputs_from_chained(x, w, o) })
+            })
+        }
+        (Some(bn), None) => Err(PyValueError::new_err(format!("{bn}: required for {op:?}"))),
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Dyn {
+    Uni(UnicycleDyn),
+    Bike(BicycleDyn),
+}
+
+fn dyn_of(kind: &str, p: &[f64]) -> Result<Dyn> {
+    match (kind, p) {
+        ("unicycle", [m, i]) => Ok(Dyn::Uni(UnicycleDyn::new(*m, *i)?)),
+        ("bicycle", [l, m, i, j]) => Ok(Dyn::Bike(BicycleDyn::new(*l, *m, *i, *j)?)),
+        _ => Err(Error::invalid(
+            "kind",
+            format!("expected \"unicycle\" [mass, inertia] or \"bicycle\" [wheelbase, mass, inertia, steer_inertia], got {kind:?} with {} parameters", p.len()),
+        )),
+    }
+}
+
+fn vec_out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArrayDyn<f64>> {
+    let a = new_array(py, &[v.len()]);
+    slice_mut(&a).copy_from_slice(v);
+    a
+}
+
+fn mat_out<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
+    let a = new_array(py, &[m.nrows(), m.ncols()]);
+    let s = slice_mut(&a);
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            s[i * m.ncols() + j] = m[(i, j)];
+        }
+    }
+    a
+}
+
+fn terms<'py, S: Constrained>(
+    py: Python<'py>,
+    s: &S,
+    op: &str,
+    x: &[f64],
+    y: &[f64],
+) -> PyResult<Bound<'py, PyAny>> {
+    let (n, m) = (s.n(), s.m());
+    let need = |name: &str, v: &[f64], l: usize| -> PyResult<()> {
+        if v.len() != l {
+            return Err(PyValueError::new_err(format!(
+                "{name}: expected length {l}, got length {}",
+                v.len()
+            )));
+        }
+        check_finite(name, v).map_err(to_py)
+    };
+    match op {
+        "terms" => {
+            need("q", x, n)?;
+            need("v", y, m)?;
+            s.check_q(x).map_err(to_py)?;
+            let (mm, mv, gts) = reduced_terms(s, x, y);
+            let mats = (
+                mat_out(py, &mm),
+                vec_out(py, mv.as_slice()),
+                mat_out(py, &gts),
+                mat_out(py, &s.b(x)),
+                mat_out(py, &s.s(x)),
+                mat_out(py, &s.g(x)),
+                mat_out(py, &s.a(x)),
+            );
+            Ok(mats.into_pyobject(py)?.into_any())
+        }
+        "pseudo" => Ok(vec_out(py, &pseudo_velocities(s, x, y).map_err(to_py)?).into_any()),
+        "lagrange" => {
+            need("x", x, 2 * n)?;
+            need("tau", y, m)?;
+            let (qdd, lam) = lagrange_accel(s, &x[..n], &x[n..], y).ok_or_else(|| {
+                PyValueError::new_err("singular: the constrained system's KKT matrix is singular")
+            })?;
+            Ok((vec_out(py, qdd.as_slice()), vec_out(py, lam.as_slice()))
+                .into_pyobject(py)?
+                .into_any())
+        }
+        _ => Err(PyValueError::new_err(format!(
+            "op: unknown reduced-dynamics operation {op:?}"
+        ))),
+    }
+}
+
+/// `_nh_reduced(kind, params, op, x, y, a=None)`: `op = "terms"` (`x = q`, `y = v`):
+/// `(M, m, G^T S, B, S, G, A)`; `"pfl"` (`q, v, a`): `tau`; `"pseudo"` (`q, qdot`): `v`;
+/// `"lagrange"` (`x = [q, qdot]`, `y = tau`): `(qddot, lambda)`.
+#[pyfunction]
+#[pyo3(signature = (kind, params, op, x, y, a=None))]
+fn _nh_reduced<'py>(
+    py: Python<'py>,
+    kind: &str,
+    params: Vec<f64>,
+    op: &str,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    a: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let d = dyn_of(kind, &params).map_err(to_py)?;
+    if op == "pfl" {
+        let a = a.ok_or_else(|| PyValueError::new_err("a: required for \"pfl\""))?;
+        let tau = match d {
+            Dyn::Uni(s) => pfl_torque(&s, &x, &y, &a),
+            Dyn::Bike(s) => pfl_torque(&s, &x, &y, &a),
+        }
+        .map_err(to_py)?;
+        return Ok(vec_out(py, &tau).into_any());
+    }
+    match d {
+        Dyn::Uni(s) => terms(py, &s, op, &x, &y),
+        Dyn::Bike(s) => terms(py, &s, op, &x, &y),
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_nh_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_qdot, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_null_space, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_is_holonomic, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_chained, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_reduced, m)?)?;
+    Ok(())
+}
