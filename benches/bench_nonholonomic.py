@@ -1,0 +1,83 @@
+"""Chained-form maps and G(q) on 1,000,000 configurations: motioncore vs numpy (vectorized).
+
+    python benches/bench_nonholonomic.py [N]
+
+Prints the best of 5 runs of each, and the ratio (numpy time / motioncore time).
+"""
+
+import sys
+import time
+
+import numpy as np
+from motioncore import nonholonomic as nh
+
+N = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
+L = 2.5
+rng = np.random.default_rng(0)
+q4 = np.column_stack([rng.uniform(-5, 5, N), rng.uniform(-5, 5, N), rng.uniform(-1.4, 1.4, N),
+                      rng.uniform(-1.2, 1.2, N)])
+q3 = np.ascontiguousarray(q4[:, :3])
+u = rng.normal(size=(N, 2))
+
+
+def np_uni_to(q):
+    s, c = np.sin(q[:, 2]), np.cos(q[:, 2])
+    return np.column_stack([q[:, 2], q[:, 0] * c + q[:, 1] * s, q[:, 0] * s - q[:, 1] * c])
+
+
+def np_bike_to(q):
+    c = np.cos(q[:, 2])
+    if np.any(np.abs(c) < 1e-9) or np.any(np.abs(np.cos(q[:, 3])) < 1e-9):
+        raise ValueError("singular")
+    return np.column_stack([q[:, 0], np.tan(q[:, 3]) / (L * c**3), np.tan(q[:, 2]), q[:, 1]])
+
+
+def np_bike_from(z):
+    th = np.arctan(z[:, 2])
+    c = 1 / np.sqrt(1 + z[:, 2] ** 2)
+    return np.column_stack([z[:, 0], z[:, 3], th, np.arctan(z[:, 1] * L * c**3)])
+
+
+def np_bike_inputs_from(z, v):
+    th = np.arctan(z[:, 2])
+    c = 1 / np.sqrt(1 + z[:, 2] ** 2)
+    phi = np.arctan(z[:, 1] * L * c**3)
+    s, sf, cf = np.sin(th), np.sin(phi), np.cos(phi)
+    return np.column_stack([v[:, 0] / c, -3 / L * v[:, 0] * s / c**2 * sf**2
+                            + L * v[:, 1] * c**3 * cf**2])
+
+
+def np_bike_g(q):
+    out = np.zeros((len(q), 4, 2))
+    out[:, 0, 0] = np.cos(q[:, 2])
+    out[:, 1, 0] = np.sin(q[:, 2])
+    out[:, 2, 0] = np.tan(q[:, 3]) / L
+    out[:, 3, 1] = 1.0
+    return out
+
+
+def best(f, *a):
+    t = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        r = f(*a)
+        t.append(time.perf_counter() - t0)
+    return min(t), r
+
+
+uc, bc, bike = nh.UnicycleChained(), nh.BicycleChained(wheelbase=L), nh.Bicycle(L, "rear")
+z4 = np_bike_to(q4)
+cases = [
+    ("unicycle to_chained", uc.to_chained, np_uni_to, (q3,)),
+    ("bicycle to_chained", bc.to_chained, np_bike_to, (q4,)),
+    ("bicycle from_chained", bc.from_chained, np_bike_from, (z4,)),
+    ("bicycle inputs_from_chained", bc.inputs_from_chained, np_bike_inputs_from, (z4, u)),
+    ("bicycle (rear) G(q)", bike.G, np_bike_g, (q4,)),
+]
+print(f"N = {N:,}")
+print(f"{'operation':30s} {'motioncore (ms)':>16s} {'numpy (ms)':>11s} {'ratio':>7s}")
+for name, mc, ref, args in cases:
+    tm, rm = best(mc, *args)
+    tn, rn = best(ref, *args)
+    np.testing.assert_allclose(rm, rn, rtol=1e-12, atol=1e-12)
+    print(f"{name:30s} {tm * 1e3:16.2f} {tn * 1e3:11.2f} {tn / tm:7.1f}x")

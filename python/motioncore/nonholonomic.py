@@ -1,0 +1,334 @@
+"""The nonholonomic toolkit (note 001, sections 11.1–11.4; SPEC section 4).
+
+- :class:`Unicycle`, :class:`Bicycle`: Pfaffian constraints ``A(q)`` with ``A^T(q) qdot = 0``
+  (11.12, 11.15–11.17), input fields ``G(q)`` (11.13, 11.18, 11.19) and ``qdot = G(q) u``,
+  each batched over ``(N, n)``;
+- :func:`null_space`: an orthonormal basis of the null space of ``A^T`` by SVD, with the rank
+  and the tolerance that decided it;
+- :func:`is_holonomic`: the Lie-bracket rank test (a distribution is integrable iff it is
+  involutive);
+- :class:`UnicycleChained`, :class:`BicycleChained`: the chained forms (11.20–11.25) with
+  state and input maps both ways (a ``ValueError`` at ``th = ±pi/2`` / ``phi = ±pi/2``);
+- :class:`UnicycleDynamics`, :class:`BicycleDynamics`: constrained dynamics (11.26–11.38),
+  the reduced terms, partial feedback linearization, pseudo-velocities and the direct
+  Lagrange-multiplier form.
+
+Erratum: the slide's bicycle input map drops a ``tan th`` and inverts an ``l``; we use
+``w = -(3/l) v1 sec th tan th sin^2 phi + l v2 cos^3 th cos^2 phi`` (from differentiating
+the state map; checked in the tests).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from motioncore import _core
+
+Array = NDArray[np.float64]
+
+__all__ = [
+    "Unicycle", "Bicycle", "null_space", "NullSpace", "is_holonomic", "Holonomy",
+    "UnicycleChained", "BicycleChained", "UnicycleDynamics", "BicycleDynamics",
+]
+
+
+def _positive(name: str, v: Any) -> float:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a number, got {type(v).__name__}") from None
+    if not (np.isfinite(f) and f > 0):
+        raise ValueError(f"{name}: expected a finite value > 0, got {v}")
+    return f
+
+
+def _pair(a: ArrayLike, b: ArrayLike) -> tuple[Array, Array]:
+    """Broadcast two ``(len,)``/``(N, len)`` arguments to the same rows."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if a.ndim == 2 and b.ndim == 1:
+        b = np.ascontiguousarray(np.broadcast_to(b, (a.shape[0], b.shape[0])))
+    elif a.ndim == 1 and b.ndim == 2:
+        a = np.ascontiguousarray(np.broadcast_to(a, (b.shape[0], a.shape[0])))
+    return a, b
+
+
+class _Kinematic:
+    _kind = ""
+    _l = 1.0
+    _drive = "rear"
+    n = 0
+    k = 0
+
+    @property
+    def m(self) -> int:
+        """Number of inputs ``m = n - k``."""
+        return self.n - self.k
+
+    def A(self, q: ArrayLike) -> Array:
+        """Constraint matrix ``A(q)``, ``(n, k)`` or ``(N, n, k)``; ``A^T(q) qdot = 0``."""
+        return _core._nh_matrix(self._kind, self._l, self._drive, "A", q)
+
+    def G(self, q: ArrayLike) -> Array:
+        """Input fields ``G(q)``, ``(n, m)`` or ``(N, n, m)``, with ``A^T G = 0``."""
+        return _core._nh_matrix(self._kind, self._l, self._drive, "G", q)
+
+    def qdot(self, q: ArrayLike, u: ArrayLike) -> Array:
+        """The kinematic model ``qdot = G(q) u`` (11.10)."""
+        q, u = _pair(q, u)
+        return _core._nh_qdot(self._kind, self._l, self._drive, q, u)
+
+    def is_holonomic(self, q: ArrayLike, rtol: float | None = None) -> Holonomy:
+        """The Lie-bracket rank test of :func:`is_holonomic` for these fields at ``q``."""
+        return is_holonomic(self.G, q, rtol=rtol)
+
+
+class Unicycle(_Kinematic):
+    """The unicycle, ``q = [x, y, th]``, ``u = [v, w]`` (11.12, 11.13)."""
+
+    _kind = "unicycle"
+    n, k = 3, 1
+
+    def __repr__(self) -> str:
+        return "Unicycle()"
+
+
+class Bicycle(_Kinematic):
+    """The bicycle, ``q = [x, y, th, phi]`` (rear contact point, heading, steering angle),
+    ``u = [v, w]``: front-wheel drive (11.18) or rear-wheel drive (11.19, singular at
+    ``phi = ±pi/2``)."""
+
+    _kind = "bicycle"
+    n, k = 4, 2
+
+    def __init__(self, wheelbase: float = 1.0, drive: str = "rear") -> None:
+        self._l = _positive("wheelbase", wheelbase)
+        if drive not in ("front", "rear"):
+            raise ValueError(f'drive: expected "front" or "rear", got {drive!r}')
+        self._drive = drive
+
+    @property
+    def wheelbase(self) -> float:
+        return self._l
+
+    @property
+    def drive(self) -> str:
+        return self._drive
+
+    def __repr__(self) -> str:
+        return f"Bicycle(wheelbase={self._l}, drive={self._drive!r})"
+
+
+class NullSpace(NamedTuple):
+    """A null-space basis with the numbers that decided it."""
+
+    basis: Array
+    rank: int
+    tol: float
+    singular_values: Array
+
+
+def null_space(A: ArrayLike, tol: float | None = None, *, expect_rank: int | None = None
+               ) -> NullSpace:
+    """Orthonormal basis ``G`` (``(n, n - rank)``) of the null space of ``A^T`` for an
+    ``(n, k)`` constraint matrix ``A`` (so ``A^T G = 0``), by a full SVD. Singular values
+    ``<= tol`` count as zero (default ``max(n, k) * eps * sigma_max``).
+
+    ``expect_rank``: if given (e.g. ``k`` for constraints assumed independent, as the notes
+    do after 11.3), a different numerical rank raises a ``ValueError`` that reports it.
+    """
+    arr = np.asarray(A, dtype=np.float64)
+    if arr.ndim != 2:
+        raise ValueError(f"A: expected shape (n, k), got {arr.shape}")
+    basis, rank, t, sv = _core._nh_null_space(arr, tol)
+    if expect_rank is not None and rank != expect_rank:
+        raise ValueError(
+            f"A: rank-deficient constraint matrix: numerical rank {rank}, expected "
+            f"{expect_rank} (singular values {list(sv)}, tol {t:.3g}); the constraints are "
+            "not linearly independent"
+        )
+    return NullSpace(basis, int(rank), float(t), np.asarray(sv))
+
+
+class Holonomy(NamedTuple):
+    """The outcome of :func:`is_holonomic`."""
+
+    holonomic: bool
+    rank: int
+    m: int
+    n: int
+    singular_values: Array
+
+    def __bool__(self) -> bool:
+        return self.holonomic
+
+
+def is_holonomic(G: Callable[[Array], ArrayLike], q: ArrayLike, rtol: float | None = None
+                 ) -> Holonomy:
+    """Are the constraints whose admissible velocities are spanned by the columns of
+    ``G(q)`` (an ``(n, m)`` array) holonomic at ``q``? Computes the rank of the Lie-bracket
+    closure ``{g_i, [g_i, g_j], [g_i, [g_j, g_k]], ...}`` at ``q`` (central differences
+    along the fields): rank ``m`` (involutive) means integrable, rank ``n`` completely
+    nonholonomic. ``rtol`` (default 1e-5) is the relative singular-value threshold."""
+    qa = np.asarray(q, dtype=np.float64)
+    if qa.ndim != 1:
+        raise ValueError(f"q: expected shape (n,), got {qa.shape}")
+    g0 = np.asarray(G(qa), dtype=np.float64)
+    if g0.ndim == 1:
+        g0 = g0[:, None]
+    if g0.ndim != 2 or g0.shape[0] != qa.shape[0]:
+        raise ValueError(f"G(q): expected shape ({qa.shape[0]}, m), got {g0.shape}")
+    m = g0.shape[1]
+    h, r, mm, n, sv = _core._nh_is_holonomic(
+        lambda x: np.asarray(G(x), dtype=np.float64).reshape(-1), list(qa), m, rtol)
+    return Holonomy(bool(h), int(r), int(mm), int(n), np.asarray(sv))
+
+
+class _Chained:
+    _kind = ""
+    _l = 1.0
+    n = 0
+
+    def to_chained(self, q: ArrayLike) -> Array:
+        """``z = T(q)``, ``(n,)`` or ``(N, n)``."""
+        return _core._nh_chained(self._kind, self._l, "to", q)
+
+    def from_chained(self, z: ArrayLike) -> Array:
+        """``q = T^{-1}(z)``."""
+        return _core._nh_chained(self._kind, self._l, "from", z)
+
+    def inputs_to_chained(self, q: ArrayLike, u: ArrayLike) -> Array:
+        """Chained inputs ``v`` from the model inputs ``u`` at ``q``."""
+        q, u = _pair(q, u)
+        return _core._nh_chained(self._kind, self._l, "inputs_to", q, u)
+
+    def inputs_from_chained(self, z: ArrayLike, v: ArrayLike) -> Array:
+        """Model inputs ``u`` from the chained inputs ``v`` at ``z``."""
+        z, v = _pair(z, v)
+        return _core._nh_chained(self._kind, self._l, "inputs_from", z, v)
+
+    def chained_rhs(self, z: ArrayLike, v: ArrayLike) -> Array:
+        """The chained system (11.20): ``z1' = v1, z2' = v2, z_k' = z_{k-1} v1``."""
+        z, v = _pair(z, v)
+        out = np.empty_like(z)
+        out[..., 0] = v[..., 0]
+        out[..., 1] = v[..., 1]
+        out[..., 2:] = z[..., 1:-1] * v[..., :1]
+        return out
+
+
+class UnicycleChained(_Chained):
+    """Unicycle to (2, 3) chained form (11.23–11.25): ``z = [th, x cos th + y sin th,
+    x sin th - y cos th]``, ``v = v2 + z3 v1``, ``w = v1``."""
+
+    _kind = "unicycle"
+    n = 3
+
+    def __repr__(self) -> str:
+        return "UnicycleChained()"
+
+
+class BicycleChained(_Chained):
+    """Rear-wheel-drive bicycle (11.19) to (2, 4) chained form: ``z = [x, sec^3 th tan phi / l,
+    tan th, y]``; singular at ``th = ±pi/2`` and ``phi = ±pi/2`` (a ``ValueError``); the
+    inverse returns ``th, phi`` in ``(-pi/2, pi/2)``."""
+
+    _kind = "bicycle"
+    n = 4
+
+    def __init__(self, wheelbase: float = 1.0) -> None:
+        self._l = _positive("wheelbase", wheelbase)
+
+    @property
+    def wheelbase(self) -> float:
+        return self._l
+
+    def __repr__(self) -> str:
+        return f"BicycleChained(wheelbase={self._l})"
+
+
+class ReducedTerms(NamedTuple):
+    """The reduced model's terms at ``(q, v)`` (11.32): ``M vdot + m = G^T S tau``."""
+
+    M: Array
+    m: Array
+    GtS: Array
+    B: Array
+    S: Array
+    G: Array
+    A: Array
+
+
+class _Dynamics:
+    _kind = ""
+    _params: list[float] = []
+    n = 0
+    m = 2
+
+    def terms(self, q: ArrayLike, v: ArrayLike) -> ReducedTerms:
+        """``M(q)``, ``m(q, v)``, ``G^T S`` and ``B, S, G, A`` at ``(q, v)``."""
+        return ReducedTerms(*_core._nh_reduced(self._kind, self._params, "terms",
+                                               _vec(q), _vec(v)))
+
+    def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
+        """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
+        t = self.terms(q, v)
+        return np.linalg.solve(t.M, t.GtS @ np.asarray(tau, dtype=np.float64) - t.m)
+
+    def deriv(self, x: ArrayLike, tau: ArrayLike) -> Array:
+        """State-space reduced model (11.33–11.34), ``x = [q, v]``."""
+        xa = np.asarray(x, dtype=np.float64)
+        if xa.shape != (self.n + self.m,):
+            raise ValueError(f"x: expected shape ({self.n + self.m},), got {xa.shape}")
+        q, v = xa[: self.n], xa[self.n:]
+        t = self.terms(q, v)
+        return np.concatenate([t.G @ v, np.linalg.solve(t.M, t.GtS @ np.asarray(tau) - t.m)])
+
+    def pfl(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
+        """Partial feedback linearization (11.35): ``tau = (G^T S)^{-1} (M a + m)``, which
+        leaves ``vdot = a``. A ``ValueError`` when ``G^T S`` is singular."""
+        return _core._nh_reduced(self._kind, self._params, "pfl", _vec(q), _vec(v), _vec(a))
+
+    def pseudo_velocities(self, q: ArrayLike, qdot: ArrayLike) -> Array:
+        """(11.38): ``v = (G^T G)^{-1} G^T qdot``."""
+        return _core._nh_reduced(self._kind, self._params, "pseudo", _vec(q), _vec(qdot))
+
+    def lagrange_accel(self, x: ArrayLike, tau: ArrayLike) -> tuple[Array, Array]:
+        """The multiplier form (11.28) at ``x = [q, qdot]``: ``(qddot, lambda)``."""
+        return _core._nh_reduced(self._kind, self._params, "lagrange", _vec(x), _vec(tau))
+
+
+def _vec(a: ArrayLike) -> list[float]:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim != 1:
+        raise ValueError(f"expected a 1-D vector, got shape {arr.shape}")
+    return [float(x) for x in arr]
+
+
+class UnicycleDynamics(_Dynamics):
+    """The unicycle with mass and yaw inertia (SPEC 4 worked example): ``B = diag(m, m, I)``,
+    inputs a driving force along the heading and a yaw torque."""
+
+    _kind = "unicycle"
+    n = 3
+
+    def __init__(self, mass: float = 1.0, inertia: float = 0.1) -> None:
+        self._params = [_positive("mass", mass), _positive("inertia", inertia)]
+
+
+class BicycleDynamics(_Dynamics):
+    """The rear-wheel-drive bicycle with mass, yaw and steering inertia: ``B = diag(m, m, I,
+    J)``, inputs a driving force at the rear wheel and a steering torque."""
+
+    _kind = "bicycle"
+    n = 4
+
+    def __init__(self, wheelbase: float = 1.0, mass: float = 1.0, inertia: float = 0.1,
+                 steer_inertia: float = 0.01) -> None:
+        self._params = [_positive("wheelbase", wheelbase), _positive("mass", mass),
+                        _positive("inertia", inertia),
+                        _positive("steer_inertia", steer_inertia)]
