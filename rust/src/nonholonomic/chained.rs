@@ -21,6 +21,7 @@ pub trait ChainedMap: Sync {
     /// `z = T(q)`.
     fn to_chained(&self, q: &[f64], z: &mut [f64]) -> Result<()>;
     /// `q = T^{-1}(z)`.
+    #[allow(clippy::wrong_self_convention)]
     fn from_chained(&self, z: &[f64], q: &mut [f64]) -> Result<()>;
     /// Chained inputs `v` from the model's inputs `u` at `q`.
     fn inputs_to_chained(&self, q: &[f64], u: &[f64], v: &mut [f64]) -> Result<()>;

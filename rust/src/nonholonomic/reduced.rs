@@ -268,7 +268,7 @@ pub fn pfl_torque<S: Constrained>(sys: &S, q: &[f64], v: &[f64], a: &[f64]) -> R
     let (mm, mv, gts) = reduced_terms(sys, q, v);
     let sv = gts.singular_values();
     let (smax, smin) = (sv.max(), sv.min());
-    if !(smin > 1e-12 * smax) {
+    if smin.is_nan() || smin <= 1e-12 * smax {
         return Err(Error::Singular(format!(
             "G^T(q) S(q) is singular at q = {q:?} (singular values {:?}); partial feedback linearization (11.35) needs det(G^T S) != 0",
             sv.as_slice()
