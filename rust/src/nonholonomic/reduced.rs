@@ -595,4 +595,55 @@ mod tests {
         );
         assert!(matches!(e, Err(Error::Singular(_))), "{e:?}");
     }
+
+    #[test]
+    fn reduced_model_in_rollout() {
+        // The state-space form is a Model: a batched rollout of the unicycle with mass and
+        // inertia under constant tau gives v = v0 + diag(1/m, 1/I) tau t and qdot = G v.
+        use crate::integrate::Integrator;
+        use crate::rollout::{rollout, RolloutArgs, Rows};
+        let (m, i) = (2.0, 0.5);
+        let model = Reduced {
+            sys: UnicycleDyn::new(m, i).unwrap(),
+        };
+        let (steps, dt) = (200, 0.01);
+        let x0 = [0.0, 0.0, 0.3, 1.0, 0.2, 0.5, -1.0, 1.0, 0.0, 0.0];
+        let tau: Vec<f64> = (0..steps).flat_map(|_| [0.4, -0.1]).collect();
+        let args = RolloutArgs {
+            x0: Rows::PerParticle(&x0),
+            inputs: Rows::Shared(&tau),
+            n: 2,
+            steps,
+            dt,
+            additive: None,
+            disturbance: None,
+            seed: 0,
+            first_particle: 0,
+        };
+        let mut out = vec![0.0; 2 * (steps + 1) * 5];
+        rollout(&model, Integrator::Rk4, &args, &mut out).unwrap();
+        for p in 0..2 {
+            let traj = &out[p * (steps + 1) * 5..(p + 1) * (steps + 1) * 5];
+            let last = &traj[steps * 5..];
+            let t = steps as f64 * dt;
+            assert!((last[3] - (x0[5 * p + 3] + 0.4 / m * t)).abs() < 1e-12);
+            assert!((last[4] - (x0[5 * p + 4] - 0.1 / i * t)).abs() < 1e-12);
+            for k in 1..steps {
+                let (a, b, c) = (
+                    &traj[(k - 1) * 5..k * 5],
+                    &traj[k * 5..k * 5 + 5],
+                    &traj[(k + 1) * 5..(k + 2) * 5],
+                );
+                let qd = [
+                    (c[0] - a[0]) / (2.0 * dt),
+                    (c[1] - a[1]) / (2.0 * dt),
+                    (c[2] - a[2]) / (2.0 * dt),
+                ];
+                let g = [b[2].cos() * b[3], b[2].sin() * b[3], b[4]];
+                for j in 0..3 {
+                    assert!((qd[j] - g[j]).abs() < 1e-3, "k={k} j={j}");
+                }
+            }
+        }
+    }
 }
