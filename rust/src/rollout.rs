@@ -196,7 +196,6 @@ fn rollout_scalar<M: Model>(
         let (wstep, rest) = ws.split_at_mut(wlen);
         let (e, z) = rest.split_at_mut(ne.max(1));
         let e = &mut e[..ne];
-        let noisy = args.additive.is_some() || args.disturbance.is_some();
         let mut rngs: [ParticleRng; BLOCK] = std::array::from_fn(|p| {
             particle_rng(args.seed, args.first_particle + (first + p) as u64)
         });
@@ -209,10 +208,8 @@ fn rollout_scalar<M: Model>(
                 let traj = &mut chunk[p * block..(p + 1) * block];
                 let (prev, next) = traj[k * nx..(k + 2) * nx].split_at_mut(nx);
                 let u = &args.inputs.row(first + p, t * nu)[k * nu..(k + 1) * nu];
-                if noisy {
-                    if let Some(g) = args.disturbance {
-                        g.sample(rng, z, e);
-                    }
+                if let Some(g) = args.disturbance {
+                    g.sample(rng, z, e);
                 }
                 step(model, integrator, prev, u, e, dt, next, wstep);
                 if let Some(g) = args.additive {
