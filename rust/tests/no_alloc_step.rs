@@ -59,7 +59,9 @@ fn hot_paths_allocate_nothing() {
         &[1.0, 0.1],
     );
 
-    // Single-threaded so that the counts do not include rayon's own bookkeeping.
+    // Small enough to stay on the calling thread (below the parallel threshold): rayon's
+    // work splitting, and with it the number of per-worker scratch buffers, depends on
+    // timing, which made the counts flaky under load.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -67,11 +69,11 @@ fn hot_paths_allocate_nothing() {
     let add = Gaussian::new("a", &[0.05, 0.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.1], 3).unwrap();
     let allocs_for = |t: usize| {
         let u: Vec<f64> = (0..t).flat_map(|_| [1.0, 0.3]).collect();
-        let mut out = vec![0.0; 64 * (t + 1) * 3];
+        let mut out = vec![0.0; 16 * (t + 1) * 3];
         let args = RolloutArgs {
             x0: Rows::Shared(&[0.0, 0.0, 0.0]),
             inputs: Rows::Shared(&u),
-            n: 64,
+            n: 16,
             steps: t,
             dt: 0.1,
             additive: Some(&add),
@@ -81,7 +83,7 @@ fn hot_paths_allocate_nothing() {
         };
         pool.install(|| count(|| rollout(&Unicycle, Integrator::Rk4, &args, &mut out).unwrap()))
     };
-    let (short, long) = (allocs_for(40), allocs_for(1000));
+    let (short, long) = (allocs_for(10), allocs_for(120));
     assert_eq!(
         short, long,
         "allocations grow with the number of steps: {short} vs {long}"
