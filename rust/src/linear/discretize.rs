@@ -19,7 +19,7 @@
 //! discrete frequency response matches the continuous one at `ω` (as `control.sample_system`
 //! does); `ω` must be in `(0, π / dt)`.
 
-use super::expm::{check_finite_matrix, check_square, expm_unchecked};
+use super::expm::{check_finite_matrix, check_square, expm_unchecked, expm_zoh_unchecked};
 use crate::error::{Error, Result};
 use nalgebra::DMatrix;
 
@@ -193,10 +193,9 @@ pub fn discretize_full(
         }
         dt_eff = 2.0 * (w * dt / 2.0).tan() / w;
     }
-    let eye = DMatrix::<f64>::identity(n, n);
     match method {
         Method::Euler => Ok(Discrete {
-            ad: &eye + a * dt,
+            ad: DMatrix::<f64>::identity(n, n) + a * dt,
             bd: b * dt,
             cd: c.cloned(),
             dd: d.cloned(),
@@ -204,13 +203,11 @@ pub fn discretize_full(
         Method::BackwardEuler => gbt(a, b, c, d, dt_eff, 1.0),
         Method::Tustin => gbt(a, b, c, d, dt_eff, 0.5),
         Method::Zoh => {
-            let mut em = DMatrix::<f64>::zeros(n + m, n + m);
-            em.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
-            em.view_mut((0, n), (n, m)).copy_from(&(b * dt));
-            let e = expm_unchecked(&em)?;
+            // e^([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, I]], on its top rows only.
+            let (ad, bd) = expm_zoh_unchecked(a, b, dt)?;
             Ok(Discrete {
-                ad: e.view((0, 0), (n, n)).into_owned(),
-                bd: e.view((0, n), (n, m)).into_owned(),
+                ad,
+                bd,
                 cd: c.cloned(),
                 dd: d.cloned(),
             })
