@@ -48,6 +48,17 @@ def test_rollout_is_bit_identical_for_any_chunking(client):
     np.testing.assert_array_equal(arr.compute(), local)
 
 
+def test_workers_run_batches_on_their_own_threads(client):
+    # Two 1-thread workers on this machine: each limits motioncore's batches to 1 thread
+    # (not one per core each, which would run 4 threads on 2 cores).
+    model = mm.Unicycle()
+    md.rollout(client, model, [0, 0, 0], np.zeros((3, 2)), 0.1, n=64, seed=1, chunk=8,
+               progress=False)
+    per_worker = client.run(mc.get_num_threads)
+    assert len(per_worker) == 2
+    assert set(per_worker.values()) == {1}, per_worker
+
+
 def test_dynamics_batch_equals_local_batch(client):
     robot = mc.Robot.from_urdf(DATA / "two_link.urdf")
     rng = np.random.default_rng(1)

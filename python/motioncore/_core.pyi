@@ -10,6 +10,9 @@ from typing_extensions import disjoint_base
 
 __version__: str
 
+def set_num_threads(n: int) -> None: ...
+def get_num_threads() -> int: ...
+
 _F = NDArray[np.float64]
 
 @disjoint_base

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from motioncore import _core
 from motioncore import noise as _noise
 from motioncore.progress import ProgressBar
 
@@ -54,8 +55,22 @@ def _import_dask() -> tuple[Any, Any]:
     return da, distributed
 
 
+def _worker_threads() -> None:
+    """On a Dask worker, run batches on the worker's own threads only: several workers on
+    one machine (a ``LocalCluster``) would otherwise each start one thread per core."""
+    try:
+        from distributed import get_worker
+
+        n = int(get_worker().state.nthreads)
+    except (ImportError, ValueError, AttributeError):  # not on a worker
+        return
+    if n > 0 and _core.get_num_threads() != n:
+        _core.set_num_threads(n)
+
+
 def _rollout_chunk(model: Any, x0: np.ndarray, U: np.ndarray, dt: float, add: Any, dist: Any,
                    n: int | None, seed: int, first: int) -> np.ndarray:
+    _worker_threads()
     return model._rollout(x0, U, dt, add, dist, n, seed, first)
 
 
@@ -142,6 +157,7 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
 
 
 def _batch_chunk(obj: Any, method: str, arrays: Sequence[np.ndarray], kwargs: dict) -> Any:
+    _worker_threads()
     return getattr(obj, method)(*arrays, **kwargs)
 
 

@@ -34,6 +34,7 @@ pub mod rollout;
 pub mod scalar;
 #[cfg(test)]
 pub(crate) mod testing;
+pub mod threads;
 
 #[cfg(feature = "python")]
 mod python;

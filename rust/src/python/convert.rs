@@ -81,13 +81,14 @@ pub fn slice_mut<'a>(a: &'a Bound<'_, PyArrayDyn<f64>>) -> &'a mut [f64] {
     unsafe { a.as_slice_mut().expect("new arrays are contiguous") }
 }
 
-/// Run `f` with the GIL released; a panic becomes a `RuntimeError` instead of
+/// Run `f` with the GIL released, on the threads chosen by
+/// [`crate::threads::set_num_threads`]; a panic becomes a `RuntimeError` instead of
 /// crossing into Python.
 pub fn detached<T: Send, F: FnOnce() -> crate::error::Result<T> + Send>(
     py: Python<'_>,
     f: F,
 ) -> PyResult<T> {
-    py.detach(|| catch_unwind(AssertUnwindSafe(f)))
+    py.detach(|| catch_unwind(AssertUnwindSafe(|| crate::threads::install(f))))
         .map_err(|p| {
             let msg = p
                 .downcast_ref::<String>()

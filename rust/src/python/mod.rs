@@ -25,5 +25,25 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     linear::register(m)?;
     probabilistic::register(m)?;
     nonholonomic::register(m)?;
+    m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
     Ok(())
+}
+
+/// Run every later batched call (rollouts, dynamics batches, samplers) on `n` threads;
+/// `0` restores the default, one thread per core (or `RAYON_NUM_THREADS`).
+#[pyfunction]
+fn set_num_threads(n: i64) -> PyResult<()> {
+    let n = usize::try_from(n).map_err(|_| {
+        pyo3::exceptions::PyValueError::new_err(format!(
+            "n: expected an integer >= 0 (0: one thread per core), got {n}"
+        ))
+    })?;
+    crate::threads::set_num_threads(n).map_err(convert::to_py)
+}
+
+/// The number of threads batched calls run on.
+#[pyfunction]
+fn get_num_threads() -> usize {
+    crate::threads::num_threads()
 }
