@@ -1,7 +1,7 @@
 """20,000,000 unicycle particle-steps (200,000 particles x 100 steps, additive noise) on a
 2-worker LocalCluster vs one local call, in one run; reports the overhead per chunk.
 
-    python benches/bench_distributed.py [--particles N] [--chunks 4 8 16]
+    python benches/bench_distributed.py [--particles N] [--chunks 4 8 16] [--repeat 5]
 
 On one machine the cluster cannot be faster than the local call (which already uses both
 cores); the goal is that its overhead stays under 10 %, so that more machines are the only
@@ -17,8 +17,19 @@ import time
 import motioncore.distributed as md
 import motioncore.models as mm
 import numpy as np
-from distributed import Client, LocalCluster, wait
+from distributed import Client, LocalCluster, get_task_stream, wait
 from motioncore.noise import Additive
+
+
+def best_of(k: int, f) -> float:
+    """The shortest of ``k`` wall-clock runs of ``f()`` (the machine is shared: the minimum
+    is the run least disturbed by other processes, for both sides alike)."""
+    times = []
+    for _ in range(k):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
 
 
 def main() -> None:
@@ -26,31 +37,50 @@ def main() -> None:
     ap.add_argument("--particles", type=int, default=200_000)
     ap.add_argument("--steps", type=int, default=100)
     ap.add_argument("--chunks", type=int, nargs="+", default=[2, 4, 8, 16])
+    ap.add_argument("--repeat", type=int, default=5, help="runs per case; the best is kept")
     a = ap.parse_args()
     model = mm.Unicycle()
     U = np.tile([1.0, 0.3], (a.steps, 1))
     noise = Additive.diag([0.05, 0.05, 0.1])
     n, ps = a.particles, a.particles * a.steps
     model.rollout([0, 0, 0], U, 0.1, noise=noise, n=n, seed=1)
-    t0 = time.perf_counter()
-    model.rollout([0, 0, 0], U, 0.1, noise=noise, n=n, seed=1)
-    t_local = time.perf_counter() - t0
-    print(f"{ps:.1e} particle-steps; local call (2 threads): {t_local * 1e3:.1f} ms")
+    t_local = best_of(a.repeat, lambda: model.rollout([0, 0, 0], U, 0.1, noise=noise, n=n,
+                                                      seed=1))
+    print(f"{ps:.1e} particle-steps; local call (2 threads): {t_local * 1e3:.1f} ms "
+          f"(best of {a.repeat})")
     with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None,
                       silence_logs=40) as cluster, Client(cluster) as client:
         md.rollout(client, model, [0, 0, 0], U, 0.1, noise=noise, n=1000, seed=1,
                    chunk=500, progress=False)  # warm the workers up
         for k in a.chunks:
             chunk = -(-n // k)
-            t0 = time.perf_counter()
-            arr = md.rollout(client, model, [0, 0, 0], U, 0.1, noise=noise, n=n, seed=1,
-                             chunk=chunk, progress=False)
-            wait(arr)
-            t = time.perf_counter() - t0
+
+            def run() -> None:
+                arr = md.rollout(client, model, [0, 0, 0], U, 0.1, noise=noise, n=n, seed=1,
+                                 chunk=chunk, progress=False)
+                wait(arr)
+                del arr
+
+            runs = []
+            for _ in range(a.repeat):
+                with get_task_stream(client) as ts:
+                    t0 = time.perf_counter()
+                    run()
+                    runs.append((time.perf_counter() - t0, ts.data))
+            t, tasks = min(runs, key=lambda r: r[0])
+            # In the best run: the busiest worker's time inside its tasks (the rollouts
+            # themselves); the rest of the wall-clock time is scheduling and messaging.
+            busy: dict[str, float] = {}
+            for task in tasks:
+                busy[task["worker"]] = busy.get(task["worker"], 0.0) + sum(
+                    ss["stop"] - ss["start"] for ss in task["startstops"]
+                    if ss["action"] == "compute")
+            work = max(busy.values())
             over = (t - t_local) / t_local
             print(f"  {k:3d} chunks of {chunk:7d}: {t * 1e3:7.1f} ms, overhead "
-                  f"{100 * over:+6.1f} % ({(t - t_local) / k * 1e3:+6.2f} ms per chunk)")
-            del arr
+                  f"{100 * over:+6.1f} % ({(t - t_local) / k * 1e3:+6.2f} ms per chunk); "
+                  f"busiest worker computing {work * 1e3:6.1f} ms, "
+                  f"scheduling {(t - work) * 1e3:5.1f} ms")
 
 
 if __name__ == "__main__":
