@@ -435,11 +435,22 @@ fn integrate<M: Model + ?Sized>(
                     sol.x.extend((0..nx).map(|i| {
                         r0[i] + th * (r1[i] + th1 * (r2[i] + th * (r3[i] + th1 * r4[i])))
                     }));
+                    if M::PROJECT {
+                        let len = sol.x.len();
+                        model.project(&mut sol.x[len - nx..]);
+                    }
                     next_eval += 1;
                 }
             }
             std::mem::swap(&mut y, &mut ynew);
             std::mem::swap(&mut k1, &mut k7);
+            if M::PROJECT {
+                // Back onto the manifold (unit quaternion) after every accepted step, as
+                // the fixed-step integrators do; the first stage of the next step is the
+                // derivative there.
+                model.project(y);
+                f(y, k1, &mut stats);
+            }
             t = t_new;
             if t_eval.is_none() {
                 sol.t.push(t);
@@ -594,6 +605,39 @@ mod tests {
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, 0.0]);
         let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
         LinearSystem::continuous(&a, &b, None).unwrap()
+    }
+
+    #[test]
+    fn quaternion_stays_unit_over_a_long_tumble() {
+        use crate::models::aerial::rigid_body::{Attitude, Form, RigidBody};
+        // A torque-free asymmetric body spinning near its intermediate axis, 200 s at a
+        // loose tolerance: without projection the quaternion norm drifts (by about 1e-4).
+        let body = RigidBody::new(
+            1.0,
+            &[1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0],
+            Form::Body,
+            Attitude::Quaternion,
+            0.0,
+        )
+        .unwrap();
+        let mut x0 = vec![0.0; 13];
+        x0[9] = 1.0;
+        x0[10] = 0.1;
+        x0[11] = 5.0;
+        x0[12] = 0.1;
+        let opts = Options {
+            rtol: 1e-2,
+            atol: 1e-4,
+            ..Options::default()
+        };
+        let t_eval: Vec<f64> = (0..=400).map(|k| 0.5 * k as f64).collect();
+        for te in [None, Some(&t_eval[..])] {
+            let sol = solve(&body, &x0, &[0.0; 6], (0.0, 200.0), te, &opts).unwrap();
+            for row in sol.x.chunks_exact(13) {
+                let n2: f64 = row[6..10].iter().map(|q| q * q).sum();
+                assert!((n2.sqrt() - 1.0).abs() < 1e-14, "norm {}", n2.sqrt());
+            }
+        }
     }
 
     #[test]
