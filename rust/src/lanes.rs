@@ -136,6 +136,124 @@ pub fn ln(x: F64x8) -> F64x8 {
     F64x8(o)
 }
 
+/// `tan(3 pi / 8)`: above it `atan x = pi/2 - atan(1/x)`.
+const T3P8: f64 = 2.414_213_562_373_095;
+/// `pi/2 - fl(pi/2)`, the bits of `pi/2` (and, halved, of `pi/4`) beyond the double.
+const PIO2_LO: f64 = 6.123_233_995_736_766e-17;
+/// Numerator and denominator of the rational minimax approximation of
+/// `(atan t - t) / t^3` in `t^2` on `|t| <= 0.66` (Cephes `atan.c`, S. L. Moshier).
+const AP: [f64; 5] = [
+    -8.750_608_600_031_904e-1,
+    -1.615_753_718_733_365e1,
+    -7.500_855_792_314_705e1,
+    -1.228_866_684_490_136e2,
+    -6.485_021_904_942_025e1,
+];
+const AQ: [f64; 5] = [
+    2.485_846_490_142_306e1,
+    1.650_270_098_316_988e2,
+    4.328_810_604_912_903e2,
+    4.853_903_996_359_137e2,
+    1.945_506_571_482_614e2,
+];
+
+/// `atan x` of one lane: `|x|` is reduced to `|t| <= 0.66` by
+/// `atan x = pi/4 + atan((x-1)/(x+1))` (`0.66 < x <= tan(3pi/8)`) or `atan x = pi/2 - atan(1/x)` (above), with one division
+/// either way, then the rational approximation. Branch-free (selects), so lane loops of it
+/// vectorize. Within 1 ulp of glibc's correctly rounded `atan` (tested); `atan(±0) = ±0`,
+/// `atan(±inf) = ±pi/2`, NaN stays NaN.
+#[inline(always)]
+pub fn atan_f64(x: f64) -> f64 {
+    let a = x.abs();
+    let big = a > T3P8;
+    let mid = a > 0.66;
+    let num = if big {
+        -1.0
+    } else if mid {
+        a - 1.0
+    } else {
+        a
+    };
+    let den = if big {
+        a
+    } else if mid {
+        a + 1.0
+    } else {
+        1.0
+    };
+    let (y0, lo) = if big {
+        (std::f64::consts::FRAC_PI_2, PIO2_LO)
+    } else if mid {
+        (std::f64::consts::FRAC_PI_4, 0.5 * PIO2_LO)
+    } else {
+        (0.0, 0.0)
+    };
+    let t = num / den;
+    let z = t * t;
+    let mut p = AP[0];
+    for c in &AP[1..] {
+        p = mad(p, z, *c);
+    }
+    let mut q = z + AQ[0];
+    for c in &AQ[1..] {
+        q = mad(q, z, *c);
+    }
+    let r = mad(t * z, p / q, t);
+    (y0 + (r + lo)).copysign(x)
+}
+
+/// `atan2(y, x)` of one lane, branch-free: `t = min(|x|,|y|) / max(|x|,|y|)` in `[0, 1]`,
+/// then `atan t` reflected into the right octant with `pi/2` and `pi` carried in two parts.
+/// IEEE special cases as `f64::atan2`: signed zeros (`atan2(±0, -0) = ±pi`), infinities
+/// (`atan2(±inf, -inf) = ±3pi/4`), NaN in gives NaN out.
+#[inline(always)]
+pub fn atan2_f64(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay > ax;
+    let (n, d) = if swap { (ax, ay) } else { (ay, ax) };
+    let both_inf = n == f64::INFINITY && d == f64::INFINITY;
+    let t = if both_inf {
+        1.0
+    } else if n == 0.0 {
+        0.0
+    } else {
+        n / d
+    };
+    let r = atan_f64(t);
+    let r = if swap {
+        (std::f64::consts::FRAC_PI_2 - r) + PIO2_LO
+    } else {
+        r
+    };
+    let r = if x.is_sign_negative() {
+        (std::f64::consts::PI - r) + 2.0 * PIO2_LO
+    } else {
+        r
+    };
+    let r = r.copysign(y);
+    if x.is_nan() || y.is_nan() {
+        x + y
+    } else {
+        r
+    }
+}
+
+/// `atan x` lane by lane ([`atan_f64`]).
+#[inline(always)]
+pub fn atan(x: F64x8) -> F64x8 {
+    x.map(atan_f64)
+}
+
+/// `atan2(y, x)` lane by lane ([`atan2_f64`]).
+#[inline(always)]
+pub fn atan2(y: F64x8, x: F64x8) -> F64x8 {
+    let mut o = [0.0; LANES];
+    for i in 0..LANES {
+        o[i] = atan2_f64(y.0[i], x.0[i]);
+    }
+    F64x8(o)
+}
+
 /// `ln 2` in two parts: `LN2_HI` has trailing zero bits, so `k * LN2_HI` is exact.
 const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
@@ -163,7 +281,13 @@ impl Arith for F64x8 {
         self.map(f64::exp)
     }
     #[inline(always)]
+    fn atan(self) -> Self {
+        atan(self)
+    }
+    #[inline(always)]
     fn atan2(self, x: Self) -> Self {
+        // libm lane by lane, so that the models using it stay bitwise equal to their scalar
+        // code; the vectorized version is [`atan2`].
         let mut o = [0.0; LANES];
         for i in 0..LANES {
             o[i] = self.0[i].atan2(x.0[i]);
@@ -263,6 +387,118 @@ mod tests {
         }
         assert!(worst < 5e-16, "ln error {worst:e}");
         assert_eq!(ln(F64x8::splat(1.0)).0[0], 0.0);
+    }
+
+    /// Distance in ulps between `got` and `want` (0 for NaN/NaN; a sign mismatch, zeros
+    /// included, counts as infinitely far), and the relative difference.
+    fn ulps(got: f64, want: f64) -> (u64, f64) {
+        if got.is_nan() && want.is_nan() {
+            return (0, 0.0);
+        }
+        if got.is_nan() || want.is_nan() || got.is_sign_negative() != want.is_sign_negative() {
+            return (u64::MAX, f64::INFINITY);
+        }
+        let d = got.abs().to_bits().abs_diff(want.abs().to_bits());
+        let rel = if want == 0.0 {
+            0.0
+        } else {
+            ((got - want) / want).abs()
+        };
+        (d, rel)
+    }
+
+    /// The vectorized `atan` and `atan2` against libm on 4 million points each:
+    /// log-uniform magnitudes over `1e-300..1e300`, uniform ones around the reduction
+    /// boundaries (`0.66`, `tan(3pi/8)`, `1`) and quadrant boundaries (`y = ±x`, the axes),
+    /// signed zeros, infinities and NaN. glibc's `atan` is correctly rounded; ours is within
+    /// 1 ulp of it for `atan` (relative difference below 2.3e-16: one ulp is 1.1e-16 to
+    /// 2.2e-16 of the value), and so is `atan2` (measured; its argument `min/max` is itself
+    /// rounded). Special values match exactly (signs of zeros included).
+    #[test]
+    fn atan_and_atan2_match_libm() {
+        let mut rng = crate::testing::Lcg(77);
+        let mut xs: Vec<f64> = Vec::new();
+        for _ in 0..2_000_000 {
+            let sign = if rng.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
+            xs.push(sign * 10f64.powf(rng.uniform(-300.0, 300.0)));
+            xs.push(rng.uniform(-4.0, 4.0));
+        }
+        for b in [0.66, T3P8, 1.0, 0.0] {
+            let mut v = b;
+            let mut w = b;
+            for _ in 0..1000 {
+                v = f64::from_bits(v.to_bits() + 1);
+                w = if w > 0.0 { f64::from_bits(w.to_bits() - 1) } else { -v };
+                xs.extend([v, w, -v, -w]);
+            }
+        }
+        xs.extend([0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 5e-324, -5e-324]);
+        xs.extend([f64::MAX, f64::MIN_POSITIVE, 1e-8, 1e8]);
+        while xs.len() % LANES != 0 {
+            xs.push(0.5);
+        }
+        let (mut worst, mut worst_rel, mut off) = (0u64, 0f64, 0usize);
+        for ch in xs.chunks_exact(LANES) {
+            let a = atan(F64x8(ch.try_into().unwrap()));
+            for i in 0..LANES {
+                let (d, e) = ulps(a.0[i], ch[i].atan());
+                assert!(d <= 1, "atan({:e}) = {:e}, libm {:e}", ch[i], a.0[i], ch[i].atan());
+                worst = worst.max(d);
+                worst_rel = worst_rel.max(e);
+                off += (d > 0) as usize;
+            }
+        }
+        assert!(worst_rel < 2.3e-16);
+        eprintln!(
+            "atan: worst {worst} ulp, relative {worst_rel:e}; {off} of {} points differ from libm",
+            xs.len()
+        );
+        let specials = [0.0, -0.0, 1.0, -1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 5e-324];
+        let mut pairs: Vec<(f64, f64)> = Vec::new();
+        for &y in &specials {
+            for &x in &specials {
+                pairs.push((y, x));
+            }
+        }
+        for k in 0..2_000_000 {
+            let x = xs[2 * k] * if k % 3 == 0 { 1.0 } else { 1e-3 };
+            let y = xs[2 * k + 1] * 10f64.powf(rng.uniform(-10.0, 10.0));
+            pairs.push((y, x));
+            // Quadrant boundaries: y = ±x (to a few ulps), and the axes.
+            let d = f64::from_bits(y.abs().to_bits().wrapping_add(k as u64 % 5)) - y.abs();
+            pairs.push((y, y + d));
+            pairs.push((y, -y));
+            pairs.push((0.0, x));
+            pairs.push((y, -0.0));
+        }
+        while pairs.len() % LANES != 0 {
+            pairs.push((1.0, 2.0));
+        }
+        let (mut worst, mut worst_rel, mut off) = (0u64, 0f64, 0usize);
+        for ch in pairs.chunks_exact(LANES) {
+            let y = F64x8(std::array::from_fn(|i| ch[i].0));
+            let x = F64x8(std::array::from_fn(|i| ch[i].1));
+            let a = atan2(y, x);
+            for i in 0..LANES {
+                let want = ch[i].0.atan2(ch[i].1);
+                let (d, e) = ulps(a.0[i], want);
+                assert!(
+                    d <= 1,
+                    "atan2({:e}, {:e}) = {:e}, libm {want:e}",
+                    ch[i].0,
+                    ch[i].1,
+                    a.0[i]
+                );
+                worst = worst.max(d);
+                worst_rel = worst_rel.max(e);
+                off += (d > 0) as usize;
+            }
+        }
+        assert!(worst_rel < 2.3e-16);
+        eprintln!(
+            "atan2: worst {worst} ulp, relative {worst_rel:e}; {off} of {} points differ from libm",
+            pairs.len()
+        );
     }
 
     #[test]

@@ -83,6 +83,9 @@ pub trait Arith:
     fn exp(self) -> Self;
     /// `atan2(self, x)`.
     fn atan2(self, x: Self) -> Self;
+    /// `atan x` (libm for `f64`; the vectorized [`crate::lanes::atan`] for `F64x8`, within
+    /// about one ulp of libm).
+    fn atan(self) -> Self;
     /// `sin x`.
     #[inline(always)]
     fn sin(self) -> Self {
@@ -119,5 +122,9 @@ impl<T: Real> Arith for T {
     #[inline(always)]
     fn atan2(self, x: Self) -> Self {
         nalgebra::RealField::atan2(self, x)
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        nalgebra::ComplexField::atan(self)
     }
 }
