@@ -39,6 +39,24 @@ def np_bike_from(z):
 
 
 def np_bike_inputs_from(z, v):
+    # No angle is formed: cos th = 1/r, r = sqrt(1 + z3^2), sin th = z3 / r, and with
+    # t = tan phi = l z2 cos^3 th, cos^2 phi = 1/(1 + t^2), sin^2 phi = t^2/(1 + t^2).
+    # (The same algebra as motioncore's kernel; the older reference formed th and phi with
+    # arctan and took sin/cos of them, about 2x slower.)
+    z2, z3, v1, v2 = z[:, 1], z[:, 2], v[:, 0], v[:, 1]
+    r = np.sqrt(1 + z3 * z3)
+    c = 1 / r
+    c3 = c * c * c
+    t = z2 * (L * c3)
+    t2 = t * t
+    out = np.empty((len(z), 2))
+    u1 = v1 * r
+    out[:, 0] = u1
+    out[:, 1] = ((-3 / L) * u1 * z3 * t2 + L * v2 * c3) / (1 + t2)
+    return out
+
+
+def np_bike_inputs_from_angles(z, v):
     th = np.arctan(z[:, 2])
     c = 1 / np.sqrt(1 + z[:, 2] ** 2)
     phi = np.arctan(z[:, 1] * L * c**3)

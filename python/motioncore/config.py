@@ -673,6 +673,39 @@ _GROUND_CONFIGS = (DiffDriveDynamicsConfig, KinematicSingleTrackConfig, SingleTr
 # --- end ground vehicles -------------------------------------------------------------
 
 
+# --- nonholonomic reduced dynamics (issue 6) --------------------------------------------
+@dataclass(frozen=True)
+class UnicycleDynamicConfig(ModelConfig):
+    """The unicycle with mass and yaw inertia as a reduced model (note 001, 11.33-11.34):
+    state ``[x, y, th, v, w]``, inputs ``[force, torque]``; ``M = diag(m, I)``."""
+
+    kind: ClassVar[str] = "unicycle_dynamic"
+    mass: float = 1.0
+    inertia: float = 0.1
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "mass", "inertia")
+
+
+@dataclass(frozen=True)
+class BicycleDynamicConfig(ModelConfig):
+    """The rear-wheel-drive bicycle with mass, yaw and steering inertia as a reduced model:
+    state ``[x, y, th, phi, v, w]``, inputs ``[force, steer_torque]``."""
+
+    kind: ClassVar[str] = "bicycle_dynamic"
+    wheelbase: float = 1.0
+    mass: float = 1.0
+    inertia: float = 0.1
+    steer_inertia: float = 0.01
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "wheelbase", "mass", "inertia", "steer_inertia")
+
+
+_NONHOLONOMIC_CONFIGS = (UnicycleDynamicConfig, BicycleDynamicConfig)
+# --- end nonholonomic --------------------------------------------------------------------
+
+
 CONFIGS: dict[str, type[ModelConfig]] = {
     c.kind: c
     for c in (
@@ -689,6 +722,7 @@ CONFIGS: dict[str, type[ModelConfig]] = {
         QuadrotorConfig,
         FixedWingConfig,
         *_GROUND_CONFIGS,
+        *_NONHOLONOMIC_CONFIGS,
     )
 }
 

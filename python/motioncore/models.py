@@ -443,3 +443,8 @@ MODELS["kinematic_single_track"] = KinematicSingleTrack
 MODELS["single_track"] = SingleTrack
 MODELS["skid_steer"] = SkidSteer
 MODELS["single_track_pacejka"] = SingleTrackPacejka
+# The nonholonomic reduced models live in motioncore.nonholonomic (issue 6).
+from motioncore.nonholonomic import BicycleDynamic, UnicycleDynamic  # noqa: E402
+
+MODELS["unicycle_dynamic"] = UnicycleDynamic
+MODELS["bicycle_dynamic"] = BicycleDynamic

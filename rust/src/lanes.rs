@@ -238,10 +238,71 @@ pub fn atan2_f64(y: f64, x: f64) -> f64 {
     }
 }
 
-/// `atan x` lane by lane ([`atan_f64`]).
+/// `atan x` lane by lane: bitwise [`atan_f64`] on every lane.
+///
+/// With AVX-512F (the `target-cpu=native` build on this machine) and Rust >= 1.89, written
+/// with the vector intrinsics: inlined into larger kernels, LLVM otherwise turns the selects of the
+/// reduction into per-lane branches and scalar divisions (measured: 3x slower in
+/// the chained-form maps). Elsewhere the portable lane loop.
 #[inline(always)]
 pub fn atan(x: F64x8) -> F64x8 {
-    x.map(atan_f64)
+    #[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
+    {
+        atan_avx512(x)
+    }
+    #[cfg(not(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f")))]
+    {
+        x.map(atan_f64)
+    }
+}
+
+/// [`atan_f64`] on 8 lanes with AVX-512F intrinsics: the same operations in the same order
+/// (blends for the selects, `vfmadd` where [`mad`] fuses, which it does on AVX-512
+/// machines), so the results are bitwise equal (tested). `cfg(motioncore_avx512)` (set by
+/// `build.rs`) means the compiler is 1.89 or newer, where these intrinsics are stable.
+#[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
+#[allow(clippy::incompatible_msrv)]
+#[inline(always)]
+fn atan_avx512(x: F64x8) -> F64x8 {
+    use core::arch::x86_64::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    // SAFETY: compiled only when the target has AVX-512F; `F64x8` is 64 bytes of `f64`
+    // lanes, the layout of `__m512d`.
+    unsafe {
+        let xv = std::mem::transmute::<F64x8, __m512d>(x);
+        let sign = _mm512_set1_epi64(i64::MIN);
+        let a = _mm512_castsi512_pd(_mm512_andnot_si512(sign, _mm512_castpd_si512(xv)));
+        let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, _mm512_set1_pd(T3P8));
+        let mid = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, _mm512_set1_pd(0.66));
+        let one = _mm512_set1_pd(1.0);
+        let zero = _mm512_setzero_pd();
+        let num = _mm512_mask_blend_pd(mid, a, _mm512_sub_pd(a, one));
+        let num = _mm512_mask_blend_pd(big, num, _mm512_set1_pd(-1.0));
+        let den = _mm512_mask_blend_pd(mid, one, _mm512_add_pd(a, one));
+        let den = _mm512_mask_blend_pd(big, den, a);
+        let y0 = _mm512_mask_blend_pd(mid, zero, _mm512_set1_pd(FRAC_PI_4));
+        let y0 = _mm512_mask_blend_pd(big, y0, _mm512_set1_pd(FRAC_PI_2));
+        let lo = _mm512_mask_blend_pd(mid, zero, _mm512_set1_pd(0.5 * PIO2_LO));
+        let lo = _mm512_mask_blend_pd(big, lo, _mm512_set1_pd(PIO2_LO));
+        let t = _mm512_div_pd(num, den);
+        let z = _mm512_mul_pd(t, t);
+        let mut p = _mm512_set1_pd(AP[0]);
+        for c in &AP[1..] {
+            p = _mm512_fmadd_pd(p, z, _mm512_set1_pd(*c));
+        }
+        let mut q = _mm512_add_pd(z, _mm512_set1_pd(AQ[0]));
+        for c in &AQ[1..] {
+            q = _mm512_fmadd_pd(q, z, _mm512_set1_pd(*c));
+        }
+        let r = _mm512_fmadd_pd(_mm512_mul_pd(t, z), _mm512_div_pd(p, q), t);
+        let y = _mm512_add_pd(y0, _mm512_add_pd(r, lo));
+        // `y >= 0` (or NaN): or-ing in the sign of `x` is `copysign`.
+        let y = _mm512_or_si512(
+            _mm512_castpd_si512(y),
+            _mm512_and_si512(sign, _mm512_castpd_si512(xv)),
+        );
+        std::mem::transmute::<__m512i, F64x8>(y)
+    }
 }
 
 /// `atan2(y, x)` lane by lane ([`atan2_f64`]).
@@ -419,7 +480,11 @@ mod tests {
         let mut rng = crate::testing::Lcg(77);
         let mut xs: Vec<f64> = Vec::new();
         for _ in 0..2_000_000 {
-            let sign = if rng.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
+            let sign = if rng.uniform(0.0, 1.0) < 0.5 {
+                -1.0
+            } else {
+                1.0
+            };
             xs.push(sign * 10f64.powf(rng.uniform(-300.0, 300.0)));
             xs.push(rng.uniform(-4.0, 4.0));
         }
@@ -428,11 +493,23 @@ mod tests {
             let mut w = b;
             for _ in 0..1000 {
                 v = f64::from_bits(v.to_bits() + 1);
-                w = if w > 0.0 { f64::from_bits(w.to_bits() - 1) } else { -v };
+                w = if w > 0.0 {
+                    f64::from_bits(w.to_bits() - 1)
+                } else {
+                    -v
+                };
                 xs.extend([v, w, -v, -w]);
             }
         }
-        xs.extend([0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 5e-324, -5e-324]);
+        xs.extend([
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            5e-324,
+            -5e-324,
+        ]);
         xs.extend([f64::MAX, f64::MIN_POSITIVE, 1e-8, 1e8]);
         while xs.len() % LANES != 0 {
             xs.push(0.5);
@@ -441,8 +518,16 @@ mod tests {
         for ch in xs.chunks_exact(LANES) {
             let a = atan(F64x8(ch.try_into().unwrap()));
             for i in 0..LANES {
+                let s = atan_f64(ch[i]);
+                assert!(a.0[i].to_bits() == s.to_bits() || (s.is_nan() && a.0[i].is_nan()));
                 let (d, e) = ulps(a.0[i], ch[i].atan());
-                assert!(d <= 1, "atan({:e}) = {:e}, libm {:e}", ch[i], a.0[i], ch[i].atan());
+                assert!(
+                    d <= 1,
+                    "atan({:e}) = {:e}, libm {:e}",
+                    ch[i],
+                    a.0[i],
+                    ch[i].atan()
+                );
                 worst = worst.max(d);
                 worst_rel = worst_rel.max(e);
                 off += (d > 0) as usize;
@@ -453,7 +538,16 @@ mod tests {
             "atan: worst {worst} ulp, relative {worst_rel:e}; {off} of {} points differ from libm",
             xs.len()
         );
-        let specials = [0.0, -0.0, 1.0, -1.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, 5e-324];
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            5e-324,
+        ];
         let mut pairs: Vec<(f64, f64)> = Vec::new();
         for &y in &specials {
             for &x in &specials {

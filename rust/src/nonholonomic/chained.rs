@@ -12,7 +12,7 @@ use super::constraints::{singular_phi, SINGULAR_COS};
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::models::names;
-use crate::scalar::Real;
+use crate::scalar::{Arith, Real};
 
 /// A state and input transform into chained form.
 pub trait ChainedMap: Sync {
@@ -34,32 +34,53 @@ pub trait ChainedMap: Sync {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UnicycleChained;
 
+impl UnicycleChained {
+    /// `z = T(q)`, over any [`Arith`] (one row as `f64`, 8 rows as [`crate::lanes::F64x8`]).
+    #[inline(always)]
+    pub fn to_eq<T: Arith>(q: &[T; 3]) -> [T; 3] {
+        let (s, c) = q[2].sincos();
+        [q[2], q[0] * c + q[1] * s, q[0] * s - q[1] * c]
+    }
+    /// `q = T^{-1}(z)`.
+    #[inline(always)]
+    pub fn from_eq<T: Arith>(z: &[T; 3]) -> [T; 3] {
+        let (s, c) = z[0].sincos();
+        [z[1] * c + z[2] * s, z[1] * s - z[2] * c, z[0]]
+    }
+    /// Chained inputs from `(q, u)`.
+    #[inline(always)]
+    pub fn inputs_to_eq<T: Arith>(q: &[T; 3], u: &[T; 2]) -> [T; 2] {
+        let (s, c) = q[2].sincos();
+        let z3 = q[0] * s - q[1] * c;
+        [u[1], u[0] - z3 * u[1]]
+    }
+    /// Model inputs from `(z, v)`.
+    #[inline(always)]
+    pub fn inputs_from_eq<T: Arith>(z: &[T; 3], v: &[T; 2]) -> [T; 2] {
+        [v[1] + z[2] * v[0], v[0]]
+    }
+}
+
+fn row<const N: usize>(v: &[f64]) -> [f64; N] {
+    v[..N].try_into().expect("row length")
+}
+
 impl ChainedMap for UnicycleChained {
     const N: usize = 3;
     fn to_chained(&self, q: &[f64], z: &mut [f64]) -> Result<()> {
-        let (s, c) = crate::fastmath::sin_cos(q[2]);
-        z[0] = q[2];
-        z[1] = q[0] * c + q[1] * s;
-        z[2] = q[0] * s - q[1] * c;
+        z[..3].copy_from_slice(&Self::to_eq(&row::<3>(q)));
         Ok(())
     }
     fn from_chained(&self, z: &[f64], q: &mut [f64]) -> Result<()> {
-        let (s, c) = crate::fastmath::sin_cos(z[0]);
-        q[0] = z[1] * c + z[2] * s;
-        q[1] = z[1] * s - z[2] * c;
-        q[2] = z[0];
+        q[..3].copy_from_slice(&Self::from_eq(&row::<3>(z)));
         Ok(())
     }
     fn inputs_to_chained(&self, q: &[f64], u: &[f64], v: &mut [f64]) -> Result<()> {
-        let (s, c) = crate::fastmath::sin_cos(q[2]);
-        let z3 = q[0] * s - q[1] * c;
-        v[0] = u[1];
-        v[1] = u[0] - z3 * u[1];
+        v[..2].copy_from_slice(&Self::inputs_to_eq(&row::<3>(q), &row::<2>(u)));
         Ok(())
     }
     fn inputs_from_chained(&self, z: &[f64], v: &[f64], u: &mut [f64]) -> Result<()> {
-        u[0] = v[1] + z[2] * v[0];
-        u[1] = v[0];
+        u[..2].copy_from_slice(&Self::inputs_from_eq(&row::<3>(z), &row::<2>(v)));
         Ok(())
     }
 }
@@ -68,6 +89,10 @@ impl ChainedMap for UnicycleChained {
 /// `z = [x, sec^3 th tan phi / l, tan th, y]`, `v = v1 / cos th`,
 /// `w = -(3/l) v1 sec th tan th sin^2 phi + l v2 cos^3 th cos^2 phi` (see the module erratum).
 /// Singular at `th = ±pi/2` and `phi = ±pi/2`; the inverse returns `th, phi` in `(-pi/2, pi/2)`.
+///
+/// The inverse input map needs only `cos th = 1/r`, `r = sqrt(1 + z3^2)`, `sin th = z3 / r`
+/// and, with `t = tan phi = l z2 cos^3 th`, `cos^2 phi = 1/(1 + t^2)`, `sin^2 phi = t^2/(1 + t^2)`:
+/// `v1 = w1 r`, `v2 = (-(3/l) w1 z3 r t^2 + l w2 cos^3 th) / (1 + t^2)` — no angle is formed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BicycleChained {
     /// Wheelbase `l` (m), > 0.
@@ -80,64 +105,90 @@ impl BicycleChained {
         crate::error::check_positive("wheelbase", wheelbase)?;
         Ok(Self { wheelbase })
     }
+    /// `z = T(q)` and the guards `[cos th, cos phi]` (the map is valid where both are
+    /// at least [`SINGULAR_COS`] in magnitude).
     #[inline(always)]
-    fn angles(&self, q: &[f64]) -> Result<((f64, f64), (f64, f64))> {
-        let (s, c) = crate::fastmath::sin_cos(q[2]);
-        if c.abs() < SINGULAR_COS {
+    pub fn to_eq<T: Arith>(&self, q: &[T; 4]) -> ([T; 4], [T; 2]) {
+        let (s, c) = q[2].sincos();
+        let (sf, cf) = q[3].sincos();
+        let sec = T::c(1.0) / c;
+        let z = [
+            q[0],
+            sec * sec * sec * sf / (cf * T::c(self.wheelbase)),
+            s * sec,
+            q[1],
+        ];
+        (z, [c, cf])
+    }
+    /// `q = T^{-1}(z)`.
+    #[inline(always)]
+    pub fn from_eq<T: Arith>(&self, z: &[T; 4]) -> [T; 4] {
+        let c = T::c(1.0) / (T::c(1.0) + z[2] * z[2]).sqrt();
+        [
+            z[0],
+            z[3],
+            z[2].atan(),
+            (z[1] * T::c(self.wheelbase) * c * c * c).atan(),
+        ]
+    }
+    /// Chained inputs from `(q, u)` and the guards `[cos th, cos phi]`.
+    #[inline(always)]
+    pub fn inputs_to_eq<T: Arith>(&self, q: &[T; 4], u: &[T; 2]) -> ([T; 2], [T; 2]) {
+        let (s, c) = q[2].sincos();
+        let (sf, cf) = q[3].sincos();
+        let l = T::c(self.wheelbase);
+        let v1 = u[0] * c;
+        let v2 = (u[1] + T::c(3.0) / l * v1 * s / (c * c) * sf * sf) / (l * c * c * c * cf * cf);
+        ([v1, v2], [c, cf])
+    }
+    /// Model inputs from `(z, v)`.
+    #[inline(always)]
+    pub fn inputs_from_eq<T: Arith>(&self, z: &[T; 4], v: &[T; 2]) -> [T; 2] {
+        let l = T::c(self.wheelbase);
+        let r = (T::c(1.0) + z[2] * z[2]).sqrt();
+        let c = T::c(1.0) / r;
+        let c3 = c * c * c;
+        let t = z[1] * l * c3;
+        let t2 = t * t;
+        [
+            v[0] * r,
+            (T::c(-3.0) / l * v[0] * z[2] * r * t2 + l * v[1] * c3) / (T::c(1.0) + t2),
+        ]
+    }
+    fn guard(q: &[f64], g: [f64; 2]) -> Result<()> {
+        if g[0].abs() < SINGULAR_COS {
             return Err(Error::Singular(format!(
                 "q: heading th = {} is at the singularity th = ±pi/2 of the bicycle's chained form (cos th = 0)",
                 q[2]
             )));
         }
-        let (sf, cf) = crate::fastmath::sin_cos(q[3]);
-        if cf.abs() < SINGULAR_COS {
+        if g[1].abs() < SINGULAR_COS {
             return Err(singular_phi(q[3]));
         }
-        Ok(((s, c), (sf, cf)))
-    }
-    #[inline(always)]
-    fn angles_of_z(&self, z: &[f64]) -> (f64, f64) {
-        let th = z[2].atan();
-        let c = 1.0 / (1.0 + z[2] * z[2]).sqrt();
-        let phi = (z[1] * self.wheelbase * c * c * c).atan();
-        (th, phi)
+        Ok(())
     }
 }
 
 impl ChainedMap for BicycleChained {
     const N: usize = 4;
     fn to_chained(&self, q: &[f64], z: &mut [f64]) -> Result<()> {
-        let ((s, c), (sf, cf)) = self.angles(q)?;
-        let sec = 1.0 / c;
-        z[0] = q[0];
-        z[1] = sec * sec * sec * sf / (cf * self.wheelbase);
-        z[2] = s * sec;
-        z[3] = q[1];
+        let (zz, g) = self.to_eq(&row::<4>(q));
+        Self::guard(q, g)?;
+        z[..4].copy_from_slice(&zz);
         Ok(())
     }
     fn from_chained(&self, z: &[f64], q: &mut [f64]) -> Result<()> {
-        let (th, phi) = self.angles_of_z(z);
-        q[0] = z[0];
-        q[1] = z[3];
-        q[2] = th;
-        q[3] = phi;
+        q[..4].copy_from_slice(&self.from_eq(&row::<4>(z)));
         Ok(())
     }
     fn inputs_to_chained(&self, q: &[f64], u: &[f64], v: &mut [f64]) -> Result<()> {
-        let ((s, c), (sf, cf)) = self.angles(q)?;
-        let l = self.wheelbase;
-        let v1 = u[0] * c;
-        v[0] = v1;
-        v[1] = (u[1] + 3.0 / l * v1 * s / (c * c) * sf * sf) / (l * c * c * c * cf * cf);
+        let (vv, g) = self.inputs_to_eq(&row::<4>(q), &row::<2>(u));
+        Self::guard(q, g)?;
+        v[..2].copy_from_slice(&vv);
         Ok(())
     }
     fn inputs_from_chained(&self, z: &[f64], v: &[f64], u: &mut [f64]) -> Result<()> {
-        let (th, phi) = self.angles_of_z(z);
-        let (s, c) = th.sin_cos();
-        let (sf, cf) = phi.sin_cos();
-        let l = self.wheelbase;
-        u[0] = v[0] / c;
-        u[1] = -3.0 / l * v[0] * s / (c * c) * sf * sf + l * v[1] * c * c * c * cf * cf;
+        u[..2].copy_from_slice(&self.inputs_from_eq(&row::<4>(z), &row::<2>(v)));
         Ok(())
     }
 }

@@ -4,6 +4,7 @@
 //! `G(q)` is `n x m` with `m = n - k`, and `A^T G = 0`.
 
 use crate::error::{check_finite, check_len, Error, Result};
+use crate::scalar::Arith;
 use nalgebra::DMatrix;
 
 /// Reject a configuration with `|cos(angle)|` below this as singular.
@@ -31,14 +32,16 @@ impl Unicycle {
 
     /// `G(q)` (3 x 2) of (11.13).
     pub fn g(&self, q: &[f64], out: &mut [f64]) -> Result<()> {
-        let (s, c) = crate::fastmath::sin_cos(q[2]);
-        out[0] = c;
-        out[1] = 0.0;
-        out[2] = s;
-        out[3] = 0.0;
-        out[4] = 0.0;
-        out[5] = 1.0;
+        out[..6].copy_from_slice(&Self::g_eq(&[q[0], q[1], q[2]]));
         Ok(())
+    }
+
+    /// `G(q)` row-major over any [`Arith`] (one row as `f64`, 8 as lanes).
+    #[inline(always)]
+    pub fn g_eq<T: Arith>(q: &[T; 3]) -> [T; 6] {
+        let (s, c) = q[2].sincos();
+        let (z, o) = (T::c(0.0), T::c(1.0));
+        [c, z, s, z, z, o]
     }
 }
 
@@ -100,20 +103,26 @@ impl Bicycle {
 
     /// `G(q)` (4 x 2): (11.18) front drive, (11.19) rear drive (singular at `phi = ±pi/2`).
     pub fn g(&self, q: &[f64], out: &mut [f64]) -> Result<()> {
-        let (s, c) = crate::fastmath::sin_cos(q[2]);
-        let (sf, cf) = crate::fastmath::sin_cos(q[3]);
-        let l = self.wheelbase;
-        let (g0, g1, g2) = match self.drive {
-            Drive::Front => (c * cf, s * cf, sf / l),
-            Drive::Rear => {
-                if cf.abs() < SINGULAR_COS {
-                    return Err(singular_phi(q[3]));
-                }
-                (c, s, sf / (cf * l))
-            }
-        };
-        out.copy_from_slice(&[g0, 0.0, g1, 0.0, g2, 0.0, 0.0, 1.0]);
+        let (g, guard) = self.g_eq(&[q[0], q[1], q[2], q[3]]);
+        if guard.abs() < SINGULAR_COS {
+            return Err(singular_phi(q[3]));
+        }
+        out[..8].copy_from_slice(&g);
         Ok(())
+    }
+
+    /// `G(q)` row-major over any [`Arith`], and the guard value that must stay at least
+    /// [`SINGULAR_COS`] in magnitude (`cos phi` for rear drive; `1` for front drive).
+    #[inline(always)]
+    pub fn g_eq<T: Arith>(&self, q: &[T; 4]) -> ([T; 8], T) {
+        let (s, c) = q[2].sincos();
+        let (sf, cf) = q[3].sincos();
+        let l = T::c(self.wheelbase);
+        let (z, o) = (T::c(0.0), T::c(1.0));
+        match self.drive {
+            Drive::Front => ([c * cf, z, s * cf, z, sf / l, z, z, o], o),
+            Drive::Rear => ([c, z, s, z, sf / (cf * l), z, z, o], cf),
+        }
     }
 }
 

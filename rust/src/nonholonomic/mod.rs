@@ -6,9 +6,12 @@
 //! - [`holonomy`]: integrability of a distribution (rank of its Lie-bracket closure);
 //! - [`chained`]: the chained forms (11.20) of the unicycle (11.23–11.25) and of the
 //!   rear-wheel-drive bicycle, state and input maps in both directions;
+//! - [`batch`]: the chained maps and `G(q)` over many rows, 8 at a time on SIMD lanes, in
+//!   parallel, with the finiteness and singularity checks fused in;
 //! - [`reduced`]: constrained dynamics (11.26–11.38): the reduced model, its state-space form
 //!   as a [`crate::Model`], partial feedback linearization and pseudo-velocities.
 
+pub mod batch;
 pub mod chained;
 pub mod constraints;
 pub mod holonomy;

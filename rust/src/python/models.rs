@@ -9,6 +9,7 @@ use crate::model::Model;
 use crate::models::ground::{LongitudinalLimits, SteeringLimits};
 use crate::models::*;
 use crate::noise::Gaussian;
+use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
 use crate::rollout::{jacobians_batch, rhs_batch, rollout, step_batch, RolloutArgs, Rows};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -36,6 +37,9 @@ pub enum AnyModel {
     SingleTrack(SingleTrack),
     SkidSteer(SkidSteer),
     SingleTrackPacejka(SingleTrackPacejka),
+    // Nonholonomic reduced dynamics (11.33-11.34), issue 6.
+    UnicycleDynamic(Reduced<UnicycleDyn>),
+    BicycleDynamic(Reduced<BicycleDyn>),
 }
 
 /// `with_model!(model, m => expr)` runs `expr` with `m` bound to the concrete model.
@@ -59,6 +63,8 @@ macro_rules! with_model {
             AnyModel::SingleTrack($m) => $body,
             AnyModel::SkidSteer($m) => $body,
             AnyModel::SingleTrackPacejka($m) => $body,
+            AnyModel::UnicycleDynamic($m) => $body,
+            AnyModel::BicycleDynamic($m) => $body,
         }
     };
 }
@@ -165,6 +171,8 @@ pub const KINDS: &[&str] = &[
     "single_track",
     "skid_steer",
     "single_track_pacejka",
+    "unicycle_dynamic",
+    "bicycle_dynamic",
 ];
 
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
@@ -323,6 +331,19 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
             )
             .map_err(to_py)?,
         ),
+        "unicycle_dynamic" => AnyModel::UnicycleDynamic(Reduced {
+            sys: UnicycleDyn::new(p.f64_or("mass", 1.0)?, p.f64_or("inertia", 0.1)?)
+                .map_err(to_py)?,
+        }),
+        "bicycle_dynamic" => AnyModel::BicycleDynamic(Reduced {
+            sys: BicycleDyn::new(
+                p.f64_or("wheelbase", 1.0)?,
+                p.f64_or("mass", 1.0)?,
+                p.f64_or("inertia", 0.1)?,
+                p.f64_or("steer_inertia", 0.01)?,
+            )
+            .map_err(to_py)?,
+        }),
         _ => {
             return Err(PyValueError::new_err(format!(
                 "kind: unknown model {kind:?}; expected one of {KINDS:?}"

@@ -4,7 +4,10 @@
 
 use super::convert::{detached, f64_array, new_array, shape_err, slice_mut, to_py};
 use crate::error::{check_finite, Error, Result};
-use crate::nonholonomic::chained::{map_rows, ChainedMap};
+use crate::nonholonomic::batch::{
+    bicycle_chained_rows, bicycle_g_rows, unicycle_chained_rows, unicycle_g_rows, ChainedOp, Rows,
+};
+use crate::nonholonomic::chained::map_rows;
 use crate::nonholonomic::constraints::apply_g;
 use crate::nonholonomic::reduced::{lagrange_accel, pfl_torque, pseudo_velocities, reduced_terms};
 use crate::nonholonomic::{
@@ -122,7 +125,17 @@ fn _nh_matrix<'py>(
             sys.a(q, o);
             Ok(())
         }),
-        "G" => run_rows(py, qs, n, rows, batched, &[n, n - k], |_, q, o| sys.g(q, o)),
+        "G" => {
+            let out = out_array(py, rows, batched, &[n, n - k]);
+            {
+                let o = slice_mut(&out);
+                detached(py, || match sys {
+                    Kin::Uni(_) => unicycle_g_rows(qs, o),
+                    Kin::Bike(b) => bicycle_g_rows(&b, qs, o),
+                })?;
+            }
+            Ok(out)
+        }
         _ => Err(PyValueError::new_err(format!(
             "which: expected \"A\" or \"G\", got {which:?}"
         ))),
@@ -223,15 +236,6 @@ enum Chain {
     Bike(BicycleChained),
 }
 
-macro_rules! with_chain {
-    ($c:expr, $m:ident => $body:expr) => {
-        match $c {
-            Chain::Uni($m) => $body,
-            Chain::Bike($m) => $body,
-        }
-    };
-}
-
 /// `_nh_chained(kind, wheelbase, op, a, b)`: `op` one of `to`, `from` (`a` only),
 /// `inputs_to` (`a = q`, `b = u`), `inputs_from` (`a = z`, `b = v`).
 #[pyfunction]
@@ -268,19 +272,17 @@ fn _nh_chained<'py>(
             )))
         }
     };
+    let cop = match op {
+        "to" => ChainedOp::To,
+        "from" => ChainedOp::From,
+        "inputs_to" => ChainedOp::InputsTo,
+        _ => ChainedOp::InputsFrom,
+    };
     let a = f64_array(py, a, an)?;
     let (rows, batched) = rows_of(an, &a, n)?;
     let s = a.as_slice()?;
-    match (bn, b) {
-        (None, _) => run_rows(
-            py,
-            s,
-            n,
-            rows,
-            batched,
-            &[n],
-            move |_, x, o| with_chain!(ch, c => if op == "to" { c.to_chained(x, o) } else { c.from_chained(x, o) }),
-        ),
+    let barr = match (bn, b) {
+        (None, _) => None,
         (Some(bn), Some(b)) => {
             let b = f64_array(py, b, bn)?;
             let (rb, bb) = rows_of(bn, &b, 2)?;
@@ -295,16 +297,32 @@ fn _nh_chained<'py>(
                     super::convert::shape_str(b.shape())
                 )));
             }
-            let bs = b.as_slice()?;
-            check_finite(bn, bs).map_err(to_py)?;
-            let to = op == "inputs_to";
-            run_rows(py, s, n, rows, batched, &[2], move |r, x, o| {
-                let w = &bs[2 * r..2 * r + 2];
-                with_chain!(ch, c => if to { c.inputs_to_chained(x, w, o) } else { c.inputs_from_chained(x, w, o) })
-            })
+            Some(b)
         }
-        (Some(bn), None) => Err(PyValueError::new_err(format!("{bn}: required for {op:?}"))),
+        (Some(bn), None) => {
+            return Err(PyValueError::new_err(format!("{bn}: required for {op:?}")))
+        }
+    };
+    let bs: &[f64] = match &barr {
+        Some(b) => b.as_slice()?,
+        None => &[],
+    };
+    let inp = Rows {
+        a: s,
+        a_name: an,
+        b: bs,
+        b_name: bn.unwrap_or(""),
+    };
+    let no = if bn.is_some() { 2 } else { n };
+    let out = out_array(py, rows, batched, &[no]);
+    {
+        let o = slice_mut(&out);
+        detached(py, || match ch {
+            Chain::Uni(_) => unicycle_chained_rows(cop, inp, o),
+            Chain::Bike(c) => bicycle_chained_rows(&c, cop, inp, o),
+        })?;
     }
+    Ok(out)
 }
 
 #[derive(Clone, Copy)]

@@ -1,0 +1,486 @@
+//! The chained-form maps and the input fields `G(q)` over many configurations at once:
+//! rows are taken 8 at a time into structure-of-arrays [`F64x8`] lanes (AVX-512 with
+//! `target-cpu=native`), the equations — written once over [`Arith`] in
+//! [`super::chained`] and [`super::constraints`] — run on the lanes (vector `sin_cos`,
+//! `atan`, `sqrt`), and the finiteness of the inputs and the singularity guards
+//! (`|cos th|`, `|cos phi|` against [`SINGULAR_COS`]) are checked in the same pass as a lane
+//! mask. Blocks of rows run in parallel on rayon. A block with a bad lane is rescanned row by
+//! row with the scalar checks, so the error names the first bad row and what was expected.
+//!
+//! Results equal the single-row `f64` functions bitwise where those use the same
+//! operations (`sin_cos` is bitwise the scalar [`crate::fastmath::sin_cos`]), and to within
+//! an ulp of `atan` where the inverse maps use [`crate::lanes::atan`] instead of libm's
+//! (tests below).
+
+use super::chained::{BicycleChained, UnicycleChained};
+use super::constraints::{Bicycle, Unicycle, SINGULAR_COS};
+use crate::error::{Error, Result};
+use crate::lanes::{F64x8, LANES};
+use rayon::prelude::*;
+
+/// Rows per parallel task (a multiple of [`LANES`]).
+const BLOCK: usize = 4096;
+
+/// Per-row inputs: a matrix `a` of `NA` columns (named `a_name` in errors) and an optional
+/// second matrix `b` of `NB` columns with the same rows (`NB = 0`: none).
+#[derive(Clone, Copy)]
+pub struct Rows<'a> {
+    /// Row-major `(N, NA)`.
+    pub a: &'a [f64],
+    /// Name of `a` in errors (`"q"`, `"z"`).
+    pub a_name: &'a str,
+    /// Row-major `(N, NB)` (empty when `NB = 0`).
+    pub b: &'a [f64],
+    /// Name of `b` in errors.
+    pub b_name: &'a str,
+}
+
+#[inline(always)]
+fn load<const N: usize>(src: &[f64]) -> [F64x8; N] {
+    let src = &src[..N * LANES];
+    let mut x = [F64x8::splat(0.0); N];
+    for r in 0..LANES {
+        for j in 0..N {
+            x[j].0[r] = src[r * N + j];
+        }
+    }
+    x
+}
+
+#[inline(always)]
+fn store<const N: usize>(x: &[F64x8; N], dst: &mut [f64], rows: usize) {
+    let dst = &mut dst[..N * rows];
+    for r in 0..rows {
+        for j in 0..N {
+            dst[r * N + j] = x[j].0[r];
+        }
+    }
+}
+
+/// Load `k < LANES` rows, repeating the first in the unused lanes.
+#[inline(always)]
+fn load_tail<const N: usize>(src: &[f64], k: usize) -> [F64x8; N] {
+    let mut buf = [0.0; 8 * LANES];
+    for r in 0..LANES {
+        let rr = if r < k { r } else { 0 };
+        buf[r * N..(r + 1) * N].copy_from_slice(&src[rr * N..(rr + 1) * N]);
+    }
+    load::<N>(&buf)
+}
+
+#[inline(always)]
+fn all_finite<const N: usize>(x: &[F64x8; N]) -> bool {
+    let mut ok = true;
+    for v in x {
+        for l in v.0 {
+            ok &= l.abs() < f64::INFINITY;
+        }
+    }
+    ok
+}
+
+fn non_finite(name: &str, row: &[f64], r: usize) -> Result<()> {
+    if let Some(x) = row.iter().find(|x| !x.is_finite()) {
+        return Err(Error::NonFinite {
+            arg: name.to_string(),
+            got: format!("{x} in row {r}"),
+        });
+    }
+    Ok(())
+}
+
+fn at_row(e: Error, row: usize) -> Error {
+    match e {
+        Error::Singular(m) => Error::Singular(format!("{m} (row {row})")),
+        other => other,
+    }
+}
+
+/// Apply the lane kernel `kern` to every row of `inp`, writing `NO` values per row into
+/// `out`. `kern` returns `NG` guard values per lane that must satisfy
+/// `|g| >= SINGULAR_COS`; `scalar(a_row, b_row)` gives the error of a bad row.
+pub fn map_lanes<const NA: usize, const NB: usize, const NO: usize, const NG: usize, K, S>(
+    inp: Rows<'_>,
+    out: &mut [f64],
+    kern: K,
+    scalar: S,
+) -> Result<()>
+where
+    K: Fn(&[F64x8; NA], &[F64x8; NB], &mut [F64x8; NO]) -> [F64x8; NG] + Sync,
+    S: Fn(&[f64], &[f64]) -> Result<()> + Sync,
+{
+    let n = out.len() / NO;
+    debug_assert!(inp.a.len() == n * NA && inp.b.len() == n * NB && NA * LANES <= 64);
+    // The rows of a block with a bad lane, in order: the first error found.
+    let scan = |row0: usize, k: usize| -> Result<()> {
+        for r in row0..row0 + k {
+            let ar = &inp.a[r * NA..(r + 1) * NA];
+            let br = &inp.b[r * NB..(r + 1) * NB];
+            non_finite(inp.a_name, ar, r)?;
+            non_finite(inp.b_name, br, r)?;
+            scalar(ar, br).map_err(|e| at_row(e, r))?;
+        }
+        Ok(())
+    };
+    let res: Vec<Result<()>> = out
+        .par_chunks_mut(BLOCK * NO)
+        .enumerate()
+        .map(|(t, o)| {
+            let r0 = t * BLOCK;
+            let rows = o.len() / NO;
+            let mut i = 0;
+            while i < rows {
+                let k = (rows - i).min(LANES);
+                let row = r0 + i;
+                let (x, y) = if k == LANES {
+                    (
+                        load::<NA>(&inp.a[row * NA..]),
+                        load::<NB>(&inp.b[row * NB..]),
+                    )
+                } else {
+                    (
+                        load_tail::<NA>(&inp.a[row * NA..], k),
+                        load_tail::<NB>(&inp.b[row * NB..], k),
+                    )
+                };
+                let mut z = [F64x8::splat(0.0); NO];
+                let g = kern(&x, &y, &mut z);
+                let mut ok = all_finite(&x) & all_finite(&y);
+                for v in &g {
+                    for l in v.0 {
+                        ok &= l.abs() >= SINGULAR_COS;
+                    }
+                }
+                if !ok {
+                    scan(row, k)?;
+                }
+                store(&z, &mut o[i * NO..], k);
+                i += LANES;
+            }
+            Ok(())
+        })
+        .collect();
+    res.into_iter().collect()
+}
+
+fn arr<const N: usize>(v: &[f64]) -> [f64; N] {
+    v[..N].try_into().expect("row length")
+}
+
+/// Which chained-form operation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChainedOp {
+    /// `z = T(q)`.
+    To,
+    /// `q = T^{-1}(z)`.
+    From,
+    /// `v` from `(q, u)`.
+    InputsTo,
+    /// `u` from `(z, v)`.
+    InputsFrom,
+}
+
+/// The unicycle transform over rows: `a` is `(N, 3)`, `b` `(N, 2)` for the input maps.
+pub fn unicycle_chained_rows(op: ChainedOp, inp: Rows<'_>, out: &mut [f64]) -> Result<()> {
+    use super::chained::ChainedMap;
+    let u = UnicycleChained;
+    let none = |_: &[f64], _: &[f64]| Ok(());
+    match op {
+        ChainedOp::To => map_lanes::<3, 0, 3, 0, _, _>(
+            inp,
+            out,
+            |q, _, z| {
+                *z = UnicycleChained::to_eq(q);
+                []
+            },
+            none,
+        ),
+        ChainedOp::From => map_lanes::<3, 0, 3, 0, _, _>(
+            inp,
+            out,
+            |z, _, q| {
+                *q = UnicycleChained::from_eq(z);
+                []
+            },
+            none,
+        ),
+        ChainedOp::InputsTo => map_lanes::<3, 2, 2, 0, _, _>(
+            inp,
+            out,
+            |q, w, v| {
+                *v = UnicycleChained::inputs_to_eq(q, w);
+                []
+            },
+            |a, b| u.inputs_to_chained(a, b, &mut [0.0; 2]),
+        ),
+        ChainedOp::InputsFrom => map_lanes::<3, 2, 2, 0, _, _>(
+            inp,
+            out,
+            |z, w, v| {
+                *v = UnicycleChained::inputs_from_eq(z, w);
+                []
+            },
+            none,
+        ),
+    }
+}
+
+/// The rear-wheel-drive bicycle transform over rows: `a` is `(N, 4)`, `b` `(N, 2)`.
+pub fn bicycle_chained_rows(
+    bc: &BicycleChained,
+    op: ChainedOp,
+    inp: Rows<'_>,
+    out: &mut [f64],
+) -> Result<()> {
+    use super::chained::ChainedMap;
+    match op {
+        ChainedOp::To => map_lanes::<4, 0, 4, 2, _, _>(
+            inp,
+            out,
+            |q, _, z| {
+                let (zz, g) = bc.to_eq(q);
+                *z = zz;
+                g
+            },
+            |a, _| bc.to_chained(a, &mut [0.0; 4]),
+        ),
+        ChainedOp::From => map_lanes::<4, 0, 4, 0, _, _>(
+            inp,
+            out,
+            |z, _, q| {
+                *q = bc.from_eq(z);
+                []
+            },
+            |_, _| Ok(()),
+        ),
+        ChainedOp::InputsTo => map_lanes::<4, 2, 2, 2, _, _>(
+            inp,
+            out,
+            |q, u, v| {
+                let (vv, g) = bc.inputs_to_eq(q, u);
+                *v = vv;
+                g
+            },
+            |a, b| bc.inputs_to_chained(a, b, &mut [0.0; 2]),
+        ),
+        ChainedOp::InputsFrom => map_lanes::<4, 2, 2, 0, _, _>(
+            inp,
+            out,
+            |z, v, u| {
+                *u = bc.inputs_from_eq(z, v);
+                []
+            },
+            |_, _| Ok(()),
+        ),
+    }
+}
+
+/// `G(q)` of the unicycle over rows: `q` `(N, 3)`, `out` `(N, 3, 2)`.
+pub fn unicycle_g_rows(q: &[f64], out: &mut [f64]) -> Result<()> {
+    let inp = Rows {
+        a: q,
+        a_name: "q",
+        b: &[],
+        b_name: "",
+    };
+    map_lanes::<3, 0, 6, 0, _, _>(
+        inp,
+        out,
+        |q, _, g| {
+            *g = Unicycle::g_eq(q);
+            []
+        },
+        |_, _| Ok(()),
+    )
+}
+
+/// `G(q)` of the bicycle over rows: `q` `(N, 4)`, `out` `(N, 4, 2)`.
+pub fn bicycle_g_rows(b: &Bicycle, q: &[f64], out: &mut [f64]) -> Result<()> {
+    let inp = Rows {
+        a: q,
+        a_name: "q",
+        b: &[],
+        b_name: "",
+    };
+    map_lanes::<4, 0, 8, 1, _, _>(
+        inp,
+        out,
+        |q, _, g| {
+            let (gg, guard) = b.g_eq(q);
+            *g = gg;
+            [guard]
+        },
+        |a, _| b.g(&arr::<4>(a), &mut [0.0; 8]),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nonholonomic::chained::ChainedMap;
+    use crate::nonholonomic::Drive;
+    use crate::testing::Lcg;
+
+    fn rows(a: &[f64], b: &[f64]) -> Rows<'static> {
+        Rows {
+            a: Box::leak(a.to_vec().into_boxed_slice()),
+            a_name: "q",
+            b: Box::leak(b.to_vec().into_boxed_slice()),
+            b_name: "u",
+        }
+    }
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * b.abs().max(1e-300) || a == b
+    }
+
+    /// Every batched operation against the single-row `f64` function, row by row, on
+    /// random configurations with a row count that leaves a partial lane group and spans
+    /// several parallel blocks: bitwise for the forward maps and `G` (same `sin_cos`), to
+    /// 4e-16 relative where `atan` (lanes vs libm) enters.
+    #[test]
+    fn lanes_equal_single_rows() {
+        let mut rng = Lcg(3);
+        let n = 2 * BLOCK + 13;
+        let bc = BicycleChained::new(2.3).unwrap();
+        let q4: Vec<f64> = (0..n)
+            .flat_map(|_| {
+                [
+                    rng.uniform(-5.0, 5.0),
+                    rng.uniform(-5.0, 5.0),
+                    rng.uniform(-1.5, 1.5),
+                    rng.uniform(-1.5, 1.5),
+                ]
+            })
+            .collect();
+        let q3: Vec<f64> = (0..n)
+            .flat_map(|_| {
+                [
+                    rng.uniform(-5.0, 5.0),
+                    rng.uniform(-5.0, 5.0),
+                    rng.uniform(-9.0, 9.0),
+                ]
+            })
+            .collect();
+        let u: Vec<f64> = (0..2 * n).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        let mut z4 = vec![0.0; 4 * n];
+        bicycle_chained_rows(&bc, ChainedOp::To, rows(&q4, &[]), &mut z4).unwrap();
+        let mut z3 = vec![0.0; 3 * n];
+        unicycle_chained_rows(ChainedOp::To, rows(&q3, &[]), &mut z3).unwrap();
+        let check = |got: &[f64], want: &[f64], tol: f64, what: &str| {
+            for (i, (g, w)) in got.iter().zip(want).enumerate() {
+                assert!(close(*g, *w, tol), "{what} [{i}]: {g:e} vs {w:e}");
+            }
+        };
+        for (op, tol) in [
+            (ChainedOp::To, 0.0),
+            (ChainedOp::From, 4e-16),
+            (ChainedOp::InputsTo, 0.0),
+            (ChainedOp::InputsFrom, 4e-16),
+        ] {
+            let (a4, a3) = match op {
+                ChainedOp::To | ChainedOp::InputsTo => (&q4, &q3),
+                _ => (&z4, &z3),
+            };
+            let b: &[f64] = if matches!(op, ChainedOp::To | ChainedOp::From) {
+                &[]
+            } else {
+                &u
+            };
+            let no = if b.is_empty() { 4 } else { 2 };
+            let mut got = vec![0.0; no * n];
+            bicycle_chained_rows(&bc, op, rows(a4, b), &mut got).unwrap();
+            let mut want = vec![0.0; no * n];
+            for r in 0..n {
+                let (a, o) = (&a4[4 * r..4 * r + 4], &mut want[no * r..no * (r + 1)]);
+                match op {
+                    ChainedOp::To => bc.to_chained(a, o),
+                    ChainedOp::From => bc.from_chained(a, o),
+                    ChainedOp::InputsTo => bc.inputs_to_chained(a, &u[2 * r..2 * r + 2], o),
+                    ChainedOp::InputsFrom => bc.inputs_from_chained(a, &u[2 * r..2 * r + 2], o),
+                }
+                .unwrap();
+            }
+            check(&got, &want, tol, &format!("bicycle {op:?}"));
+            let no = if b.is_empty() { 3 } else { 2 };
+            let mut got = vec![0.0; no * n];
+            unicycle_chained_rows(op, rows(a3, b), &mut got).unwrap();
+            let mut want = vec![0.0; no * n];
+            let uc = UnicycleChained;
+            for r in 0..n {
+                let (a, o) = (&a3[3 * r..3 * r + 3], &mut want[no * r..no * (r + 1)]);
+                match op {
+                    ChainedOp::To => uc.to_chained(a, o),
+                    ChainedOp::From => uc.from_chained(a, o),
+                    ChainedOp::InputsTo => uc.inputs_to_chained(a, &u[2 * r..2 * r + 2], o),
+                    ChainedOp::InputsFrom => uc.inputs_from_chained(a, &u[2 * r..2 * r + 2], o),
+                }
+                .unwrap();
+            }
+            check(&got, &want, 0.0, &format!("unicycle {op:?}"));
+        }
+        for drive in [Drive::Front, Drive::Rear] {
+            let bike = Bicycle::new(2.3, drive).unwrap();
+            let mut got = vec![0.0; 8 * n];
+            bicycle_g_rows(&bike, &q4, &mut got).unwrap();
+            let mut want = vec![0.0; 8 * n];
+            for r in 0..n {
+                bike.g(&q4[4 * r..4 * r + 4], &mut want[8 * r..8 * r + 8])
+                    .unwrap();
+            }
+            check(&got, &want, 0.0, "bicycle G");
+        }
+        let mut got = vec![0.0; 6 * n];
+        unicycle_g_rows(&q3, &mut got).unwrap();
+        let mut want = vec![0.0; 6 * n];
+        for r in 0..n {
+            Unicycle
+                .g(&q3[3 * r..3 * r + 3], &mut want[6 * r..6 * r + 6])
+                .unwrap();
+        }
+        check(&got, &want, 0.0, "unicycle G");
+    }
+
+    /// A bad row anywhere (in a full lane group, in the tail, in a later block) is
+    /// reported with its row and what was expected; the first bad row wins.
+    #[test]
+    fn bad_rows_are_named() {
+        let n = BLOCK + 21;
+        let bc = BicycleChained::new(2.0).unwrap();
+        let base: Vec<f64> = (0..n).flat_map(|i| [i as f64, 1.0, 0.1, 0.2]).collect();
+        let mut out = vec![0.0; 4 * n];
+        for (row, col, val, want) in [
+            (5, 2, std::f64::consts::FRAC_PI_2, "th = ±pi/2"),
+            (n - 1, 3, -std::f64::consts::FRAC_PI_2, "phi"),
+            (BLOCK + 3, 0, f64::NAN, "q: expected finite values, got NaN"),
+            (17, 1, f64::INFINITY, "expected finite values, got inf"),
+        ] {
+            let mut q = base.clone();
+            q[4 * row + col] = val;
+            let e = bicycle_chained_rows(&bc, ChainedOp::To, rows(&q, &[]), &mut out)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want) && e.contains(&format!("row {row}")), "{e}");
+            let bike = Bicycle::new(2.0, Drive::Rear).unwrap();
+            let r = bicycle_g_rows(&bike, &q, &mut vec![0.0; 8 * n]);
+            assert_eq!(r.is_err(), col != 2, "{r:?}");
+        }
+        // Two bad rows: the first is named.
+        let mut q = base.clone();
+        q[4 * (BLOCK + 2) + 2] = std::f64::consts::FRAC_PI_2;
+        q[4 * 40 + 1] = f64::NAN;
+        let e = bicycle_chained_rows(&bc, ChainedOp::To, rows(&q, &[]), &mut out).unwrap_err();
+        assert!(e.to_string().contains("row 40"), "{e}");
+        // The second argument is checked too.
+        let mut u = vec![0.5; 2 * n];
+        u[2 * 9 + 1] = f64::NEG_INFINITY;
+        let mut o2 = vec![0.0; 2 * n];
+        let e = bicycle_chained_rows(&bc, ChainedOp::InputsTo, rows(&base, &u), &mut o2)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("u: expected finite values") && e.contains("row 9"),
+            "{e}"
+        );
+    }
+}
