@@ -33,6 +33,7 @@ Array = NDArray[np.float64]
 __all__ = [
     "Unicycle", "Bicycle", "null_space", "NullSpace", "is_holonomic", "Holonomy",
     "UnicycleChained", "BicycleChained", "UnicycleDynamics", "BicycleDynamics",
+    "UserDynamics", "UnicycleDynamic", "BicycleDynamic",
 ]
 
 
@@ -332,6 +333,123 @@ class BicycleDynamics(_Dynamics):
         self._params = [_positive("wheelbase", wheelbase), _positive("mass", mass),
                         _positive("inertia", inertia),
                         _positive("steer_inertia", steer_inertia)]
+
+
+class UserDynamics:
+    """Constrained dynamics (11.26–11.38) of a user system given as Python callables.
+
+    ``B(q)`` the ``(n, n)`` inertia matrix, ``nvec(q, qdot)`` the ``(n,)`` vector ``n(q, qdot)``
+    of (11.28), ``S(q)`` the ``(n, m)`` input matrix, ``G(q)`` the ``(n, m)`` input fields
+    (``A^T G = 0``); each returns anything ``numpy.asarray`` accepts. Optional:
+    ``Gdot_v(q, v)`` (``Gdot v`` along ``qdot = G v``; default: central differences of ``G``
+    along ``qdot``, relative error about 1e-10) and ``A(q)`` (default: an orthonormal basis of
+    the null space of ``G^T``, by :func:`null_space`). Evaluated with numpy, one
+    configuration at a time; the same methods as :class:`UnicycleDynamics`: the reduced terms,
+    the state-space model, partial feedback linearization and pseudo-velocities.
+    """
+
+    def __init__(self, n: int, m: int, B: Callable[[Array], ArrayLike],
+                 nvec: Callable[[Array, Array], ArrayLike], S: Callable[[Array], ArrayLike],
+                 G: Callable[[Array], ArrayLike], *,
+                 Gdot_v: Callable[[Array, Array], ArrayLike] | None = None,
+                 A: Callable[[Array], ArrayLike] | None = None) -> None:
+        for name, v in (("n", n), ("m", m)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name}: expected a positive integer, got {v!r}")
+        if m > n:
+            raise ValueError(f"m: expected m <= n = {n}, got {m}")
+        for name, f in (("B", B), ("nvec", nvec), ("S", S), ("G", G), ("Gdot_v", Gdot_v),
+                        ("A", A)):
+            if f is not None and not callable(f):
+                raise TypeError(f"{name}: expected a callable, got {type(f).__name__}")
+        self.n, self.m = int(n), int(m)
+        self._B, self._nvec, self._S, self._G = B, nvec, S, G
+        self._Gdot_v, self._A = Gdot_v, A
+
+    def _q(self, q: ArrayLike, name: str = "q", length: int | None = None) -> Array:
+        length = self.n if length is None else length
+        a = np.asarray(q, dtype=np.float64)
+        if a.shape != (length,):
+            raise ValueError(f"{name}: expected shape ({length},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name}: expected finite values, got {a}")
+        return a
+
+    def _call(self, name: str, f: Callable[..., ArrayLike], shape: tuple[int, ...],
+              *args: Array) -> Array:
+        r = np.asarray(f(*args), dtype=np.float64)
+        if r.shape != shape:
+            raise ValueError(f"{name}: expected shape {shape}, got {r.shape}")
+        if not np.all(np.isfinite(r)):
+            raise ValueError(f"{name}: expected finite values, got {r}")
+        return r
+
+    def G(self, q: ArrayLike) -> Array:
+        """``G(q)``, ``(n, m)``."""
+        return self._call("G(q)", self._G, (self.n, self.m), self._q(q))
+
+    def gdot_v(self, q: ArrayLike, v: ArrayLike) -> Array:
+        """``Gdot(q) v`` along ``qdot = G(q) v``."""
+        qa, va = self._q(q), self._q(v, "v", self.m)
+        if self._Gdot_v is not None:
+            return self._call("Gdot_v(q, v)", self._Gdot_v, (self.n,), qa, va)
+        qd = self.G(qa) @ va
+        speed = float(np.linalg.norm(qd))
+        if speed == 0.0:
+            return np.zeros(self.n)
+        h = 1e-5 * (1.0 + float(np.linalg.norm(qa))) / speed
+        return (self.G(qa + h * qd) - self.G(qa - h * qd)) @ va / (2 * h)
+
+    def terms(self, q: ArrayLike, v: ArrayLike) -> ReducedTerms:
+        """``M(q)``, ``m(q, v)``, ``G^T S`` and ``B, S, G, A`` at ``(q, v)`` (11.32)."""
+        qa, va = self._q(q), self._q(v, "v", self.m)
+        n, m = self.n, self.m
+        B = self._call("B(q)", self._B, (n, n), qa)
+        S = self._call("S(q)", self._S, (n, m), qa)
+        G = self.G(qa)
+        nv = self._call("nvec(q, qdot)", self._nvec, (n,), qa, G @ va)
+        if self._A is not None:
+            A = self._call("A(q)", self._A, (n, n - m), qa)
+        else:
+            A = null_space(G).basis
+        Mm = G.T @ B @ G
+        mv = G.T @ (B @ self.gdot_v(qa, va)) + G.T @ nv
+        return ReducedTerms(Mm, mv, G.T @ S, B, S, G, A)
+
+    def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
+        """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
+        t = self.terms(q, v)
+        return np.linalg.solve(t.M, t.GtS @ self._q(tau, "tau", self.m) - t.m)
+
+    def deriv(self, x: ArrayLike, tau: ArrayLike) -> Array:
+        """State-space reduced model (11.33–11.34), ``x = [q, v]``."""
+        xa = self._q(x, "x", self.n + self.m)
+        q, v = xa[: self.n], xa[self.n:]
+        t = self.terms(q, v)
+        vd = np.linalg.solve(t.M, t.GtS @ self._q(tau, "tau", self.m) - t.m)
+        return np.concatenate([t.G @ v, vd])
+
+    def pfl(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
+        """Partial feedback linearization (11.35): ``tau = (G^T S)^{-1} (M a + m)``, which
+        leaves ``vdot = a``. A ``ValueError`` when ``G^T S`` is singular."""
+        t = self.terms(q, v)
+        aa = self._q(a, "a", self.m)
+        sv = np.linalg.svd(t.GtS, compute_uv=False)
+        if not sv[-1] > 1e-12 * sv[0]:
+            raise ValueError(
+                f"singular: G^T(q) S(q) is singular at q = {list(np.asarray(q, float))} "
+                f"(singular values {list(sv)}); partial feedback linearization (11.35) needs "
+                "det(G^T S) != 0")
+        return np.linalg.solve(t.GtS, t.M @ aa + t.m)
+
+    def pseudo_velocities(self, q: ArrayLike, qdot: ArrayLike) -> Array:
+        """(11.38): ``v = (G^T G)^{-1} G^T qdot`` (least squares)."""
+        G = self.G(q)
+        qd = self._q(qdot, "qdot")
+        return np.linalg.solve(G.T @ G, G.T @ qd)
+
+    def __repr__(self) -> str:
+        return f"UserDynamics(n={self.n}, m={self.m})"
 
 
 # --- The reduced models as MotionModels (rollout, step, jacobians) ------------------------
