@@ -11,7 +11,15 @@
   state and input maps both ways (a ``ValueError`` at ``th = ±pi/2`` / ``phi = ±pi/2``);
 - :class:`UnicycleDynamics`, :class:`BicycleDynamics`: constrained dynamics (11.26–11.38),
   the reduced terms, partial feedback linearization, pseudo-velocities and the direct
-  Lagrange-multiplier form.
+  Lagrange-multiplier form;
+- :class:`UserDynamics`: the same for a user system given as Python callables
+  ``B(q), n(q, qdot), S(q), G(q)`` (numpy, one configuration at a time);
+- :class:`UnicycleDynamic`, :class:`BicycleDynamic`: the built-in reduced models (11.33–11.34)
+  as :class:`~motioncore.models.MotionModel` kinds ``unicycle_dynamic`` / ``bicycle_dynamic``,
+  so ``model.rollout(...)``, ``step`` and the Jacobians work on them.
+
+The batched chained maps and ``G(q)`` run 8 rows per SIMD vector on all cores, with the
+finiteness and singularity checks in the same pass; an error names the first bad row.
 
 Erratum: the slide's bicycle input map drops a ``tan th`` and inverts an ``l``; we use
 ``w = -(3/l) v1 sec th tan th sin^2 phi + l v2 cos^3 th cos^2 phi`` (from differentiating
