@@ -63,7 +63,67 @@ macro_rules! binop {
 binop!(Add, add, AddAssign, add_assign, +);
 binop!(Sub, sub, SubAssign, sub_assign, -);
 binop!(Mul, mul, MulAssign, mul_assign, *);
-binop!(Div, div, DivAssign, div_assign, /);
+// Division: on AVX-512 one `vdivpd` through the intrinsic. LLVM's cost model for these
+// cores rates the 512-bit division above eight scalar ones and scalarizes the lane loop;
+// measured in the chained-form kernels, the vector instruction is faster (IEEE division
+// either way, so the results are the same bits).
+impl Div for F64x8 {
+    type Output = F64x8;
+    #[inline(always)]
+    fn div(self, r: F64x8) -> F64x8 {
+        #[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
+        {
+            avx512::div(self, r)
+        }
+        #[cfg(not(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f")))]
+        {
+            let mut o = [0.0; LANES];
+            for i in 0..LANES {
+                o[i] = self.0[i] / r.0[i];
+            }
+            F64x8(o)
+        }
+    }
+}
+impl DivAssign for F64x8 {
+    #[inline(always)]
+    fn div_assign(&mut self, r: F64x8) {
+        *self = *self / r;
+    }
+}
+
+/// The AVX-512F versions of lane operations that LLVM does not vectorize by itself.
+/// `cfg(motioncore_avx512)` (set by `build.rs`) means Rust 1.89 or newer, where these
+/// intrinsics are stable.
+#[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
+#[allow(clippy::incompatible_msrv)]
+mod avx512 {
+    use super::F64x8;
+    use core::arch::x86_64::*;
+
+    #[inline(always)]
+    fn v(x: F64x8) -> __m512d {
+        // SAFETY: `F64x8` is 64 bytes of `f64` lanes, the layout of `__m512d`.
+        unsafe { std::mem::transmute::<F64x8, __m512d>(x) }
+    }
+    #[inline(always)]
+    fn f(x: __m512d) -> F64x8 {
+        // SAFETY: as above.
+        unsafe { std::mem::transmute::<__m512d, F64x8>(x) }
+    }
+    /// Lane-wise `a / b`.
+    #[inline(always)]
+    pub fn div(a: F64x8, b: F64x8) -> F64x8 {
+        // SAFETY: compiled only when the target has AVX-512F.
+        f(unsafe { _mm512_div_pd(v(a), v(b)) })
+    }
+    /// Lane-wise `sqrt a`.
+    #[inline(always)]
+    pub fn sqrt(a: F64x8) -> F64x8 {
+        // SAFETY: compiled only when the target has AVX-512F.
+        f(unsafe { _mm512_sqrt_pd(v(a)) })
+    }
+}
 
 impl Neg for F64x8 {
     type Output = F64x8;
@@ -335,7 +395,14 @@ impl Arith for F64x8 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        self.map(f64::sqrt)
+        #[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
+        {
+            avx512::sqrt(self)
+        }
+        #[cfg(not(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f")))]
+        {
+            self.map(f64::sqrt)
+        }
     }
     #[inline(always)]
     fn exp(self) -> Self {
