@@ -173,3 +173,16 @@ def test_user_dynamics_bad_input():
                                                           [np.sin(q[2]), 0], [0, 0]]})
     with pytest.raises(ValueError, match="singular"):
         nots.pfl([0, 0, 0.3], [1, 0], [0, 0])
+
+
+def test_reduced_model_jacobians_match_finite_differences():
+    m = nh.BicycleDynamic(wheelbase=1.5, integrator="rk4")
+    x, u, dt = np.array([0.1, 0.2, 0.3, 0.2, 1.0, 0.1]), np.array([0.5, 0.1]), 0.01
+    F, Gu, _ = m.jacobians(x, u, dt)
+    h = 1e-6
+    Ffd = np.column_stack([(m.step(x + h * e, u, dt) - m.step(x - h * e, u, dt)) / (2 * h)
+                           for e in np.eye(6)])
+    Gfd = np.column_stack([(m.step(x, u + h * e, dt) - m.step(x, u - h * e, dt)) / (2 * h)
+                           for e in np.eye(2)])
+    np.testing.assert_allclose(F, Ffd, atol=1e-8)
+    np.testing.assert_allclose(Gu, Gfd, atol=1e-8)
