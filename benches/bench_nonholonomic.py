@@ -3,6 +3,10 @@
     python benches/bench_nonholonomic.py [N]
 
 Prints the best of 5 runs of each, and the ratio (numpy time / motioncore time).
+
+The numpy references are written for speed: one pass per ufunc, results written in place
+where that helps (``out=``), and the same algebra as motioncore where it saves transcendental
+calls (the inverse input map forms no angle). Both sides allocate their output.
 """
 
 import sys
@@ -33,12 +37,35 @@ def np_bike_to(q):
 
 
 def np_bike_from(z):
-    th = np.arctan(z[:, 2])
-    c = 1 / np.sqrt(1 + z[:, 2] ** 2)
-    return np.column_stack([z[:, 0], z[:, 3], th, np.arctan(z[:, 1] * L * c**3)])
+    # ufuncs write straight into the output columns (about 1.5x faster than column_stack).
+    out = np.empty_like(z)
+    out[:, 0] = z[:, 0]
+    out[:, 1] = z[:, 3]
+    np.arctan(z[:, 2], out=out[:, 2])
+    c = 1 / np.sqrt(1 + z[:, 2] * z[:, 2])
+    np.arctan(z[:, 1] * L * (c * c * c), out=out[:, 3])
+    return out
 
 
 def np_bike_inputs_from(z, v):
+    # No angle is formed: cos th = 1/r, r = sqrt(1 + z3^2), sin th = z3 / r, and with
+    # t = tan phi = l z2 cos^3 th, cos^2 phi = 1/(1 + t^2), sin^2 phi = t^2/(1 + t^2).
+    # (The same algebra as motioncore's kernel; the older reference formed th and phi with
+    # arctan and took sin/cos of them, about 2x slower.)
+    z2, z3, v1, v2 = z[:, 1], z[:, 2], v[:, 0], v[:, 1]
+    r = np.sqrt(1 + z3 * z3)
+    c = 1 / r
+    c3 = c * c * c
+    t = z2 * (L * c3)
+    t2 = t * t
+    out = np.empty((len(z), 2))
+    u1 = v1 * r
+    out[:, 0] = u1
+    out[:, 1] = ((-3 / L) * u1 * z3 * t2 + L * v2 * c3) / (1 + t2)
+    return out
+
+
+def np_bike_inputs_from_angles(z, v):
     th = np.arctan(z[:, 2])
     c = 1 / np.sqrt(1 + z[:, 2] ** 2)
     phi = np.arctan(z[:, 1] * L * c**3)
@@ -48,10 +75,13 @@ def np_bike_inputs_from(z, v):
 
 
 def np_bike_g(q):
+    # ufuncs write straight into the strided output (about 1.4x faster than assigning
+    # temporaries).
     out = np.zeros((len(q), 4, 2))
-    out[:, 0, 0] = np.cos(q[:, 2])
-    out[:, 1, 0] = np.sin(q[:, 2])
-    out[:, 2, 0] = np.tan(q[:, 3]) / L
+    np.cos(q[:, 2], out=out[:, 0, 0])
+    np.sin(q[:, 2], out=out[:, 1, 0])
+    np.tan(q[:, 3], out=out[:, 2, 0])
+    out[:, 2, 0] /= L
     out[:, 3, 1] = 1.0
     return out
 

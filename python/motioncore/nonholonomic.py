@@ -11,7 +11,15 @@
   state and input maps both ways (a ``ValueError`` at ``th = ±pi/2`` / ``phi = ±pi/2``);
 - :class:`UnicycleDynamics`, :class:`BicycleDynamics`: constrained dynamics (11.26–11.38),
   the reduced terms, partial feedback linearization, pseudo-velocities and the direct
-  Lagrange-multiplier form.
+  Lagrange-multiplier form;
+- :class:`UserDynamics`: the same for a user system given as Python callables
+  ``B(q), n(q, qdot), S(q), G(q)`` (numpy, one configuration at a time);
+- :class:`UnicycleDynamic`, :class:`BicycleDynamic`: the built-in reduced models (11.33–11.34)
+  as :class:`~motioncore.models.MotionModel` kinds ``unicycle_dynamic`` / ``bicycle_dynamic``,
+  so ``model.rollout(...)``, ``step`` and the Jacobians work on them.
+
+The batched chained maps and ``G(q)`` run 8 rows per SIMD vector on all cores, with the
+finiteness and singularity checks in the same pass; an error names the first bad row.
 
 Erratum: the slide's bicycle input map drops a ``tan th`` and inverts an ``l``; we use
 ``w = -(3/l) v1 sec th tan th sin^2 phi + l v2 cos^3 th cos^2 phi`` (from differentiating
@@ -33,6 +41,7 @@ Array = NDArray[np.float64]
 __all__ = [
     "Unicycle", "Bicycle", "null_space", "NullSpace", "is_holonomic", "Holonomy",
     "UnicycleChained", "BicycleChained", "UnicycleDynamics", "BicycleDynamics",
+    "UserDynamics", "UnicycleDynamic", "BicycleDynamic",
 ]
 
 
@@ -332,3 +341,179 @@ class BicycleDynamics(_Dynamics):
         self._params = [_positive("wheelbase", wheelbase), _positive("mass", mass),
                         _positive("inertia", inertia),
                         _positive("steer_inertia", steer_inertia)]
+
+
+class UserDynamics:
+    """Constrained dynamics (11.26–11.38) of a user system given as Python callables.
+
+    ``B(q)`` the ``(n, n)`` inertia matrix, ``nvec(q, qdot)`` the ``(n,)`` vector ``n(q, qdot)``
+    of (11.28), ``S(q)`` the ``(n, m)`` input matrix, ``G(q)`` the ``(n, m)`` input fields
+    (``A^T G = 0``); each returns anything ``numpy.asarray`` accepts. Optional:
+    ``Gdot_v(q, v)`` (``Gdot v`` along ``qdot = G v``; default: central differences of ``G``
+    along ``qdot``, relative error about 1e-10) and ``A(q)`` (default: an orthonormal basis of
+    the null space of ``G^T``, by :func:`null_space`). Evaluated with numpy, one
+    configuration at a time; the same methods as :class:`UnicycleDynamics`: the reduced terms,
+    the state-space model, partial feedback linearization and pseudo-velocities.
+    """
+
+    def __init__(self, n: int, m: int, B: Callable[[Array], ArrayLike],
+                 nvec: Callable[[Array, Array], ArrayLike], S: Callable[[Array], ArrayLike],
+                 G: Callable[[Array], ArrayLike], *,
+                 Gdot_v: Callable[[Array, Array], ArrayLike] | None = None,
+                 A: Callable[[Array], ArrayLike] | None = None) -> None:
+        for name, v in (("n", n), ("m", m)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{name}: expected a positive integer, got {v!r}")
+        if m > n:
+            raise ValueError(f"m: expected m <= n = {n}, got {m}")
+        for name, f in (("B", B), ("nvec", nvec), ("S", S), ("G", G), ("Gdot_v", Gdot_v),
+                        ("A", A)):
+            if f is not None and not callable(f):
+                raise TypeError(f"{name}: expected a callable, got {type(f).__name__}")
+        self.n, self.m = int(n), int(m)
+        self._B, self._nvec, self._S, self._G = B, nvec, S, G
+        self._Gdot_v, self._A = Gdot_v, A
+
+    def _q(self, q: ArrayLike, name: str = "q", length: int | None = None) -> Array:
+        length = self.n if length is None else length
+        a = np.asarray(q, dtype=np.float64)
+        if a.shape != (length,):
+            raise ValueError(f"{name}: expected shape ({length},), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name}: expected finite values, got {a}")
+        return a
+
+    def _call(self, name: str, f: Callable[..., ArrayLike], shape: tuple[int, ...],
+              *args: Array) -> Array:
+        r = np.asarray(f(*args), dtype=np.float64)
+        if r.shape != shape:
+            raise ValueError(f"{name}: expected shape {shape}, got {r.shape}")
+        if not np.all(np.isfinite(r)):
+            raise ValueError(f"{name}: expected finite values, got {r}")
+        return r
+
+    def G(self, q: ArrayLike) -> Array:
+        """``G(q)``, ``(n, m)``."""
+        return self._call("G(q)", self._G, (self.n, self.m), self._q(q))
+
+    def gdot_v(self, q: ArrayLike, v: ArrayLike) -> Array:
+        """``Gdot(q) v`` along ``qdot = G(q) v``."""
+        qa, va = self._q(q), self._q(v, "v", self.m)
+        if self._Gdot_v is not None:
+            return self._call("Gdot_v(q, v)", self._Gdot_v, (self.n,), qa, va)
+        qd = self.G(qa) @ va
+        speed = float(np.linalg.norm(qd))
+        if speed == 0.0:
+            return np.zeros(self.n)
+        h = 1e-5 * (1.0 + float(np.linalg.norm(qa))) / speed
+        return (self.G(qa + h * qd) - self.G(qa - h * qd)) @ va / (2 * h)
+
+    def terms(self, q: ArrayLike, v: ArrayLike) -> ReducedTerms:
+        """``M(q)``, ``m(q, v)``, ``G^T S`` and ``B, S, G, A`` at ``(q, v)`` (11.32)."""
+        qa, va = self._q(q), self._q(v, "v", self.m)
+        n, m = self.n, self.m
+        B = self._call("B(q)", self._B, (n, n), qa)
+        S = self._call("S(q)", self._S, (n, m), qa)
+        G = self.G(qa)
+        nv = self._call("nvec(q, qdot)", self._nvec, (n,), qa, G @ va)
+        if self._A is not None:
+            A = self._call("A(q)", self._A, (n, n - m), qa)
+        else:
+            A = null_space(G).basis
+        Mm = G.T @ B @ G
+        mv = G.T @ (B @ self.gdot_v(qa, va)) + G.T @ nv
+        return ReducedTerms(Mm, mv, G.T @ S, B, S, G, A)
+
+    def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
+        """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
+        t = self.terms(q, v)
+        return np.linalg.solve(t.M, t.GtS @ self._q(tau, "tau", self.m) - t.m)
+
+    def deriv(self, x: ArrayLike, tau: ArrayLike) -> Array:
+        """State-space reduced model (11.33–11.34), ``x = [q, v]``."""
+        xa = self._q(x, "x", self.n + self.m)
+        q, v = xa[: self.n], xa[self.n:]
+        t = self.terms(q, v)
+        vd = np.linalg.solve(t.M, t.GtS @ self._q(tau, "tau", self.m) - t.m)
+        return np.concatenate([t.G @ v, vd])
+
+    def pfl(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
+        """Partial feedback linearization (11.35): ``tau = (G^T S)^{-1} (M a + m)``, which
+        leaves ``vdot = a``. A ``ValueError`` when ``G^T S`` is singular."""
+        t = self.terms(q, v)
+        aa = self._q(a, "a", self.m)
+        sv = np.linalg.svd(t.GtS, compute_uv=False)
+        if not sv[-1] > 1e-12 * sv[0]:
+            raise ValueError(
+                f"singular: G^T(q) S(q) is singular at q = {list(np.asarray(q, float))} "
+                f"(singular values {list(sv)}); partial feedback linearization (11.35) needs "
+                "det(G^T S) != 0")
+        return np.linalg.solve(t.GtS, t.M @ aa + t.m)
+
+    def pseudo_velocities(self, q: ArrayLike, qdot: ArrayLike) -> Array:
+        """(11.38): ``v = (G^T G)^{-1} G^T qdot`` (least squares)."""
+        G = self.G(q)
+        qd = self._q(qdot, "qdot")
+        return np.linalg.solve(G.T @ G, G.T @ qd)
+
+    def __repr__(self) -> str:
+        return f"UserDynamics(n={self.n}, m={self.m})"
+
+
+# --- The reduced models as MotionModels (rollout, step, jacobians) ------------------------
+from motioncore import config as _cfg  # noqa: E402
+from motioncore.models import MotionModel  # noqa: E402
+
+
+class UnicycleDynamic(MotionModel):
+    """The state-space reduced model (11.33-11.34) of the unicycle with mass and yaw inertia:
+    state ``[x, y, th, v, w]``, inputs ``[force, torque]``; usable in ``rollout``. The same
+    equations as :class:`UnicycleDynamics` (which also gives PFL and pseudo-velocities)."""
+
+    config_class = _cfg.UnicycleDynamicConfig
+
+    @property
+    def mass(self) -> float:
+        """Mass ``m`` (kg)."""
+        return self._config.mass  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def inertia(self) -> float:
+        """Yaw inertia ``I`` (kg m^2)."""
+        return self._config.inertia  # type: ignore[attr-defined,no-any-return]
+
+    def dynamics(self) -> UnicycleDynamics:
+        """The constrained-dynamics helper with the same parameters."""
+        return UnicycleDynamics(self.mass, self.inertia)
+
+
+class BicycleDynamic(MotionModel):
+    """The state-space reduced model of the rear-wheel-drive bicycle with mass, yaw and
+    steering inertia: state ``[x, y, th, phi, v, w]``, inputs ``[force, steer_torque]``;
+    usable in ``rollout``. Singular at ``phi = ±pi/2`` (a clear error)."""
+
+    config_class = _cfg.BicycleDynamicConfig
+
+    @property
+    def wheelbase(self) -> float:
+        """Wheelbase ``l`` (m)."""
+        return self._config.wheelbase  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def mass(self) -> float:
+        """Mass ``m`` (kg)."""
+        return self._config.mass  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def inertia(self) -> float:
+        """Yaw inertia ``I`` (kg m^2)."""
+        return self._config.inertia  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def steer_inertia(self) -> float:
+        """Steering inertia ``J`` (kg m^2)."""
+        return self._config.steer_inertia  # type: ignore[attr-defined,no-any-return]
+
+    def dynamics(self) -> BicycleDynamics:
+        """The constrained-dynamics helper with the same parameters."""
+        return BicycleDynamics(self.wheelbase, self.mass, self.inertia, self.steer_inertia)
