@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import motioncore.distributed as md
 import motioncore.models as mm
@@ -55,18 +56,22 @@ def main() -> None:
         for k in a.chunks:
             chunk = -(-n // k)
 
-            def run() -> None:
+            def run() -> Any:
                 arr = md.rollout(client, model, [0, 0, 0], U, 0.1, noise=noise, n=n, seed=1,
                                  chunk=chunk, progress=False)
                 wait(arr)
-                del arr
+                return arr
 
             runs = []
             for _ in range(a.repeat):
                 with get_task_stream(client) as ts:
                     t0 = time.perf_counter()
-                    run()
+                    arr = run()
                     runs.append((time.perf_counter() - t0, ts.data))
+                # Release the result outside the timed region, and let that message go
+                # out (the client batches its messages to the scheduler 10 ms apart).
+                del arr
+                time.sleep(0.05)
             t, tasks = min(runs, key=lambda r: r[0])
             # In the best run: the busiest worker's time inside its tasks (the rollouts
             # themselves); the rest of the wall-clock time is scheduling and messaging.

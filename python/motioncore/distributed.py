@@ -140,14 +140,17 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
     # The model, noise and shared arrays travel inside each task (they are small): a task
     # then depends on nothing else, so a chunk lost with its worker can always be rerun.
     tag = uuid.uuid4().hex[:12]
-    futures = []
-    for i, (a, b) in enumerate(ranges):
-        xs = x0a if x0a.ndim == 1 else x0a[a:b]
-        us = Ua if Ua.ndim == 2 else Ua[a:b]
-        nn = (b - a) if x0a.ndim == 1 else None
-        futures.append(client.submit(_rollout_chunk, model, xs, us, dt, add, dist, nn,
-                                     int(seed), a, key=f"motioncore-rollout-{tag}-{i}",
-                                     retries=retries, pure=False))
+    k = len(ranges)
+    # One client.map call: every task reaches the scheduler in one message (separate
+    # submits are batched by the client's comm 10 ms apart, which staggers the chunks).
+    futures = client.map(
+        _rollout_chunk, [model] * k,
+        [x0a if x0a.ndim == 1 else x0a[a:b] for a, b in ranges],
+        [Ua if Ua.ndim == 2 else Ua[a:b] for a, b in ranges],
+        [dt] * k, [add] * k, [dist] * k,
+        [(b - a) if x0a.ndim == 1 else None for a, b in ranges],
+        [int(seed)] * k, [a for a, _ in ranges],
+        key=[f"motioncore-rollout-{tag}-{i}" for i in range(k)], retries=retries, pure=False)
     if wait:
         _wait(distributed, futures, ranges, "rollout", progress)
     nx = model.nx
@@ -180,9 +183,11 @@ def map_batch(client: Any, obj: Any, method: str, *arrays: ArrayLike, chunk: int
     probe = getattr(obj, method)(*[a[:1] for a in arrs], **kwargs)
     ranges = _bounds(total, chunk)
     tag = uuid.uuid4().hex[:12]
-    futures = [client.submit(_batch_chunk, obj, method, [a[lo:hi] for a in arrs], kwargs,
-                             key=f"motioncore-{method}-{tag}-{i}", retries=retries, pure=False)
-               for i, (lo, hi) in enumerate(ranges)]
+    k = len(ranges)
+    futures = client.map(_batch_chunk, [obj] * k, [method] * k,
+                         [[a[lo:hi] for a in arrs] for lo, hi in ranges], [kwargs] * k,
+                         key=[f"motioncore-{method}-{tag}-{i}" for i in range(k)],
+                         retries=retries, pure=False)
     _wait(distributed, futures, ranges, method, progress)
     tail = np.shape(probe)[1:]
     parts = [da.from_delayed(f, shape=(hi - lo, *tail), dtype=np.asarray(probe).dtype)
