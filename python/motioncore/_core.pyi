@@ -57,6 +57,8 @@ class Model:
         seed: int = 0,
         first_particle: int = 0,
         out: _F | None = None,
+        additive_samples: ArrayLike | None = None,
+        disturbance_samples: ArrayLike | None = None,
     ) -> _F: ...
 
     def _linearize(

@@ -121,7 +121,9 @@ class MotionModel(_core.Model):
         - ``x0``: ``(nx,)`` (with ``n`` particles, or one trajectory if ``n`` is None) or
           ``(N, nx)``;
         - ``U``: ``(T, nu)`` shared by every particle, or ``(N, T, nu)`` per particle;
-        - ``noise``: ``Additive``, ``Disturbance``, a list of both, or None;
+        - ``noise``: ``Additive``, ``Disturbance``, a list of both, or None; noise values of
+          your own as ``AdditiveSamples`` / ``DisturbanceSamples`` (``(T, dim)`` shared or
+          ``(N, T, dim)`` per particle) in place of either;
         - ``seed``: the run's seed (random if None); particle ``i`` draws from its own
           stream seeded by ``(seed, i)``, so results do not depend on the thread count;
         - ``progress``: show a progress bar on stderr (the run is then split into chunks,
@@ -131,7 +133,7 @@ class MotionModel(_core.Model):
 
         Returns ``(N, T+1, nx)`` (or ``(T+1, nx)``), starting with ``x0``.
         """
-        add, dist = _noise.split(noise)
+        add, dist, add_s, dist_s = _noise.split_all(noise)
         if seed is None:
             seed = secrets.randbits(63)
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -140,8 +142,8 @@ class MotionModel(_core.Model):
                               or n < 0):
             raise ValueError(f"n: expected a non-negative integer, got {n!r}")
         if not progress:
-            return self._rollout(x0, U, dt, add, dist, n, int(seed), 0, out)
-        res = _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed))
+            return self._rollout(x0, U, dt, add, dist, n, int(seed), 0, out, add_s, dist_s)
+        res = _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed), add_s, dist_s)
         if out is not None:
             if out.shape != res.shape:
                 raise ValueError(f"out: expected shape {res.shape}, got {out.shape}")
@@ -176,13 +178,14 @@ class MotionModel(_core.Model):
 
 
 def _chunked_rollout(model: MotionModel, x0: ArrayLike, U: ArrayLike, dt: float, add: Any,
-                     dist: Any, n: int | None, seed: int) -> NDArray[np.float64]:
+                     dist: Any, n: int | None, seed: int, add_s: Any = None,
+                     dist_s: Any = None) -> NDArray[np.float64]:
     from motioncore.progress import ProgressBar
 
     x0a = np.ascontiguousarray(x0, dtype=np.float64)
     Ua = np.ascontiguousarray(U, dtype=np.float64)
     if x0a.ndim == 1 and n is None:
-        return model._rollout(x0a, Ua, dt, add, dist, None, seed)
+        return model._rollout(x0a, Ua, dt, add, dist, None, seed, 0, None, add_s, dist_s)
     total = x0a.shape[0] if x0a.ndim == 2 else int(n or 0)
     chunks = max(1, min(50, total // 1000))
     bounds = np.linspace(0, total, chunks + 1).astype(int)
@@ -192,7 +195,8 @@ def _chunked_rollout(model: MotionModel, x0: ArrayLike, U: ArrayLike, dt: float,
             xs = x0a[a:b] if x0a.ndim == 2 else x0a
             us = Ua[a:b] if Ua.ndim == 3 else Ua
             nn = None if x0a.ndim == 2 else int(b - a)
-            parts.append(model._rollout(xs, us, dt, add, dist, nn, seed, int(a)))
+            sa, sd = (s if s is None or s.ndim == 2 else s[a:b] for s in (add_s, dist_s))
+            parts.append(model._rollout(xs, us, dt, add, dist, nn, seed, int(a), None, sa, sd))
             bar.update(int(b - a))
     return np.concatenate(parts, axis=0)
 

@@ -10,6 +10,14 @@
 Both accept full covariances (symmetric positive semi-definite; checked, with a clear
 ``ValueError`` otherwise). Give several to ``rollout`` as a list to combine them. Sampling
 happens in Rust, seeded per particle, so results do not depend on the thread count.
+
+Noise values of your own (pre-drawn, recorded, non-Gaussian) are given to ``rollout``
+instead of a distribution, per step:
+
+- ``AdditiveSamples(values)``: added to the state after each step, ``(T, nx)`` shared by
+  every particle or ``(N, T, nx)`` per particle;
+- ``DisturbanceSamples(values)``: the disturbance ``e_t`` of each step, ``(T, ne)`` or
+  ``(N, T, ne)``.
 """
 
 from __future__ import annotations
@@ -81,27 +89,78 @@ class Disturbance:
         return f"Disturbance(cov={self.cov.tolist()})"
 
 
-Noise = Additive | Disturbance | Sequence[Additive | Disturbance] | None
+def _values(values: ArrayLike, name: str) -> NDArray[np.float64]:
+    v = np.ascontiguousarray(values, dtype=np.float64)
+    if v.ndim not in (2, 3):
+        raise ValueError(f"{name}: expected shape (T, dim) or (N, T, dim), got {v.shape}")
+    if not np.isfinite(v).all():
+        raise ValueError(f"{name}: expected finite values, got a NaN or inf")
+    v.setflags(write=False)
+    return v
+
+
+@dataclass(frozen=True, eq=False)
+class AdditiveSamples:
+    """Given additive state noise: ``values[k]`` (or ``values[i, k]`` for particle ``i``)
+    is added to the state after step ``k``; shape ``(T, nx)`` or ``(N, T, nx)``."""
+
+    values: NDArray[np.float64]
+
+    def __init__(self, values: ArrayLike) -> None:
+        object.__setattr__(self, "values", _values(values, "AdditiveSamples(values)"))
+
+    def __repr__(self) -> str:
+        return f"AdditiveSamples(shape={self.values.shape})"
+
+
+@dataclass(frozen=True, eq=False)
+class DisturbanceSamples:
+    """Given disturbance: ``values[k]`` (or ``values[i, k]``) is the model's ``e`` at step
+    ``k``; shape ``(T, ne)`` or ``(N, T, ne)``."""
+
+    values: NDArray[np.float64]
+
+    def __init__(self, values: ArrayLike) -> None:
+        object.__setattr__(self, "values", _values(values, "DisturbanceSamples(values)"))
+
+    def __repr__(self) -> str:
+        return f"DisturbanceSamples(shape={self.values.shape})"
+
+
+_Item = Additive | Disturbance | AdditiveSamples | DisturbanceSamples
+Noise = _Item | Sequence[_Item] | None
+
+
+def split_all(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None,
+                                     NDArray[np.float64] | None, NDArray[np.float64] | None]:
+    """``(additive cov, disturbance cov, additive samples, disturbance samples)`` of a noise
+    argument (each may be None; a kind given both ways is a ``ValueError``)."""
+    if noise is None:
+        return None, None, None, None
+    kinds = (Additive, Disturbance, AdditiveSamples, DisturbanceSamples)
+    items = [noise] if isinstance(noise, kinds) else list(noise)
+    found: dict[type, NDArray[np.float64]] = {}
+    for it in items:
+        if not isinstance(it, kinds):
+            raise TypeError(
+                "noise: expected Additive, Disturbance, AdditiveSamples, DisturbanceSamples, "
+                f"a list of them or None, got {type(it).__name__}"
+            )
+        if type(it) in found:
+            raise ValueError(f"noise: more than one {type(it).__name__} given")
+        found[type(it)] = it.cov if isinstance(it, (Additive, Disturbance)) else it.values
+    for drawn, given in ((Additive, AdditiveSamples), (Disturbance, DisturbanceSamples)):
+        if drawn in found and given in found:
+            raise ValueError(f"noise: both {drawn.__name__} and {given.__name__} given; give one")
+    return (found.get(Additive), found.get(Disturbance), found.get(AdditiveSamples),
+            found.get(DisturbanceSamples))
 
 
 def split(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None]:
-    """The additive and disturbance covariances of a noise argument (each may be None)."""
-    if noise is None:
-        return None, None
-    items = [noise] if isinstance(noise, (Additive, Disturbance)) else list(noise)
-    add = dist = None
-    for it in items:
-        if isinstance(it, Additive):
-            if add is not None:
-                raise ValueError("noise: more than one Additive given")
-            add = it.cov
-        elif isinstance(it, Disturbance):
-            if dist is not None:
-                raise ValueError("noise: more than one Disturbance given")
-            dist = it.cov
-        else:
-            raise TypeError(
-                f"noise: expected Additive, Disturbance, a list of them or None, "
-                f"got {type(it).__name__}"
-            )
+    """The additive and disturbance covariances of a noise argument (each may be None),
+    where only distributions are accepted (given samples are for ``rollout``)."""
+    add, dist, add_s, dist_s = split_all(noise)
+    if add_s is not None or dist_s is not None:
+        raise TypeError("noise: AdditiveSamples / DisturbanceSamples are accepted by "
+                        "MotionModel.rollout only; give Additive / Disturbance here")
     return add, dist

@@ -102,6 +102,16 @@ pub struct RolloutArgs<'a> {
     pub first_particle: u64,
 }
 
+/// Noise values supplied by the caller instead of drawn (SPEC §1, "user-supplied noise
+/// arrays"): per step, `T x dim` values shared by every particle or `N x T x dim`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GivenNoise<'a> {
+    /// Added to the state after each step (`dim = nx`), in place of a drawn additive noise.
+    pub additive: Option<Rows<'a>>,
+    /// The model's disturbance `e` at each step (`dim = ne`), in place of a drawn one.
+    pub disturbance: Option<Rows<'a>>,
+}
+
 /// Roll out `args.n` particles for `args.steps` steps into `out` (`N (T+1) nx` values).
 ///
 /// Fails, before any work, on wrong lengths, non-finite values, `dt <= 0`, noise of the
@@ -111,6 +121,18 @@ pub fn rollout<M: Model>(
     model: &M,
     integrator: Integrator,
     args: &RolloutArgs,
+    out: &mut [f64],
+) -> Result<()> {
+    rollout_given(model, integrator, args, &GivenNoise::default(), out)
+}
+
+/// [`rollout`] with noise values given by the caller ([`GivenNoise`]) for the additive
+/// noise, the disturbance, or both (each either given or drawn, not both).
+pub fn rollout_given<M: Model>(
+    model: &M,
+    integrator: Integrator,
+    args: &RolloutArgs,
+    given: &GivenNoise,
     out: &mut [f64],
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
@@ -143,6 +165,27 @@ pub fn rollout<M: Model>(
             ));
         }
     }
+    for (rows, drawn, what, dim) in [
+        (given.additive, args.additive.is_some(), "additive", nx),
+        (
+            given.disturbance,
+            args.disturbance.is_some(),
+            "disturbance",
+            ne,
+        ),
+    ] {
+        if let Some(r) = rows {
+            if drawn {
+                return Err(Error::invalid(
+                    "noise",
+                    format!("{what} noise given twice, as a distribution and as samples; give one"),
+                ));
+            }
+            r.check(&format!("{what} samples"), n, t * dim, || {
+                format!("({t}, {dim})")
+            })?;
+        }
+    }
     let block = (t + 1) * nx;
     if out.len() != n * block {
         return Err(Error::shape(
@@ -155,9 +198,9 @@ pub fn rollout<M: Model>(
         return Ok(());
     }
     if M::SIMD {
-        rollout_lanes(model, integrator, args, out);
+        rollout_lanes(model, integrator, args, given, out);
     } else {
-        rollout_scalar(model, integrator, args, out);
+        rollout_scalar(model, integrator, args, given, out);
     }
     if let Some(i) = out
         .chunks(block)
@@ -179,6 +222,7 @@ fn rollout_scalar<M: Model>(
     model: &M,
     integrator: Integrator,
     args: &RolloutArgs,
+    given: &GivenNoise,
     out: &mut [f64],
 ) {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
@@ -210,10 +254,17 @@ fn rollout_scalar<M: Model>(
                 let u = &args.inputs.row(first + p, t * nu)[k * nu..(k + 1) * nu];
                 if let Some(g) = args.disturbance {
                     g.sample(rng, z, e);
+                } else if let Some(r) = given.disturbance {
+                    e.copy_from_slice(&r.row(first + p, t * ne)[k * ne..(k + 1) * ne]);
                 }
                 step(model, integrator, prev, u, e, dt, next, wstep);
                 if let Some(g) = args.additive {
                     g.add_sample(rng, z, next);
+                } else if let Some(r) = given.additive {
+                    let add = &r.row(first + p, t * nx)[k * nx..(k + 1) * nx];
+                    for (x, a) in next.iter_mut().zip(add) {
+                        *x += a;
+                    }
                 }
             }
         }
@@ -237,7 +288,13 @@ fn rollout_scalar<M: Model>(
 /// xoshiro256++ streams) and the noise arithmetic are vector instructions. Particle `i`
 /// still draws from its own stream seeded by `(seed, i)`: results do not depend on the
 /// grouping into lanes, chunks or threads.
-fn rollout_lanes<M: Model>(model: &M, integrator: Integrator, args: &RolloutArgs, out: &mut [f64]) {
+fn rollout_lanes<M: Model>(
+    model: &M,
+    integrator: Integrator,
+    args: &RolloutArgs,
+    given: &GivenNoise,
+    out: &mut [f64],
+) {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
     let (n, t) = (args.n, args.steps);
     let block = (t + 1) * nx;
@@ -280,10 +337,18 @@ fn rollout_lanes<M: Model>(model: &M, integrator: Integrator, args: &RolloutArgs
             }
             if let Some(g) = args.disturbance {
                 g.sample_lanes(&mut rng, z, es);
+            } else if let Some(r) = given.disturbance {
+                for (j, v) in es.iter_mut().enumerate() {
+                    *v = F64x8(std::array::from_fn(|l| r.row(p_of(l), t * ne)[k * ne + j]));
+                }
             }
             step_lanes(model, integrator, xs, us, es, dt, xn, wstep);
             if let Some(g) = args.additive {
                 g.add_sample_lanes(&mut rng, z, xn);
+            } else if let Some(r) = given.additive {
+                for (i, v) in xn.iter_mut().enumerate() {
+                    *v += F64x8(std::array::from_fn(|l| r.row(p_of(l), t * nx)[k * nx + i]));
+                }
             }
             for p in 0..np {
                 let row = &mut chunk[p * block + (k + 1) * nx..p * block + (k + 2) * nx];
@@ -640,6 +705,71 @@ mod tests {
         let want = 0.3 * (0.01f64 / 0.5).powi(2);
         assert!((var / want - 1.0).abs() < 0.02, "{var} vs {want}");
         assert!(out.chunks(4).all(|c| c[2] == 0.0));
+    }
+
+    #[test]
+    fn given_noise_is_used_as_given() {
+        // The unicycle with Euler, step by step by hand: x_{k+1} = f(x_k, u, e_k) + w_k
+        // with the caller's e_k (speed and heading disturbance) and w_k (additive).
+        let m = Unicycle;
+        let (n, t) = (37, 5);
+        let u = [1.0, 0.3];
+        let us: Vec<f64> = (0..t).flat_map(|_| u).collect();
+        let w: Vec<f64> = (0..n * t * 3)
+            .map(|i| ((i * 7919) % 101) as f64 * 1e-3 - 0.05)
+            .collect();
+        let e: Vec<f64> = (0..t * 2).map(|i| (i as f64 - 4.0) * 0.01).collect();
+        let a = args(&[0.1, -0.2, 0.3], &us, n, t, None, None);
+        let given = GivenNoise {
+            additive: Some(Rows::PerParticle(&w)),
+            disturbance: Some(Rows::Shared(&e)),
+        };
+        let mut out = vec![0.0; n * (t + 1) * 3];
+        rollout_given(&m, Integrator::Euler, &a, &given, &mut out).unwrap();
+        let mut ws = vec![0.0; workspace_len(3, 2)];
+        for p in 0..n {
+            let mut x = [0.1, -0.2, 0.3];
+            for k in 0..t {
+                let mut next = [0.0; 3];
+                step(
+                    &m,
+                    Integrator::Euler,
+                    &x,
+                    &u,
+                    &e[2 * k..2 * k + 2],
+                    0.1,
+                    &mut next,
+                    &mut ws,
+                );
+                for i in 0..3 {
+                    next[i] += w[(p * t + k) * 3 + i];
+                }
+                x = next;
+                assert_eq!(
+                    &out[(p * (t + 1) + k + 1) * 3..][..3],
+                    &x[..],
+                    "particle {p} step {k}"
+                );
+            }
+        }
+        // The scalar kernel (models with branches) uses the given values the same way.
+        let mut scalar = vec![0.0; out.len()];
+        rollout_scalar(&m, Integrator::Euler, &a, &given, &mut scalar);
+        assert_eq!(scalar, out);
+        // Given and drawn for the same noise, or the wrong shape: errors.
+        let add = Gaussian::new("a", &[0.1, 0.0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.1], 3).unwrap();
+        let both = args(&[0.0; 3], &us, n, t, Some(&add), None);
+        let err = rollout_given(&m, Integrator::Euler, &both, &given, &mut out).unwrap_err();
+        assert!(
+            err.to_string().contains("additive noise given twice"),
+            "{err}"
+        );
+        let short = GivenNoise {
+            additive: Some(Rows::Shared(&w[..3])),
+            disturbance: None,
+        };
+        let err = rollout_given(&m, Integrator::Euler, &a, &short, &mut out).unwrap_err();
+        assert!(err.to_string().contains("additive samples"), "{err}");
     }
 
     #[test]

@@ -10,7 +10,9 @@ use crate::models::ground::{LongitudinalLimits, SteeringLimits};
 use crate::models::*;
 use crate::noise::Gaussian;
 use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
-use crate::rollout::{jacobians_batch, rhs_batch, rollout, step_batch, RolloutArgs, Rows};
+use crate::rollout::{
+    jacobians_batch, rhs_batch, rollout_given, step_batch, GivenNoise, RolloutArgs, Rows,
+};
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -655,7 +657,9 @@ impl PyModel {
     }
 
     /// Roll out particles; the public, documented wrapper is `rollout` in Python.
-    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=0, first_particle=0, out=None))]
+    /// `additive_samples` / `disturbance_samples`: noise values given instead of drawn,
+    /// `(T, nx)` / `(T, ne)` shared or `(N, T, nx)` / `(N, T, ne)` per particle.
+    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=0, first_particle=0, out=None, additive_samples=None, disturbance_samples=None))]
     #[allow(clippy::too_many_arguments)]
     fn _rollout<'py>(
         &self,
@@ -669,6 +673,8 @@ impl PyModel {
         seed: u64,
         first_particle: u64,
         out: Option<Bound<'py, PyArrayDyn<f64>>>,
+        additive_samples: Option<&Bound<'py, PyAny>>,
+        disturbance_samples: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nx, nu, ne) = self.dims();
         let dt = positive_dt(dt)?;
@@ -699,6 +705,22 @@ impl PyModel {
                     s,
                 ))
             }
+        };
+        let add_s = additive_samples
+            .map(|a| f64_array(py, a, "additive_samples"))
+            .transpose()?;
+        let dist_s = disturbance_samples
+            .map(|a| f64_array(py, a, "disturbance_samples"))
+            .transpose()?;
+        let given = GivenNoise {
+            additive: sample_rows(add_s.as_ref(), "additive_samples", (n, t, nx), "nx", single)?,
+            disturbance: sample_rows(
+                dist_s.as_ref(),
+                "disturbance_samples",
+                (n, t, ne),
+                "ne",
+                single,
+            )?,
         };
         let add = additive
             .map(|c| noise_cov(py, c, "additive", "nx", nx))
@@ -741,7 +763,10 @@ impl PyModel {
         };
         let integ = self.integrator;
         let model = &self.model;
-        detached(py, || with_model!(model, m => rollout(m, integ, &args, o)))?;
+        detached(
+            py,
+            || with_model!(model, m => rollout_given(m, integ, &args, &given, o)),
+        )?;
         drop(guard);
         Ok(out)
     }
@@ -869,4 +894,30 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_function(wrap_pyfunction!(model_kinds, m)?)?;
     Ok(())
+}
+
+/// Given noise values `(T, dim)` (shared) or `(N, T, dim)` (per particle) as [`Rows`].
+fn sample_rows<'a>(
+    a: Option<&'a numpy::PyReadonlyArrayDyn<'_, f64>>,
+    name: &str,
+    (n, t, dim): (usize, usize, usize),
+    dname: &str,
+    single: bool,
+) -> PyResult<Option<Rows<'a>>> {
+    let Some(a) = a else { return Ok(None) };
+    match a.shape() {
+        [tt, l] if *tt == t && *l == dim => Ok(Some(Rows::Shared(a.as_slice()?))),
+        [m, tt, l] if *m == n && *tt == t && *l == dim && !single => {
+            Ok(Some(Rows::PerParticle(a.as_slice()?)))
+        }
+        sh => Err(shape_err(
+            name,
+            &if single {
+                format!("({t}, {dim}) (T steps x {dname})")
+            } else {
+                format!("({t}, {dim}) shared or ({n}, {t}, {dim}) per particle (T steps x {dname})")
+            },
+            sh,
+        )),
+    }
 }
