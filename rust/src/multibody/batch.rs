@@ -12,7 +12,6 @@ use super::data::Data;
 use super::energy::{kinetic_energy, potential_energy};
 use super::kinematics::frame_poses;
 use super::model::Model;
-use super::rnea::{gravity, nonlinear_effects, rnea_flat};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 
@@ -21,7 +20,7 @@ const SERIAL_BELOW: usize = 32;
 
 /// Row `k` of `a`: a batch of rows of length `len`, or one shared row.
 #[inline(always)]
-fn row(a: &[f64], k: usize, len: usize) -> &[f64] {
+pub(crate) fn row(a: &[f64], k: usize, len: usize) -> &[f64] {
     if a.len() == len {
         a
     } else {
@@ -29,7 +28,7 @@ fn row(a: &[f64], k: usize, len: usize) -> &[f64] {
     }
 }
 
-fn check_rows(name: &str, a: &[f64], n: usize, len: usize) -> Result<()> {
+pub(crate) fn check_rows(name: &str, a: &[f64], n: usize, len: usize) -> Result<()> {
     if a.len() == len || a.len() == n * len {
         Ok(())
     } else {
@@ -101,26 +100,15 @@ pub fn rnea_batch(
     if let Some(fe) = f_ext {
         check_rows("f_ext", fe, n, 6 * nb)?;
     }
-    par_rows(model, n, tau, nb, |d, k, o| {
-        rnea_flat(
-            model,
-            d,
-            row(q, k, nb),
-            row(qd, k, nb),
-            row(qdd, k, nb),
-            f_ext.map(|fe| row(fe, k, 6 * nb)),
-            o,
-        )
-    })
+    super::simd::rnea_batch(model, n, q, qd, qdd, f_ext, tau)
 }
 
 /// `g(q)` for `N` rows.
 pub fn gravity_batch(model: &Model<f64>, n: usize, q: &[f64], tau: &mut [f64]) -> Result<()> {
     let nb = model.nb();
     check_rows("q", q, n, nb)?;
-    par_rows(model, n, tau, nb, |d, k, o| {
-        gravity(model, d, row(q, k, nb), o)
-    })
+    let z = vec![0.0; nb];
+    super::simd::rnea_batch(model, n, q, &z, &z, None, tau)
 }
 
 /// `C(q, qd) qd + g(q)` for `N` rows.
@@ -134,9 +122,8 @@ pub fn nonlinear_effects_batch(
     let nb = model.nb();
     check_rows("q", q, n, nb)?;
     check_rows("qd", qd, n, nb)?;
-    par_rows(model, n, tau, nb, |d, k, o| {
-        nonlinear_effects(model, d, row(q, k, nb), row(qd, k, nb), o)
-    })
+    let z = vec![0.0; nb];
+    super::simd::rnea_batch(model, n, q, qd, &z, None, tau)
 }
 
 /// `M(q)` for `N` rows, out `(N, nb, nb)`.
@@ -181,7 +168,8 @@ pub fn aba_batch(
     if let Some(fe) = f_ext {
         check_rows("f_ext", fe, n, 6 * nb)?;
     }
-    par_rows(model, n, qdd, nb, |d, k, o| match f_ext {
+    // 8 rows per vector; a group that fails is redone row by row here (same errors)
+    let scalar = |d: &mut Data<f64>, k: usize, o: &mut [f64]| match f_ext {
         None => aba(
             model,
             d,
@@ -206,7 +194,8 @@ pub fn aba_batch(
             d.fext = buf;
             r
         }
-    })
+    };
+    super::simd::aba_batch(model, n, q, qd, tau, f_ext, qdd, scalar)
 }
 
 /// Frame poses for `N` rows, out `(N, n_frames, 4, 4)`.

@@ -17,6 +17,7 @@
 //! base step of ABA solves the 6x6 articulated-inertia system (RBDA Table 9.x).
 //! The fixed-base algorithms are untouched.
 
+use super::batch::{check_rows, row};
 use super::data::Data;
 use super::model::Model;
 use super::spatial::{ArtInertia, Force, Inertia, Motion, Se3};
@@ -368,6 +369,72 @@ impl FloatingModel {
         let lin = ap.v + gb;
         out[..3].copy_from_slice(lin.as_slice());
         out[3..6].copy_from_slice(ap.w.as_slice());
+        Ok(())
+    }
+
+    /// [`Self::rnea`] for `n` rows: `q` `(n, nq)`, `v`, `a` `(n, nv)` (each may be one
+    /// shared row), `f_ext` shared by the batch; `tau` `(n, nv)`. Runs 8 rows per vector
+    /// in parallel (bitwise the single-row results).
+    #[allow(clippy::too_many_arguments)]
+    pub fn rnea_batch(
+        &self,
+        n: usize,
+        q: &[f64],
+        v: &[f64],
+        a: &[f64],
+        f_ext: Option<&[Force<f64>]>,
+        gravity: bool,
+        tau: &mut [f64],
+    ) -> Result<()> {
+        let (nq, nv) = (self.nq(), self.nv());
+        check_rows("q", q, n, nq)?;
+        check_rows("v", v, n, nv)?;
+        check_rows("a", a, n, nv)?;
+        self.check_fext(f_ext)?;
+        super::simd::floating_batch(self, false, gravity, n, [q, v, a], f_ext, tau, |d, k, o| {
+            self.rnea(
+                d,
+                row(q, k, nq),
+                row(v, k, nv),
+                row(a, k, nv),
+                f_ext,
+                gravity,
+                o,
+            )
+        })
+    }
+
+    /// [`Self::aba`] for `n` rows (as [`Self::rnea_batch`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn aba_batch(
+        &self,
+        n: usize,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        f_ext: Option<&[Force<f64>]>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let (nq, nv) = (self.nq(), self.nv());
+        check_rows("q", q, n, nq)?;
+        check_rows("v", v, n, nv)?;
+        check_rows("tau", tau, n, nv)?;
+        self.check_fext(f_ext)?;
+        super::simd::floating_batch(self, true, true, n, [q, v, tau], f_ext, out, |d, k, o| {
+            self.aba(d, row(q, k, nq), row(v, k, nv), row(tau, k, nv), f_ext, o)
+        })
+    }
+
+    fn check_fext(&self, f_ext: Option<&[Force<f64>]>) -> Result<()> {
+        if let Some(fe) = f_ext {
+            if fe.len() != self.nb() + 1 {
+                return Err(Error::shape(
+                    "f_ext",
+                    format!("{} bodies (base first)", self.nb() + 1),
+                    format!("{}", fe.len()),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -822,6 +889,78 @@ mod tests {
         for r in 0..nv {
             let cv: f64 = (0..nv).map(|k| c[r * nv + k] * v[k]).sum();
             assert!((cv - (t0[r] - g[r])).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn lane_batches_are_bitwise_the_single_rows() {
+        let m = from_urdf_str_floating(URDF).unwrap();
+        let mut d = Data::new(&m.tree);
+        let (q0, v0, a0) = state(&m);
+        let (nq, nv) = (m.nq(), m.nv());
+        let fe: Vec<Force<f64>> = (0..m.nb() + 1)
+            .map(|k| {
+                let x = k as f64;
+                Force::new(Vector3::new(0.1 * x, -0.2, 0.3), Vector3::new(1.0, x, -0.5))
+            })
+            .collect();
+        for rows in [1usize, 8, 13, 45] {
+            let (mut q, mut v, mut a) = (vec![], vec![], vec![]);
+            for k in 0..rows {
+                let s = 0.1 * k as f64;
+                let mut qk = q0.clone();
+                qk[3..].iter_mut().for_each(|x| *x += s);
+                q.extend(qk);
+                v.extend(v0.iter().map(|x| x - s));
+                a.extend(a0.iter().map(|x| x * (1.0 + s)));
+            }
+            let mut tau = vec![0.0; rows * nv];
+            let mut acc = vec![0.0; rows * nv];
+            let mut one = vec![0.0; nv];
+            for (f_ext, grav) in [(None, true), (Some(&fe[..]), true), (None, false)] {
+                m.rnea_batch(rows, &q, &v, &a, f_ext, grav, &mut tau)
+                    .unwrap();
+                m.aba_batch(rows, &q, &v, &tau, f_ext, &mut acc).unwrap();
+                for k in 0..rows {
+                    let (qk, vk) = (&q[nq * k..nq * (k + 1)], &v[nv * k..nv * (k + 1)]);
+                    let ak = &a[nv * k..nv * (k + 1)];
+                    m.rnea(&mut d, qk, vk, ak, f_ext, grav, &mut one).unwrap();
+                    assert_eq!(&tau[nv * k..nv * (k + 1)], &one[..], "rnea row {k}");
+                    let tk = &tau[nv * k..nv * (k + 1)];
+                    m.aba(&mut d, qk, vk, tk, f_ext, &mut one).unwrap();
+                    assert_eq!(&acc[nv * k..nv * (k + 1)], &one[..], "aba row {k}");
+                    if grav {
+                        for j in 0..nv {
+                            assert!((one[j] - ak[j]).abs() < 1e-9, "row {k} {j}");
+                        }
+                    }
+                }
+            }
+            // a shared row, and a zero quaternion in one row: the single-row error
+            m.rnea_batch(rows, &q, &v[..nv], &a, None, true, &mut tau)
+                .unwrap();
+            let k = rows - 1;
+            m.rnea(
+                &mut d,
+                &q[nq * k..],
+                &v[..nv],
+                &a[nv * k..],
+                None,
+                true,
+                &mut one,
+            )
+            .unwrap();
+            assert_eq!(&tau[nv * k..], &one[..]);
+            q[nq * k + 3..nq * k + 7].iter_mut().for_each(|x| *x = 0.0);
+            let e = m.aba_batch(rows, &q, &v, &tau, None, &mut acc).unwrap_err();
+            assert!(e.to_string().contains("non-zero norm"), "{e}");
+            let e = m
+                .rnea_batch(rows, &q, &v, &a, None, true, &mut tau)
+                .unwrap_err();
+            assert!(e.to_string().contains("non-zero norm"), "{e}");
+            assert!(m
+                .rnea_batch(rows, &q[1..], &v, &a, None, true, &mut tau)
+                .is_err());
         }
     }
 

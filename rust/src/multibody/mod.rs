@@ -41,6 +41,7 @@ pub mod floating;
 pub mod kinematics;
 pub mod model;
 pub mod rnea;
+mod simd;
 pub mod spatial;
 pub mod urdf;
 

@@ -499,3 +499,101 @@ fn batch_matches_single() {
     assert_eq!(&g[..n], &g[(rows - 1) * n..]);
     assert!(batch::rnea_batch(&m, rows, &q[..n + 1], &qd, &qdd, None, &mut tau).is_err());
 }
+
+#[test]
+fn lane_batches_are_bitwise_the_single_rows() {
+    // 8 rows per vector (multibody/simd.rs): full groups, a remainder, the serial and the
+    // parallel paths, shared rows, external forces.
+    for m in models() {
+        let n = m.nb();
+        let mut d = Data::new(&m);
+        for rows in [1usize, 8, 13, 45] {
+            let mut r = Rng(5 + rows as u64);
+            let (q, qd, qdd) = (r.vec(rows * n), r.vec(rows * n), r.vec(rows * n));
+            let fe = r.vec(rows * 6 * n);
+            let mut tau = vec![0.0; rows * n];
+            let mut one = vec![0.0; n];
+            for f_ext in [None, Some(&fe[..])] {
+                batch::rnea_batch(&m, rows, &q, &qd, &qdd, f_ext, &mut tau).unwrap();
+                for k in 0..rows {
+                    let fk = f_ext.map(|f| &f[6 * n * k..6 * n * (k + 1)]);
+                    let (qk, qdk) = (&q[n * k..n * (k + 1)], &qd[n * k..n * (k + 1)]);
+                    rnea_flat(&m, &mut d, qk, qdk, &qdd[n * k..n * (k + 1)], fk, &mut one).unwrap();
+                    assert_eq!(&tau[n * k..n * (k + 1)], &one[..], "rnea row {k}");
+                }
+                let mut acc = vec![0.0; rows * n];
+                batch::aba_batch(&m, rows, &q, &qd, &tau, f_ext, &mut acc).unwrap();
+                let mut buf = vec![Force::zero(); n];
+                for k in 0..rows {
+                    let fk = f_ext.map(|f| {
+                        rnea::unpack_fext(&f[6 * n * k..6 * n * (k + 1)], &mut buf);
+                        &buf[..]
+                    });
+                    let (qk, qdk) = (&q[n * k..n * (k + 1)], &qd[n * k..n * (k + 1)]);
+                    aba(&m, &mut d, qk, qdk, &tau[n * k..n * (k + 1)], fk, &mut one).unwrap();
+                    assert_eq!(&acc[n * k..n * (k + 1)], &one[..], "aba row {k}");
+                    assert!(close(&one, &qdd[n * k..n * (k + 1)], 1e-9));
+                }
+            }
+            // shared rows and the zero-velocity forms
+            batch::rnea_batch(&m, rows, &q, &qd[..n], &qdd, None, &mut tau).unwrap();
+            let k = rows - 1;
+            rnea(
+                &m,
+                &mut d,
+                &q[n * k..],
+                &qd[..n],
+                &qdd[n * k..],
+                None,
+                &mut one,
+            )
+            .unwrap();
+            assert_eq!(&tau[n * k..], &one[..]);
+            batch::gravity_batch(&m, rows, &q, &mut tau).unwrap();
+            gravity(&m, &mut d, &q[n * k..], &mut one).unwrap();
+            assert_eq!(&tau[n * k..], &one[..]);
+            batch::nonlinear_effects_batch(&m, rows, &q, &qd, &mut tau).unwrap();
+            nonlinear_effects(&m, &mut d, &q[n * k..], &qd[n * k..], &mut one).unwrap();
+            assert_eq!(&tau[n * k..], &one[..]);
+        }
+    }
+}
+
+#[test]
+fn lane_batch_errors_are_the_single_row_errors() {
+    // a massless leaf: its articulated inertia about the axis is zero in every row
+    let mut b = ModelBuilder::new("m");
+    let i = Inertia::from_com(1.0, Vector3::new(0.1, 0.0, 0.0), Matrix3::identity() * 0.01);
+    let origin = Se3::identity();
+    b.add_joint(
+        "a",
+        "A",
+        JointType::Revolute,
+        None,
+        origin,
+        Vector3::z(),
+        i,
+        Limits::default(),
+    )
+    .unwrap();
+    b.add_joint(
+        "b",
+        "B",
+        JointType::Revolute,
+        Some(0),
+        origin,
+        Vector3::x(),
+        Inertia::zero(),
+        Limits::default(),
+    )
+    .unwrap();
+    let m = b.build();
+    let rows = 11;
+    let mut acc = vec![0.0; rows * 2];
+    let z = vec![0.0; rows * 2];
+    let e = batch::aba_batch(&m, rows, &z, &z, &z, None, &mut acc).unwrap_err();
+    let mut d = Data::new(&m);
+    let e1 = aba(&m, &mut d, &z[..2], &z[..2], &z[..2], None, &mut acc[..2]).unwrap_err();
+    assert_eq!(e, e1);
+    assert!(e.to_string().contains("joint \"b\""), "{e}");
+}

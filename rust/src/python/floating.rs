@@ -28,6 +28,10 @@ pub struct PyFloatingRobot {
 type Kernel<'a> =
     dyn Fn(&FloatingModel, &mut Data, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
 
+/// A whole-batch kernel `(model, N, args, out)` (8 rows per vector, `multibody/simd.rs`).
+type BatchKernel<'a> =
+    dyn Fn(&FloatingModel, usize, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
+
 #[inline]
 fn row(a: &[f64], k: usize, len: usize) -> &[f64] {
     if a.len() == len {
@@ -49,6 +53,18 @@ impl PyFloatingRobot {
         args: &[(&str, &Bound<'py, PyAny>, usize)],
         tail: &[usize],
         f: &Kernel<'_>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        self.run_batched(py, args, tail, f, None)
+    }
+
+    /// [`Self::run`], a batch by `batch` when given.
+    fn run_batched<'py>(
+        &self,
+        py: Python<'py>,
+        args: &[(&str, &Bound<'py, PyAny>, usize)],
+        tail: &[usize],
+        f: &Kernel<'_>,
+        batch: Option<&BatchKernel<'_>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let mut arrays: Vec<PyReadonlyArrayDyn<'py, f64>> = Vec::with_capacity(args.len());
         let mut rows: Option<usize> = None;
@@ -87,6 +103,10 @@ impl PyFloatingRobot {
                 let m = self.model();
                 let mut d = self.data.lock().unwrap_or_else(|e| e.into_inner());
                 f(&m, &mut d, &slices, out).map_err(to_py)?;
+            }
+            Some(n) if batch.is_some() => {
+                let b = batch.expect("checked");
+                detached(py, || b(&self.model(), n, &slices, out))?;
             }
             Some(n) => {
                 let lens: Vec<usize> = args.iter().map(|a| a.2).collect();
@@ -276,11 +296,12 @@ impl PyFloatingRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let fe = self.fext(py, f_ext)?;
         let (nq, nv) = (self.model().nq(), self.model().nv());
-        self.run(
+        self.run_batched(
             py,
             &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
             &[nv],
             &|m, d, s, o| m.rnea(d, s[0], s[1], s[2], fe.as_deref(), true, o),
+            Some(&|m, n, s, o| m.rnea_batch(n, s[0], s[1], s[2], fe.as_deref(), true, o)),
         )
     }
 
@@ -292,9 +313,13 @@ impl PyFloatingRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         let z = vec![0.0; nv];
-        self.run(py, &[("q", q, nq)], &[nv], &|m, d, s, o| {
-            m.rnea(d, s[0], &z, &z, None, true, o)
-        })
+        self.run_batched(
+            py,
+            &[("q", q, nq)],
+            &[nv],
+            &|m, d, s, o| m.rnea(d, s[0], &z, &z, None, true, o),
+            Some(&|m, n, s, o| m.rnea_batch(n, s[0], &z, &z, None, true, o)),
+        )
     }
 
     /// `C(q, v) v + g(q)` = `rnea(q, v, 0)` (nv).
@@ -306,9 +331,13 @@ impl PyFloatingRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         let z = vec![0.0; nv];
-        self.run(py, &[("q", q, nq), ("v", v, nv)], &[nv], &|m, d, s, o| {
-            m.rnea(d, s[0], s[1], &z, None, true, o)
-        })
+        self.run_batched(
+            py,
+            &[("q", q, nq), ("v", v, nv)],
+            &[nv],
+            &|m, d, s, o| m.rnea(d, s[0], s[1], &z, None, true, o),
+            Some(&|m, n, s, o| m.rnea_batch(n, s[0], s[1], &z, None, true, o)),
+        )
     }
 
     /// The Coriolis matrix `C(q, v)` `(nv, nv)`, `Mdot - 2C` skew-symmetric.
@@ -351,11 +380,12 @@ impl PyFloatingRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let fe = self.fext(py, f_ext)?;
         let (nq, nv) = (self.model().nq(), self.model().nv());
-        self.run(
+        self.run_batched(
             py,
             &[("q", q, nq), ("v", v, nv), ("tau", tau, nv)],
             &[nv],
             &|m, d, s, o| m.aba(d, s[0], s[1], s[2], fe.as_deref(), o),
+            Some(&|m, n, s, o| m.aba_batch(n, s[0], s[1], s[2], fe.as_deref(), o)),
         )
     }
 
