@@ -68,6 +68,12 @@ pub fn check_len(arg: &str, v: &[f64], n: usize) -> Result<()> {
 
 /// Check that every value of `v` is finite; the error names the first bad index.
 pub fn check_finite(arg: &str, v: &[f64]) -> Result<()> {
+    // fast path, branch-free within chunks (vectorizes); the slow one names the index
+    if v.chunks(256)
+        .all(|c| !c.iter().fold(false, |bad, x| bad | !x.is_finite()))
+    {
+        return Ok(());
+    }
     if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(Error::NonFinite {
             arg: arg.to_string(),

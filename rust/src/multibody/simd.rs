@@ -16,7 +16,7 @@ use super::data::Data;
 use super::model::{AxisKind, JointType, Model};
 use super::spatial::{Force, Inertia, Motion};
 use crate::error::{Error, Result};
-use crate::lanes::{F64x8, LANES};
+use crate::lanes::{sin_cos, F64x8, LANES};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
@@ -120,13 +120,21 @@ impl M3 {
     #[inline(always)]
     fn splat(c: &Matrix3<f64>) -> Self {
         M3 {
-            m: std::array::from_fn(|r| std::array::from_fn(|k| sp(c[(r, k)]))),
+            m: [
+                [sp(c[(0, 0)]), sp(c[(0, 1)]), sp(c[(0, 2)])],
+                [sp(c[(1, 0)]), sp(c[(1, 1)]), sp(c[(1, 2)])],
+                [sp(c[(2, 0)]), sp(c[(2, 1)]), sp(c[(2, 2)])],
+            ],
         }
     }
     #[inline(always)]
     fn from_fn(f: impl Fn(usize, usize) -> L) -> Self {
         M3 {
-            m: std::array::from_fn(|r| std::array::from_fn(|k| f(r, k))),
+            m: [
+                [f(0, 0), f(0, 1), f(0, 2)],
+                [f(1, 0), f(1, 1), f(1, 2)],
+                [f(2, 0), f(2, 1), f(2, 2)],
+            ],
         }
     }
     /// `M v`: `(m0 v0 + m1 v1) + m2 v2` per row, as nalgebra's gemv.
@@ -356,7 +364,7 @@ fn joint_placement(m: &Model<f64>, i: usize, qi: L) -> LSe3 {
             }
         }
         _ => {
-            let (s, c) = sin_cos_libm(qi);
+            let (s, c) = sin_cos(qi);
             let r = &o.rot;
             let col = |j: usize| V3::new(sp(r[(0, j)]), sp(r[(1, j)]), sp(r[(2, j)]));
             let from_cols = |a: V3, b: V3, d: V3| M3 {
@@ -383,18 +391,6 @@ fn joint_placement(m: &Model<f64>, i: usize, qi: L) -> LSe3 {
             }
         }
     }
-}
-
-/// `(sin, cos)` lane by lane by the standard library, as the scalar
-/// `Model::joint_placement` (nalgebra's `sin_cos` for `f64`), so that lanes stay bitwise.
-#[inline(always)]
-fn sin_cos_libm(x: L) -> (L, L) {
-    let mut s = [0.0; LANES];
-    let mut c = [0.0; LANES];
-    for l in 0..LANES {
-        (s[l], c[l]) = x.0[l].sin_cos();
-    }
-    (F64x8(s), F64x8(c))
 }
 
 /// Rodrigues on lanes, as `spatial::axis_rotation`.
@@ -631,8 +627,8 @@ fn aba_backward(
         let pa = w.pa[i]
             .add(&ia.mul_motion(&w.c[i]))
             .add(&u.scale(uu * dinv));
-        let x = w.x[i];
-        let iap = ia.transformed(&x);
+        let x = &w.x[i];
+        let iap = ia.transformed(x);
         let pap = x.act_force(&pa);
         match parent {
             Some(p) => {
@@ -957,12 +953,17 @@ fn gather(src: &[f64], len: usize, k0: usize, cnt: usize, dst: &mut Vec<L>) {
         }
         return;
     }
-    for l in 0..LANES {
+    let mut rows: [&[f64]; LANES] = [&[]; LANES];
+    for (l, r) in rows.iter_mut().enumerate() {
         let k = k0 + l.min(cnt - 1);
-        let row = &src[k * len..(k + 1) * len];
-        for (d, &s) in dst.iter_mut().zip(row) {
-            d.0[l] = s;
+        *r = &src[k * len..(k + 1) * len];
+    }
+    for (j, d) in dst.iter_mut().enumerate() {
+        let mut v = [0.0; LANES];
+        for l in 0..LANES {
+            v[l] = rows[l][j];
         }
+        *d = F64x8(v);
     }
 }
 
