@@ -837,7 +837,7 @@ fn cholesky_solve6(ia: &LArt, b: &mut [L; 6]) -> Option<()> {
         let denom = diag.map(f64::sqrt);
         mm[j][j] = denom;
         for i in j + 1..6 {
-            mm[i][j] = mm[i][j] / denom;
+            mm[i][j] /= denom;
         }
     }
     // L y = b
