@@ -249,13 +249,6 @@ impl LMotion {
         }
     }
     #[inline(always)]
-    fn cross_motion(&self, m: &LMotion) -> LMotion {
-        LMotion {
-            w: self.w.cross(&m.w),
-            v: self.w.cross(&m.v) + self.v.cross(&m.w),
-        }
-    }
-    #[inline(always)]
     fn cross_force(&self, f: &LForce) -> LForce {
         LForce {
             n: self.w.cross(&f.n) + self.v.cross(&f.f),
@@ -305,6 +298,39 @@ fn s_scale(s: &Motion<f64>, x: L) -> LMotion {
     LMotion {
         w: V3::cscale(&s.w, x),
         v: V3::cscale(&s.v, x),
+    }
+}
+
+/// `base + S_i x`, the zero half of `S_i` skipped (adding a zero changes nothing but
+/// the sign of a zero result).
+#[inline(always)]
+fn add_s(m: &Model<f64>, i: usize, base: &LMotion, x: L) -> LMotion {
+    let d = V3::cscale(&m.axis[i], x);
+    match m.kind[i] {
+        JointType::Prismatic => LMotion {
+            w: base.w,
+            v: base.v + d,
+        },
+        _ => LMotion {
+            w: base.w + d,
+            v: base.v,
+        },
+    }
+}
+
+/// `v x (S_i x)` (`cross_motion` with the zero half of `S_i` skipped).
+#[inline(always)]
+fn cross_s(m: &Model<f64>, i: usize, v: &LMotion, x: L) -> LMotion {
+    let d = V3::cscale(&m.axis[i], x);
+    match m.kind[i] {
+        JointType::Prismatic => LMotion {
+            w: V3::zero(),
+            v: v.w.cross(&d),
+        },
+        _ => LMotion {
+            w: v.w.cross(&d),
+            v: v.v.cross(&d),
+        },
     }
 }
 
@@ -569,17 +595,17 @@ fn rnea_lanes(
         let x = joint_placement(m, i, q[i]);
         w.x[i] = x;
         let s = &m.s[i];
-        let vj = s_scale(s, qd[i]);
         let (v, a) = match m.parent[i] {
             Some(p) => {
-                let v = x.act_inv_motion(&w.v[p]).add(&vj);
-                let a = x
-                    .act_inv_motion(&w.a[p])
-                    .add(&s_scale(s, qdd[i]))
-                    .add(&v.cross_motion(&vj));
+                let v = add_s(m, i, &x.act_inv_motion(&w.v[p]), qd[i]);
+                let a =
+                    add_s(m, i, &x.act_inv_motion(&w.a[p]), qdd[i]).add(&cross_s(m, i, &v, qd[i]));
                 (v, a)
             }
-            None => (vj, x.act_inv_motion(&a0).add(&s_scale(s, qdd[i]))),
+            None => (
+                s_scale(s, qd[i]),
+                add_s(m, i, &x.act_inv_motion(&a0), qdd[i]),
+            ),
         };
         let inertia = &m.inertia[i];
         let mut f = inertia_mul(inertia, &a).add(&v.cross_force(&inertia_mul(inertia, &v)));
@@ -660,13 +686,12 @@ fn aba_lanes(
     for i in 0..nb {
         let x = joint_placement(m, i, q[i]);
         w.x[i] = x;
-        let vj = s_scale(&m.s[i], qd[i]);
         let (v, c) = match m.parent[i] {
             Some(p) => {
-                let v = x.act_inv_motion(&w.v[p]).add(&vj);
-                (v, v.cross_motion(&vj))
+                let v = add_s(m, i, &x.act_inv_motion(&w.v[p]), qd[i]);
+                (v, cross_s(m, i, &v, qd[i]))
             }
-            None => (vj, LMotion::zero()),
+            None => (s_scale(&m.s[i], qd[i]), LMotion::zero()),
         };
         let inertia = &m.inertia[i];
         let mut pa = v.cross_force(&inertia_mul(inertia, &v));
@@ -694,7 +719,7 @@ fn aba_lanes(
         let u = &w.u[i];
         let qddi = (w.uu[i] - (u.n.dot(&ap.w) + u.f.dot(&ap.v))) * w.dinv[i];
         qdd[i] = qddi;
-        w.a[i] = ap.add(&s_scale(&m.s[i], qddi));
+        w.a[i] = add_s(m, i, &ap, qddi);
     }
     true
 }
@@ -772,17 +797,12 @@ fn floating_rnea_lanes(
     for i in 0..m.nb() {
         let x = joint_placement(m, i, qj[i]);
         w.x[i] = x;
-        let s = &m.s[i];
-        let vj = s_scale(s, vj_[i]);
         let (vp, ap) = match m.parent[i] {
-            Some(p) => (w.v[p], w.a[p]),
-            None => (vb, ab),
+            Some(p) => (&w.v[p], &w.a[p]),
+            None => (&vb, &ab),
         };
-        let vi = x.act_inv_motion(&vp).add(&vj);
-        let ai = x
-            .act_inv_motion(&ap)
-            .add(&s_scale(s, aj[i]))
-            .add(&vi.cross_motion(&vj));
+        let vi = add_s(m, i, &x.act_inv_motion(vp), vj_[i]);
+        let ai = add_s(m, i, &x.act_inv_motion(ap), aj[i]).add(&cross_s(m, i, &vi, vj_[i]));
         let inertia = &m.inertia[i];
         let mut f = inertia_mul(inertia, &ai).add(&vi.cross_force(&inertia_mul(inertia, &vi)));
         if let Some(fe) = fext {
@@ -885,19 +905,18 @@ fn floating_aba_lanes(
     for i in 0..m.nb() {
         let x = joint_placement(m, i, qj[i]);
         w.x[i] = x;
-        let vj = s_scale(&m.s[i], vj_[i]);
         let vp = match m.parent[i] {
-            Some(p) => w.v[p],
-            None => vb,
+            Some(p) => &w.v[p],
+            None => &vb,
         };
-        let vi = x.act_inv_motion(&vp).add(&vj);
+        let vi = add_s(m, i, &x.act_inv_motion(vp), vj_[i]);
         let inertia = &m.inertia[i];
         let mut pa = vi.cross_force(&inertia_mul(inertia, &vi));
         if let Some(fe) = fext {
             pa = pa.sub(&fext_of(fe, i + 1));
         }
         w.v[i] = vi;
-        w.c[i] = vi.cross_motion(&vj);
+        w.c[i] = cross_s(m, i, &vi, vj_[i]);
         w.ia[i] = LArt::from_rigid(inertia);
         w.pa[i] = pa;
     }
@@ -929,7 +948,7 @@ fn floating_aba_lanes(
         let u = &w.u[i];
         let qddi = (w.uu[i] - (u.n.dot(&app.w) + u.f.dot(&app.v))) * w.dinv[i];
         out[6 + i] = qddi;
-        w.a[i] = app.add(&s_scale(&m.s[i], qddi));
+        w.a[i] = add_s(m, i, &app, qddi);
     }
     let lin = ap.v + gb;
     out[0] = lin.x;
