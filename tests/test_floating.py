@@ -185,9 +185,11 @@ def test_batches_match_single_rows():
     v, a = rng.normal(size=(n, r.nv)), rng.normal(size=(n, r.nv))
     tau = rng.normal(size=r.nv)  # shared row
     for k in (0, 17, 39):
-        assert np.array_equal(r.rnea(q, v, a)[k], r.rnea(q[k], v[k], a[k]))
-        assert np.array_equal(r.forward_dynamics(q, v, tau)[k],
-                              r.forward_dynamics(q[k], v[k], tau))
+        # 8 rows per vector (multibody/simd.rs): up to the lanes' sin_cos rounding
+        np.testing.assert_allclose(r.rnea(q, v, a)[k], r.rnea(q[k], v[k], a[k]),
+                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(r.forward_dynamics(q, v, tau)[k],
+                                   r.forward_dynamics(q[k], v[k], tau), rtol=1e-12, atol=1e-12)
         assert np.array_equal(r.mass_matrix(q)[k], r.mass_matrix(q[k]))
         assert np.array_equal(r.integrate(q, v, 0.1)[k], r.integrate(q[k], v[k], 0.1))
         assert np.array_equal(r.difference(q, q[::-1])[k], r.difference(q[k], q[n - 1 - k]))

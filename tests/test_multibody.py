@@ -164,21 +164,26 @@ def test_batch_equals_rows_and_out(name):
     q, qd, qdd = rng.standard_normal((3, N, n))
     tau = r.rnea(q, qd, qdd)
     assert tau.shape == (N, n)
+    # rnea / aba / gravity / nle batches run 8 rows per vector (multibody/simd.rs): equal to
+    # the single rows up to the rounding of the lanes' sin_cos (tests/test_multibody_lanes.py)
+    def lane_eq(a, b):
+        return np.allclose(a, b, rtol=1e-12, atol=1e-12)
+
     for k in (0, 17, N - 1):
-        assert np.array_equal(tau[k], r.rnea(q[k], qd[k], qdd[k]))
+        assert lane_eq(tau[k], r.rnea(q[k], qd[k], qdd[k]))
     assert rel_close(r.forward_dynamics(q, qd, tau), qdd, 1e-8)
     mm = r.mass_matrix(q)
     assert mm.shape == (N, n, n)
     assert np.array_equal(mm[5], r.mass_matrix(q[5]))
-    assert np.array_equal(r.gravity(q)[9], r.gravity(q[9]))
-    assert np.array_equal(r.nonlinear_effects(q, qd)[9], r.nonlinear_effects(q[9], qd[9]))
+    assert lane_eq(r.gravity(q)[9], r.gravity(q[9]))
+    assert lane_eq(r.nonlinear_effects(q, qd)[9], r.nonlinear_effects(q[9], qd[9]))
     assert np.array_equal(r.coriolis_matrix(q, qd)[9], r.coriolis_matrix(q[9], qd[9]))
     assert np.array_equal(r.forward_kinematics(q)[9], r.forward_kinematics(q[9]))
     ke = r.kinetic_energy(q, qd)
     assert ke.shape == (N,) and ke[4] == r.kinetic_energy(q[4], qd[4])
     assert r.potential_energy(q)[4] == r.potential_energy(q[4])
     # a (n,) companion is shared by every row
-    assert np.array_equal(r.rnea(q, qd[0], qdd[0])[3], r.rnea(q[3], qd[0], qdd[0]))
+    assert lane_eq(r.rnea(q, qd[0], qdd[0])[3], r.rnea(q[3], qd[0], qdd[0]))
     # out=
     out = np.empty((N, n))
     res = r.rnea(q, qd, qdd, out=out)

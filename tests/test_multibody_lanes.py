@@ -1,5 +1,7 @@
-"""Batched rnea / forward_dynamics run 8 configurations per vector (rust/src/multibody/
-simd.rs): every row of a batch must be the single-row call, bitwise, on real robots (fixed
+"""Batched rnea / forward_dynamics / gravity / nonlinear_effects run 8 configurations per
+vector (rust/src/multibody/simd.rs): every row of a batch must equal the single-row call to
+1e-12 relative (the lanes' vector sin_cos is crate::fastmath's, the single call keeps
+libm's; everything else is the same operations in the same order) on real robots (fixed
 Panda and Talos, floating Solo12 and Talos), for full groups of 8, a remainder, the serial
 (< 32 rows) and the parallel paths, shared rows, and external forces; a bad row in a batch
 gives the single-row error.
@@ -33,6 +35,12 @@ def erd_path(sub: str) -> Path:
     return p
 
 
+def same(a, b) -> bool:
+    """Equal up to the lanes' rounding: 1e-12 relative to max(1, |b|)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return bool(np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max()))
+
+
 def states(r, floating: bool, n: int, seed: int):
     rng = np.random.default_rng(seed)
     if floating:
@@ -54,15 +62,12 @@ def test_batch_rows_are_the_single_rows(name, sub, floating, n):
     nle = r.nonlinear_effects(q, v)
     shared = r.rnea(q, v[0], a)
     for k in range(n):
-        one = r.rnea(q[k], v[k], a[k])
-        assert np.array_equal(tau[k], one), k
-        # the documented tolerance of the lanes, implied by the bitwise equality
-        np.testing.assert_allclose(tau[k], one, rtol=1e-12, atol=1e-12)
-        assert np.array_equal(acc[k], r.forward_dynamics(q[k], v[k], tau[k])), k
+        assert same(tau[k], r.rnea(q[k], v[k], a[k])), k
+        assert same(acc[k], r.forward_dynamics(q[k], v[k], tau[k])), k
         np.testing.assert_allclose(acc[k], a[k], rtol=1e-7, atol=1e-7)
-        assert np.array_equal(g[k], r.gravity(q[k])), k
-        assert np.array_equal(nle[k], r.nonlinear_effects(q[k], v[k])), k
-        assert np.array_equal(shared[k], r.rnea(q[k], v[0], a[k])), k
+        assert same(g[k], r.gravity(q[k])), k
+        assert same(nle[k], r.nonlinear_effects(q[k], v[k])), k
+        assert same(shared[k], r.rnea(q[k], v[0], a[k])), k
 
 
 @pytest.mark.parametrize("name,sub,floating", ROBOTS, ids=[x[0] for x in ROBOTS])
@@ -76,13 +81,13 @@ def test_batch_external_forces(name, sub, floating):
     tau = r.rnea(q, v, a, f_ext=fe)
     acc = r.forward_dynamics(q, v, tau, f_ext=fe)
     for k in range(n):
-        assert np.array_equal(tau[k], r.rnea(q[k], v[k], a[k], f_ext=fe)), k
-        assert np.array_equal(acc[k], r.forward_dynamics(q[k], v[k], tau[k], f_ext=fe)), k
+        assert same(tau[k], r.rnea(q[k], v[k], a[k], f_ext=fe)), k
+        assert same(acc[k], r.forward_dynamics(q[k], v[k], tau[k], f_ext=fe)), k
     if not floating:  # a batch of forces, one per row
         fb = rng.normal(size=(n, nbod, 6))
         tau = r.rnea(q, v, a, f_ext=fb)
         for k in range(n):
-            assert np.array_equal(tau[k], r.rnea(q[k], v[k], a[k], f_ext=fb[k])), k
+            assert same(tau[k], r.rnea(q[k], v[k], a[k], f_ext=fb[k])), k
 
 
 def test_bad_row_in_a_batch_is_the_single_row_error():

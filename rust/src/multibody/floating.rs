@@ -893,7 +893,12 @@ mod tests {
     }
 
     #[test]
-    fn lane_batches_are_bitwise_the_single_rows() {
+    fn lane_batches_match_the_single_rows() {
+        // up to the rounding of the lanes' sin_cos (multibody/simd.rs)
+        let eq = |a: &[f64], b: &[f64]| {
+            let s = b.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-12 * s)
+        };
         let m = from_urdf_str_floating(URDF).unwrap();
         let mut d = Data::new(&m.tree);
         let (q0, v0, a0) = state(&m);
@@ -925,10 +930,10 @@ mod tests {
                     let (qk, vk) = (&q[nq * k..nq * (k + 1)], &v[nv * k..nv * (k + 1)]);
                     let ak = &a[nv * k..nv * (k + 1)];
                     m.rnea(&mut d, qk, vk, ak, f_ext, grav, &mut one).unwrap();
-                    assert_eq!(&tau[nv * k..nv * (k + 1)], &one[..], "rnea row {k}");
+                    assert!(eq(&tau[nv * k..nv * (k + 1)], &one), "rnea row {k}");
                     let tk = &tau[nv * k..nv * (k + 1)];
                     m.aba(&mut d, qk, vk, tk, f_ext, &mut one).unwrap();
-                    assert_eq!(&acc[nv * k..nv * (k + 1)], &one[..], "aba row {k}");
+                    assert!(eq(&acc[nv * k..nv * (k + 1)], &one), "aba row {k}");
                     if grav {
                         for j in 0..nv {
                             assert!((one[j] - ak[j]).abs() < 1e-9, "row {k} {j}");
@@ -950,7 +955,7 @@ mod tests {
                 &mut one,
             )
             .unwrap();
-            assert_eq!(&tau[nv * k..], &one[..]);
+            assert!(eq(&tau[nv * k..], &one));
             q[nq * k + 3..nq * k + 7].iter_mut().for_each(|x| *x = 0.0);
             let e = m.aba_batch(rows, &q, &v, &tau, None, &mut acc).unwrap_err();
             assert!(e.to_string().contains("non-zero norm"), "{e}");

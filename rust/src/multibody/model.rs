@@ -183,9 +183,7 @@ impl<T: Real> Model<T> {
         match self.kind[i] {
             JointType::Prismatic => Se3::new(o.rot, o.pos + o.rot * (self.axis[i] * qi)),
             _ => {
-                // `Real::sincos`: crate::fastmath's for f64 (the same bits as the 8-lane
-                // `lanes::sin_cos` of the batched kernels), nalgebra's for dual numbers
-                let (s, c) = qi.sincos();
+                let (s, c) = qi.sin_cos();
                 let r = &o.rot;
                 let rot = match self.axis_kind[i] {
                     AxisKind::Z => {

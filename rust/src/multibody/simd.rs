@@ -5,8 +5,13 @@
 //! [`F64x8`] per scalar, lane `l` = row `k0 + l`) and runs the same recursion as the
 //! scalar code, with the model's constants broadcast. Every lane operation mirrors the
 //! scalar one **in the same order** (nalgebra's small products sum left to right; no
-//! fused multiply-adds), and `sin_cos` is the lane version of [`crate::fastmath`], so a
-//! lane's result is bitwise the scalar result of its row (tested).
+//! fused multiply-adds). The one difference is the joint angles' `sin_cos`: the lanes use
+//! the vector [`crate::lanes::sin_cos`] (= [`crate::fastmath::sin_cos`], within 4e-16 of
+//! libm), the single-row code keeps nalgebra's (libm, which is faster there, measured:
+//! the series is a latency chain in scalar code). So a lane agrees with the single-row
+//! result of its row to rounding (tests: 1e-12 relative on Panda, Talos, Solo12 and
+//! random trees; every other operation is the scalar one, and with libm's `sin_cos` in the
+//! lanes the results were bitwise equal).
 //!
 //! A group whose lanes would fail (a non-positive articulated inertia, a zero-norm base
 //! quaternion, a base inertia that is not positive definite, or NaN) is redone row by row

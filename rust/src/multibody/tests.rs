@@ -501,9 +501,11 @@ fn batch_matches_single() {
 }
 
 #[test]
-fn lane_batches_are_bitwise_the_single_rows() {
+fn lane_batches_match_the_single_rows() {
     // 8 rows per vector (multibody/simd.rs): full groups, a remainder, the serial and the
-    // parallel paths, shared rows, external forces.
+    // parallel paths, shared rows, external forces; equal to the single rows up to the
+    // rounding of the lanes' sin_cos (1e-12 relative).
+    let eq = |a: &[f64], b: &[f64], what: &str| assert!(close(a, b, 1e-12), "{what}: {a:?} {b:?}");
     for m in models() {
         let n = m.nb();
         let mut d = Data::new(&m);
@@ -519,7 +521,7 @@ fn lane_batches_are_bitwise_the_single_rows() {
                     let fk = f_ext.map(|f| &f[6 * n * k..6 * n * (k + 1)]);
                     let (qk, qdk) = (&q[n * k..n * (k + 1)], &qd[n * k..n * (k + 1)]);
                     rnea_flat(&m, &mut d, qk, qdk, &qdd[n * k..n * (k + 1)], fk, &mut one).unwrap();
-                    assert_eq!(&tau[n * k..n * (k + 1)], &one[..], "rnea row {k}");
+                    eq(&tau[n * k..n * (k + 1)], &one, "rnea");
                 }
                 let mut acc = vec![0.0; rows * n];
                 batch::aba_batch(&m, rows, &q, &qd, &tau, f_ext, &mut acc).unwrap();
@@ -531,7 +533,7 @@ fn lane_batches_are_bitwise_the_single_rows() {
                     });
                     let (qk, qdk) = (&q[n * k..n * (k + 1)], &qd[n * k..n * (k + 1)]);
                     aba(&m, &mut d, qk, qdk, &tau[n * k..n * (k + 1)], fk, &mut one).unwrap();
-                    assert_eq!(&acc[n * k..n * (k + 1)], &one[..], "aba row {k}");
+                    eq(&acc[n * k..n * (k + 1)], &one, "aba");
                     assert!(close(&one, &qdd[n * k..n * (k + 1)], 1e-9));
                 }
             }
@@ -548,13 +550,13 @@ fn lane_batches_are_bitwise_the_single_rows() {
                 &mut one,
             )
             .unwrap();
-            assert_eq!(&tau[n * k..], &one[..]);
+            eq(&tau[n * k..], &one, "shared rows, gravity, nle");
             batch::gravity_batch(&m, rows, &q, &mut tau).unwrap();
             gravity(&m, &mut d, &q[n * k..], &mut one).unwrap();
-            assert_eq!(&tau[n * k..], &one[..]);
+            eq(&tau[n * k..], &one, "shared rows, gravity, nle");
             batch::nonlinear_effects_batch(&m, rows, &q, &qd, &mut tau).unwrap();
             nonlinear_effects(&m, &mut d, &q[n * k..], &qd[n * k..], &mut one).unwrap();
-            assert_eq!(&tau[n * k..], &one[..]);
+            eq(&tau[n * k..], &one, "shared rows, gravity, nle");
         }
     }
 }
