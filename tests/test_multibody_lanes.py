@@ -96,5 +96,5 @@ def test_bad_row_in_a_batch_is_the_single_row_error():
     q[11, 3:7] = 0.0
     for f in (lambda: r.rnea(q, v, a), lambda: r.forward_dynamics(q, v, a),
               lambda: r.gravity(q)):
-        with pytest.raises(ValueError, match="non-zero norm"):
+        with pytest.raises(ValueError, match="row 11 of the batch: .*non-zero norm"):
             f()

@@ -959,6 +959,10 @@ mod tests {
             q[nq * k + 3..nq * k + 7].iter_mut().for_each(|x| *x = 0.0);
             let e = m.aba_batch(rows, &q, &v, &tau, None, &mut acc).unwrap_err();
             assert!(e.to_string().contains("non-zero norm"), "{e}");
+            assert!(
+                e.to_string().contains(&format!("row {k} of the batch")),
+                "{e}"
+            );
             let e = m
                 .rnea_batch(rows, &q, &v, &a, None, true, &mut tau)
                 .unwrap_err();

@@ -15,7 +15,7 @@
 //!
 //! A group whose lanes would fail (a non-positive articulated inertia, a zero-norm base
 //! quaternion, a base inertia that is not positive definite, or NaN) is redone row by row
-//! by the scalar code, which reports the error exactly as a single call does.
+//! by the scalar code, which reports the error of a single call, with the row named.
 
 use super::data::Data;
 use super::model::{AxisKind, JointType, Model};
@@ -1003,6 +1003,18 @@ fn scatter(src: &[L], cnt: usize, out: &mut [f64]) {
     }
 }
 
+/// The single-row error `e` of row `k` of a batch, with the row named.
+fn at_row(e: Error, k: usize) -> Error {
+    match e {
+        Error::Singular(s) => Error::Singular(format!("row {k} of the batch: {s}")),
+        Error::Invalid { arg, msg } => Error::Invalid {
+            arg,
+            msg: format!("row {k} of the batch: {msg}"),
+        },
+        e => e,
+    }
+}
+
 /// Rows below which a batch runs on the calling thread.
 const SERIAL_BELOW: usize = 32;
 
@@ -1111,7 +1123,7 @@ where
         w.out = out;
         if !ok {
             for (j, row) in o.chunks_mut(nb).enumerate() {
-                scalar(&mut w.scalar, k0 + j, row)?;
+                scalar(&mut w.scalar, k0 + j, row).map_err(|e| at_row(e, k0 + j))?;
             }
         }
         Ok(())
@@ -1170,7 +1182,7 @@ where
         w.out = res;
         if !ok {
             for (j, row) in o.chunks_mut(nv).enumerate() {
-                scalar(&mut w.scalar, k0 + j, row)?;
+                scalar(&mut w.scalar, k0 + j, row).map_err(|e| at_row(e, k0 + j))?;
             }
         }
         Ok(())

@@ -596,6 +596,10 @@ fn lane_batch_errors_are_the_single_row_errors() {
     let e = batch::aba_batch(&m, rows, &z, &z, &z, None, &mut acc).unwrap_err();
     let mut d = Data::new(&m);
     let e1 = aba(&m, &mut d, &z[..2], &z[..2], &z[..2], None, &mut acc[..2]).unwrap_err();
-    assert_eq!(e, e1);
+    assert_eq!(
+        e.to_string(),
+        e1.to_string()
+            .replace("singular: ", "singular: row 0 of the batch: ")
+    );
     assert!(e.to_string().contains("joint \"b\""), "{e}");
 }
