@@ -98,17 +98,16 @@ impl PyFloatingRobot {
         shape.extend_from_slice(tail);
         let arr = new_array(py, &shape);
         let out = slice_mut(&arr);
-        match rows {
-            None => {
+        match (rows, batch) {
+            (None, _) => {
                 let m = self.model();
                 let mut d = self.data.lock().unwrap_or_else(|e| e.into_inner());
                 f(&m, &mut d, &slices, out).map_err(to_py)?;
             }
-            Some(n) if batch.is_some() => {
-                let b = batch.expect("checked");
+            (Some(n), Some(b)) => {
                 detached(py, || b(&self.model(), n, &slices, out))?;
             }
-            Some(n) => {
+            (Some(n), None) => {
                 let lens: Vec<usize> = args.iter().map(|a| a.2).collect();
                 detached(py, || {
                     let m = self.model();
