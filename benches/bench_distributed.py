@@ -62,6 +62,11 @@ def main() -> None:
                 wait(arr)
                 return arr
 
+            # The same protocol as the local call: one untimed run of the same size first
+            # (it also lets the workers' memory grow to the size of their results).
+            del_arr = run()
+            del del_arr
+            time.sleep(0.05)
             runs = []
             for _ in range(a.repeat):
                 with get_task_stream(client) as ts:
