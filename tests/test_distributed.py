@@ -63,8 +63,12 @@ def test_dynamics_batch_equals_local_batch(client):
     robot = mc.Robot.from_urdf(DATA / "two_link.urdf")
     rng = np.random.default_rng(1)
     Q, QD, QDD = (rng.normal(size=(2500, robot.nv)) for _ in range(3))
-    arr = md.map_batch(client, robot, "rnea", Q, QD, QDD, chunk=600, progress=False)
-    np.testing.assert_array_equal(arr.compute(), robot.rnea(Q, QD, QDD))
+    # Chunks that are not multiples of the 8-row vector groups: still the same bits.
+    for chunk in (600, 777):
+        arr = md.map_batch(client, robot, "rnea", Q, QD, QDD, chunk=chunk, progress=False)
+        np.testing.assert_array_equal(arr.compute(), robot.rnea(Q, QD, QDD))
+    fd = md.map_batch(client, robot, "forward_dynamics", Q, QD, QDD, chunk=333, progress=False)
+    np.testing.assert_array_equal(fd.compute(), robot.forward_dynamics(Q, QD, QDD))
     M = md.map_batch(client, robot, "mass_matrix", Q, chunk=1000, progress=False).compute()
     np.testing.assert_array_equal(M, robot.mass_matrix(Q))
 
