@@ -11,7 +11,7 @@ import motioncore as mc
 import motioncore.models as mm
 import numpy as np
 import pytest
-from motioncore.noise import Additive, Disturbance
+from motioncore.noise import Additive, AdditiveSamples, Disturbance, DisturbanceSamples
 
 distributed = pytest.importorskip("distributed")
 md = pytest.importorskip("motioncore.distributed")
@@ -46,6 +46,29 @@ def test_rollout_is_bit_identical_for_any_chunking(client):
     local = model.rollout(X0, UU, 0.1, noise=noise, seed=7)
     arr = md.rollout(client, model, X0, UU, 0.1, noise=noise, seed=7, chunk=70, progress=False)
     np.testing.assert_array_equal(arr.compute(), local)
+
+
+def test_rollout_with_given_noise_values(client):
+    # Per-particle given disturbances are split with the particles; shared ones travel
+    # whole; drawn additive noise is seeded as usual.
+    model = mm.Unicycle()
+    rng = np.random.default_rng(3)
+    n, t = 1000, 15
+    U = np.tile([1.0, 0.3], (t, 1))
+    given = DisturbanceSamples(0.1 * rng.normal(size=(n, t, 2)))
+    noise = [Additive.diag([0.01, 0.01, 0.02]), given]
+    local = model.rollout([0, 0, 0], U, 0.1, noise=noise, n=n, seed=5)
+    arr = md.rollout(client, model, [0, 0, 0], U, 0.1, noise=noise, n=n, seed=5, chunk=333,
+                     progress=False)
+    np.testing.assert_array_equal(arr.compute(), local)
+    shared = AdditiveSamples(0.01 * rng.normal(size=(t, 3)))
+    arr = md.rollout(client, model, [0, 0, 0], U, 0.1, noise=shared, n=n, chunk=250,
+                     progress=False)
+    np.testing.assert_array_equal(arr.compute(),
+                                  model.rollout([0, 0, 0], U, 0.1, noise=shared, n=n))
+    with pytest.raises(ValueError, match="disturbance_samples: expected 1000 particles"):
+        md.rollout(client, model, [0, 0, 0], U, 0.1, n=n, chunk=250, progress=False,
+                   noise=DisturbanceSamples(np.zeros((999, t, 2))))
 
 
 def test_workers_run_batches_on_their_own_threads(client):

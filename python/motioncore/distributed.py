@@ -69,9 +69,10 @@ def _worker_threads() -> None:
 
 
 def _rollout_chunk(model: Any, x0: np.ndarray, U: np.ndarray, dt: float, add: Any, dist: Any,
-                   n: int | None, seed: int, first: int) -> np.ndarray:
+                   n: int | None, seed: int, first: int, add_s: Any = None,
+                   dist_s: Any = None) -> np.ndarray:
     _worker_threads()
-    return model._rollout(x0, U, dt, add, dist, n, seed, first)
+    return model._rollout(x0, U, dt, add, dist, n, seed, first, None, add_s, dist_s)
 
 
 def _bounds(total: int, chunk: int) -> list[tuple[int, int]]:
@@ -115,7 +116,7 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
     workers (``.compute()`` gathers it; :func:`store` writes it without gathering).
     """
     da, distributed = _import_dask()
-    add, dist = _noise.split(noise)
+    add, dist, add_s, dist_s = _noise.split_all(noise)
     if seed is None:
         seed = secrets.randbits(63)
     x0a = np.ascontiguousarray(x0, dtype=np.float64)
@@ -132,9 +133,18 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
         raise ValueError(f"x0: expected shape (nx,) or (N, nx), got {x0a.shape}")
     if Ua.ndim not in (2, 3):
         raise ValueError(f"U: expected shape (T, nu) or (N, T, nu), got {Ua.shape}")
+    for name, g in (("additive_samples", add_s), ("disturbance_samples", dist_s)):
+        if g is not None and g.ndim == 3 and g.shape[0] != total:
+            raise ValueError(f"{name}: expected {total} particles (N, T, dim), got shape "
+                             f"{g.shape}")
+
+    def rows(g: Any, a: int, b: int) -> Any:  # given noise values of particles a..b-1
+        return g if g is None or g.ndim == 2 else g[a:b]
+
     # Check the arguments locally on a single particle before sending anything.
     model._rollout(x0a if x0a.ndim == 1 else x0a[0], Ua if Ua.ndim == 2 else Ua[0], dt,
-                   add, dist, None, int(seed), 0)
+                   add, dist, None, int(seed), 0, None,
+                   *(g if g is None or g.ndim == 2 else g[0] for g in (add_s, dist_s)))
     steps = Ua.shape[-2]
     ranges = _bounds(total, chunk)
     # The model, noise and shared arrays travel inside each task (they are small): a task
@@ -150,6 +160,7 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
         [dt] * k, [add] * k, [dist] * k,
         [(b - a) if x0a.ndim == 1 else None for a, b in ranges],
         [int(seed)] * k, [a for a, _ in ranges],
+        [rows(add_s, a, b) for a, b in ranges], [rows(dist_s, a, b) for a, b in ranges],
         key=[f"motioncore-rollout-{tag}-{i}" for i in range(k)], retries=retries, pure=False)
     if wait:
         _wait(distributed, futures, ranges, "rollout", progress)
