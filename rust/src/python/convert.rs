@@ -109,3 +109,49 @@ pub fn positive_dt(dt: f64) -> PyResult<f64> {
     }
     Ok(dt)
 }
+
+/// The output array: a new one of `shape`, or the caller's `out` (checked).
+pub fn output<'py>(
+    py: Python<'py>,
+    out: Option<&Bound<'py, PyAny>>,
+    shape: &[usize],
+) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
+    match out {
+        None => Ok((new_array(py, shape), false)),
+        Some(o) => {
+            let a = o.cast::<PyArrayDyn<f64>>().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "out: expected a float64 numpy array of shape {}, got {}",
+                    shape_str(shape),
+                    o.get_type()
+                        .name()
+                        .map(|n| n.to_string())
+                        .unwrap_or_default()
+                ))
+            })?;
+            if a.shape() != shape {
+                return Err(shape_err("out", &shape_str(shape), a.shape()));
+            }
+            if !a.is_c_contiguous() {
+                return Err(PyValueError::new_err("out: expected a C-contiguous array"));
+            }
+            Ok((a.clone(), true))
+        }
+    }
+}
+
+/// Run `f` on the output slice of `arr` (borrow-checked when it is the caller's `out`).
+pub fn write<F: FnOnce(&mut [f64]) -> PyResult<()>>(
+    arr: &Bound<'_, PyArrayDyn<f64>>,
+    given: bool,
+    f: F,
+) -> PyResult<()> {
+    if given {
+        let mut rw = arr.try_readwrite().map_err(|_| {
+            PyValueError::new_err("out: the array is not writeable or aliases an input argument")
+        })?;
+        f(rw.as_slice_mut()?)
+    } else {
+        f(slice_mut(arr))
+    }
+}

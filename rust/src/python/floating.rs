@@ -6,7 +6,7 @@
 //! A single row runs on the shared workspace with the GIL held; a batch releases the GIL
 //! and runs in parallel.
 
-use super::convert::{detached, f64_array, new_array, shape_err, slice_mut, to_py};
+use super::convert::{detached, f64_array, output, shape_err, to_py, write};
 use crate::error::{check_finite, Result};
 use crate::multibody::batch::par_rows;
 use crate::multibody::floating::FloatingModel;
@@ -50,17 +50,19 @@ impl PyFloatingRobot {
     fn run<'py>(
         &self,
         py: Python<'py>,
+        out: Option<&Bound<'py, PyAny>>,
         args: &[(&str, &Bound<'py, PyAny>, usize)],
         tail: &[usize],
         f: &Kernel<'_>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        self.run_batched(py, args, tail, f, None)
+        self.run_batched(py, out, args, tail, f, None)
     }
 
     /// [`Self::run`], a batch by `batch` when given.
     fn run_batched<'py>(
         &self,
         py: Python<'py>,
+        out: Option<&Bound<'py, PyAny>>,
         args: &[(&str, &Bound<'py, PyAny>, usize)],
         tail: &[usize],
         f: &Kernel<'_>,
@@ -96,16 +98,34 @@ impl PyFloatingRobot {
         let per: usize = tail.iter().product();
         let mut shape: Vec<usize> = rows.into_iter().collect();
         shape.extend_from_slice(tail);
-        let arr = new_array(py, &shape);
-        let out = slice_mut(&arr);
+        let (arr, given) = output(py, out, &shape)?;
+        write(&arr, given, |out| {
+            self.run_into(py, &slices, rows, per, args, f, batch, out)
+        })?;
+        Ok(arr)
+    }
+
+    /// The computation of [`Self::run_batched`] into `out`.
+    #[allow(clippy::too_many_arguments)]
+    fn run_into(
+        &self,
+        py: Python<'_>,
+        slices: &[&[f64]],
+        rows: Option<usize>,
+        per: usize,
+        args: &[(&str, &Bound<'_, PyAny>, usize)],
+        f: &Kernel<'_>,
+        batch: Option<&BatchKernel<'_>>,
+        out: &mut [f64],
+    ) -> PyResult<()> {
         match (rows, batch) {
             (None, _) => {
                 let m = self.model();
                 let mut d = self.data.lock().unwrap_or_else(|e| e.into_inner());
-                f(&m, &mut d, &slices, out).map_err(to_py)?;
+                f(&m, &mut d, slices, out).map_err(to_py)?;
             }
             (Some(n), Some(b)) => {
-                detached(py, || b(&self.model(), n, &slices, out))?;
+                detached(py, || b(&self.model(), n, slices, out))?;
             }
             (Some(n), None) => {
                 let lens: Vec<usize> = args.iter().map(|a| a.2).collect();
@@ -121,7 +141,7 @@ impl PyFloatingRobot {
                 })?;
             }
         }
-        Ok(arr)
+        Ok(())
     }
 
     fn fext(
@@ -284,7 +304,7 @@ impl PyFloatingRobot {
     }
 
     /// Inverse dynamics `tau` (nv) for `(q, v, a)`; `f_ext` `(n_bodies, 6)` in body frames.
-    #[pyo3(signature = (q, v, a, f_ext=None))]
+    #[pyo3(signature = (q, v, a, f_ext=None, out=None))]
     fn rnea<'py>(
         &self,
         py: Python<'py>,
@@ -292,11 +312,13 @@ impl PyFloatingRobot {
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
         f_ext: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let fe = self.fext(py, f_ext)?;
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run_batched(
             py,
+            out,
             &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
             &[nv],
             &|m, d, s, o| m.rnea(d, s[0], s[1], s[2], fe.as_deref(), true, o),
@@ -305,15 +327,18 @@ impl PyFloatingRobot {
     }
 
     /// Generalized gravity `rnea(q, 0, 0)` (nv).
+    #[pyo3(signature = (q, out=None))]
     fn gravity<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         let z = vec![0.0; nv];
         self.run_batched(
             py,
+            out,
             &[("q", q, nq)],
             &[nv],
             &|m, d, s, o| m.rnea(d, s[0], &z, &z, None, true, o),
@@ -322,16 +347,19 @@ impl PyFloatingRobot {
     }
 
     /// `C(q, v) v + g(q)` = `rnea(q, v, 0)` (nv).
+    #[pyo3(signature = (q, v, out=None))]
     fn nonlinear_effects<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         let z = vec![0.0; nv];
         self.run_batched(
             py,
+            out,
             &[("q", q, nq), ("v", v, nv)],
             &[nv],
             &|m, d, s, o| m.rnea(d, s[0], s[1], &z, None, true, o),
@@ -340,15 +368,18 @@ impl PyFloatingRobot {
     }
 
     /// The Coriolis matrix `C(q, v)` `(nv, nv)`, `Mdot - 2C` skew-symmetric.
+    #[pyo3(signature = (q, v, out=None))]
     fn coriolis_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run(
             py,
+            out,
             &[("q", q, nq), ("v", v, nv)],
             &[nv, nv],
             &|m, d, s, o| m.coriolis(d, s[0], s[1], o),
@@ -356,19 +387,21 @@ impl PyFloatingRobot {
     }
 
     /// Mass matrix `(nv, nv)` (CRBA), base rows/columns first.
+    #[pyo3(signature = (q, out=None))]
     fn mass_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
-        self.run(py, &[("q", q, nq)], &[nv, nv], &|m, d, s, o| {
+        self.run(py, out, &[("q", q, nq)], &[nv, nv], &|m, d, s, o| {
             m.crba(d, s[0], o)
         })
     }
 
     /// Forward dynamics (ABA): `a` (nv) under `tau` at `(q, v)`.
-    #[pyo3(signature = (q, v, tau, f_ext=None))]
+    #[pyo3(signature = (q, v, tau, f_ext=None, out=None))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
@@ -376,11 +409,13 @@ impl PyFloatingRobot {
         v: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         f_ext: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let fe = self.fext(py, f_ext)?;
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run_batched(
             py,
+            out,
             &[("q", q, nq), ("v", v, nv), ("tau", tau, nv)],
             &[nv],
             &|m, d, s, o| m.aba(d, s[0], s[1], s[2], fe.as_deref(), o),
@@ -389,14 +424,16 @@ impl PyFloatingRobot {
     }
 
     /// World poses of every frame, `(n_frames, 4, 4)`.
+    #[pyo3(signature = (q, out=None))]
     fn forward_kinematics<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nq = self.model().nq();
         let nf = self.model().tree.frames().len();
-        self.run(py, &[("q", q, nq)], &[nf, 4, 4], &|m, d, s, o| {
+        self.run(py, out, &[("q", q, nq)], &[nf, 4, 4], &|m, d, s, o| {
             m.frame_poses(d, s[0], o)
         })
     }
@@ -409,17 +446,23 @@ impl PyFloatingRobot {
         v: &Bound<'py, PyAny>,
     ) -> PyResult<Py<PyAny>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
-        let a = self.run(py, &[("q", q, nq), ("v", v, nv)], &[], &|m, d, s, o| {
-            o[0] = m.kinetic_energy(d, s[0], s[1])?;
-            Ok(())
-        })?;
+        let a = self.run(
+            py,
+            None,
+            &[("q", q, nq), ("v", v, nv)],
+            &[],
+            &|m, d, s, o| {
+                o[0] = m.kinetic_energy(d, s[0], s[1])?;
+                Ok(())
+            },
+        )?;
         scalar_or_array(py, a)
     }
 
     /// Potential energy `-sum m g . c` (J): a float, or `(N,)`.
     fn potential_energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
         let nq = self.model().nq();
-        let a = self.run(py, &[("q", q, nq)], &[], &|m, d, s, o| {
+        let a = self.run(py, None, &[("q", q, nq)], &[], &|m, d, s, o| {
             o[0] = m.potential_energy(d, s[0])?;
             Ok(())
         })?;
@@ -427,12 +470,14 @@ impl PyFloatingRobot {
     }
 
     /// `q (+) v dt` (nq): exponential map on the base, quaternion kept unit.
+    #[pyo3(signature = (q, v, dt, out=None))]
     fn integrate<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         dt: f64,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         if !dt.is_finite() {
             return Err(PyValueError::new_err(format!(
@@ -440,21 +485,28 @@ impl PyFloatingRobot {
             )));
         }
         let (nq, nv) = (self.model().nq(), self.model().nv());
-        self.run(py, &[("q", q, nq), ("v", v, nv)], &[nq], &|m, _d, s, o| {
-            m.integrate(s[0], s[1], dt, o)
-        })
+        self.run(
+            py,
+            out,
+            &[("q", q, nq), ("v", v, nv)],
+            &[nq],
+            &|m, _d, s, o| m.integrate(s[0], s[1], dt, o),
+        )
     }
 
     /// `q1 (-) q0` (nv): the `v` with `integrate(q0, v, 1) == q1`.
+    #[pyo3(signature = (q0, q1, out=None))]
     fn difference<'py>(
         &self,
         py: Python<'py>,
         q0: &Bound<'py, PyAny>,
         q1: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run(
             py,
+            out,
             &[("q0", q0, nq), ("q1", q1, nq)],
             &[nv],
             &|m, _d, s, o| m.difference(s[0], s[1], o),
@@ -462,13 +514,15 @@ impl PyFloatingRobot {
     }
 
     /// Centre of mass (world, m), `(3,)`.
+    #[pyo3(signature = (q, out=None))]
     fn center_of_mass<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let nq = self.model().nq();
-        self.run(py, &[("q", q, nq)], &[3], &|m, d, s, o| {
+        self.run(py, out, &[("q", q, nq)], &[3], &|m, d, s, o| {
             let c = m.com(d, s[0])?;
             o.copy_from_slice(c.as_slice());
             Ok(())
@@ -477,29 +531,34 @@ impl PyFloatingRobot {
 
     /// Centroidal momentum matrix `A_G` `(6, nv)`: `h_G = A_G v`, rows `[linear; angular]`
     /// about the centre of mass, world axes (Pinocchio's `ccrba`).
+    #[pyo3(signature = (q, out=None))]
     fn centroidal_momentum_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
-        self.run(py, &[("q", q, nq)], &[6, nv], &|m, d, s, o| {
+        self.run(py, out, &[("q", q, nq)], &[6, nv], &|m, d, s, o| {
             m.ccrba(d, s[0], o).map(|_| ())
         })
     }
 
     /// Rate of change of the centroidal momentum `[dl/dt; dk/dt]` (6,) at `(q, v, a)`
     /// (world axes, about the centre of mass), from the base rows of a gravity-free RNEA.
+    #[pyo3(signature = (q, v, a, out=None))]
     fn centroidal_momentum_rate<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run(
             py,
+            out,
             &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
             &[6],
             &|m, d, s, o| {

@@ -6,7 +6,7 @@
 //! would cost more than the algorithm); batches `(N, n)` release the GIL and run in
 //! parallel with one workspace per worker thread.
 
-use super::convert::{detached, f64_array, new_array, shape_err, shape_str, slice_mut, to_py};
+use super::convert::{detached, f64_array, output, shape_err, to_py, write};
 use crate::error::check_finite;
 use crate::multibody::dh::{from_dh, DhConvention, DhRow};
 use crate::multibody::{
@@ -78,52 +78,6 @@ fn finite<'a>(name: &str, a: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<&'a [f
     let s = a.as_slice()?;
     check_finite(name, s).map_err(to_py)?;
     Ok(s)
-}
-
-/// The output array: a new one of `shape`, or the caller's `out` (checked).
-fn output<'py>(
-    py: Python<'py>,
-    out: Option<&Bound<'py, PyAny>>,
-    shape: &[usize],
-) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
-    match out {
-        None => Ok((new_array(py, shape), false)),
-        Some(o) => {
-            let a = o.cast::<PyArrayDyn<f64>>().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "out: expected a float64 numpy array of shape {}, got {}",
-                    shape_str(shape),
-                    o.get_type()
-                        .name()
-                        .map(|n| n.to_string())
-                        .unwrap_or_default()
-                ))
-            })?;
-            if a.shape() != shape {
-                return Err(shape_err("out", &shape_str(shape), a.shape()));
-            }
-            if !a.is_c_contiguous() {
-                return Err(PyValueError::new_err("out: expected a C-contiguous array"));
-            }
-            Ok((a.clone(), true))
-        }
-    }
-}
-
-/// Run `f` on the output slice of `arr` (borrow-checked when it is the caller's `out`).
-fn write<F: FnOnce(&mut [f64]) -> PyResult<()>>(
-    arr: &Bound<'_, PyArrayDyn<f64>>,
-    given: bool,
-    f: F,
-) -> PyResult<()> {
-    if given {
-        let mut rw = arr.try_readwrite().map_err(|_| {
-            PyValueError::new_err("out: the array is not writeable or aliases an input argument")
-        })?;
-        f(rw.as_slice_mut()?)
-    } else {
-        f(slice_mut(arr))
-    }
 }
 
 fn f64_of(d: &Bound<'_, PyDict>, key: &str, row: usize) -> PyResult<Option<f64>> {
