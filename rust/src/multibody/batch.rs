@@ -51,6 +51,25 @@ pub fn par_rows<F>(
 where
     F: Fn(&mut Data<f64>, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
+    par_blocks(n, out, out_len, 1, || Data::new(model), f)
+}
+
+/// Run `f(ws, k0, out_rows)` for every group of up to `group` consecutive rows of `out`
+/// (rows of `out_len`; `k0` the group's first row), in parallel: the groups are cut into a
+/// few blocks per thread (serially below [`SERIAL_BELOW`] rows), one workspace `ws` from
+/// `make_ws` per block, never per row.
+pub(crate) fn par_blocks<W, M, F>(
+    n: usize,
+    out: &mut [f64],
+    out_len: usize,
+    group: usize,
+    make_ws: M,
+    f: F,
+) -> Result<()>
+where
+    M: Fn() -> W + Sync,
+    F: Fn(&mut W, usize, &mut [f64]) -> Result<()> + Sync + Send,
+{
     if out.len() != n * out_len {
         return Err(Error::shape(
             "out",
@@ -61,26 +80,23 @@ where
     if out_len == 0 || n == 0 {
         return Ok(());
     }
-    if n < SERIAL_BELOW {
-        let mut d = Data::new(model);
-        for (k, o) in out.chunks_mut(out_len).enumerate() {
-            f(&mut d, k, o)?;
+    let run_block = |k0: usize, chunk: &mut [f64]| -> Result<()> {
+        let mut ws = make_ws();
+        for (g, o) in chunk.chunks_mut(group * out_len).enumerate() {
+            f(&mut ws, k0 + g * group, o)?;
         }
-        return Ok(());
+        Ok(())
+    };
+    if n < SERIAL_BELOW {
+        return run_block(0, out);
     }
-    // a few blocks per thread, one workspace per block
     let block = n
         .div_ceil(4 * rayon::current_num_threads())
-        .max(SERIAL_BELOW);
+        .max(SERIAL_BELOW)
+        .next_multiple_of(group);
     out.par_chunks_mut(block * out_len)
         .enumerate()
-        .try_for_each(|(b, chunk)| {
-            let mut d = Data::new(model);
-            for (j, o) in chunk.chunks_mut(out_len).enumerate() {
-                f(&mut d, b * block + j, o)?;
-            }
-            Ok(())
-        })
+        .try_for_each(|(b, chunk)| run_block(b * block, chunk))
 }
 
 /// `tau` for `N` rows of `(q, qd, qdd)` and optional `f_ext` (`(N, nb, 6)` or `(nb, 6)`).

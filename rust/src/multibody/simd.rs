@@ -23,7 +23,6 @@ use super::spatial::{Force, Inertia, Motion};
 use crate::error::{Error, Result};
 use crate::lanes::{sin_cos, F64x8, LANES};
 use nalgebra::{Matrix3, Vector3};
-use rayon::prelude::*;
 
 type L = F64x8;
 
@@ -1015,42 +1014,13 @@ fn at_row(e: Error, k: usize) -> Error {
     }
 }
 
-/// Rows below which a batch runs on the calling thread.
-const SERIAL_BELOW: usize = 32;
-
 /// Run `f(ws, k0, out_rows)` for every group of up to [`LANES`] rows of `out` (rows of
-/// `out_len`), the groups cut into a few blocks per thread, one workspace per block.
+/// `out_len`), in parallel, one lane workspace per block ([`super::batch::par_blocks`]).
 fn par_groups<F>(m: &Model<f64>, n: usize, out: &mut [f64], out_len: usize, f: F) -> Result<()>
 where
     F: Fn(&mut LaneData, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
-    if out.len() != n * out_len {
-        return Err(Error::shape(
-            "out",
-            format!("{} values", n * out_len),
-            format!("{} values", out.len()),
-        ));
-    }
-    if out_len == 0 || n == 0 {
-        return Ok(());
-    }
-    let run_block = |k0: usize, chunk: &mut [f64]| -> Result<()> {
-        let mut ws = LaneData::new(m);
-        for (g, o) in chunk.chunks_mut(LANES * out_len).enumerate() {
-            f(&mut ws, k0 + g * LANES, o)?;
-        }
-        Ok(())
-    };
-    if n < SERIAL_BELOW {
-        return run_block(0, out);
-    }
-    let block = n
-        .div_ceil(4 * rayon::current_num_threads())
-        .max(SERIAL_BELOW)
-        .next_multiple_of(LANES);
-    out.par_chunks_mut(block * out_len)
-        .enumerate()
-        .try_for_each(|(b, chunk)| run_block(b * block, chunk))
+    super::batch::par_blocks(n, out, out_len, LANES, || LaneData::new(m), f)
 }
 
 /// Batched fixed-base RNEA on lanes; argument lengths checked by the caller
