@@ -1,3 +1,6 @@
+from importlib import metadata
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -16,3 +19,22 @@ def fd_jacobian(f, x, h=1e-6):
         dx[j] = h
         cols.append((f(x + dx) - f(x - dx)) / (2 * h))
     return np.stack(cols, -1)
+
+
+def erd_path(sub: str) -> Path:
+    """A URDF of the installed example-robot-data (the cmeel wheel ships data only); skips
+    the test when the package or the file is missing."""
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
+    if not p.exists():
+        pytest.skip(f"{sub} not in example-robot-data")
+    return p
+
+
+def rel_err(a, b) -> float:
+    """Largest absolute difference relative to max(1, |b|)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.abs(a - b).max() / max(1.0, np.abs(b).max()))

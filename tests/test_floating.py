@@ -8,11 +8,10 @@ the centroidal momentum, and of a robot thrown in zero gravity.
 from __future__ import annotations
 
 import pickle
-from importlib import metadata
-from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import erd_path, rel_err
 from motioncore import FloatingRobot, Robot
 
 TOL = 1e-9
@@ -22,22 +21,6 @@ URDFS = {
     "anymal_c": "anymal_c_simple_description/urdf/anymal.urdf",
     "talos_reduced": "talos_data/robots/talos_reduced.urdf",
 }
-
-
-def erd_path(sub: str) -> Path:
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed")
-    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
-    if not p.exists():
-        pytest.skip(f"{sub} not in example-robot-data")
-    return p
-
-
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a), np.asarray(b)
-    return float(np.abs(a - b).max() / max(1.0, np.abs(b).max()))
 
 
 class Pair:

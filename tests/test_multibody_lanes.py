@@ -9,11 +9,9 @@ gives the single-row error.
 
 from __future__ import annotations
 
-from importlib import metadata
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import erd_path
 from motioncore import Robot
 
 ROBOTS = [
@@ -22,17 +20,6 @@ ROBOTS = [
     ("solo12", "solo_description/robots/solo12.urdf", True),
     ("talos_fb", "talos_data/robots/talos_reduced.urdf", True),
 ]
-
-
-def erd_path(sub: str) -> Path:
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed")
-    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
-    if not p.exists():
-        pytest.skip(f"{sub} not in example-robot-data")
-    return p
 
 
 def same(a, b) -> bool:

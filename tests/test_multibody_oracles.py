@@ -7,31 +7,12 @@ tests skip only where they are not installed.
 
 from __future__ import annotations
 
-from importlib import metadata
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import erd_path, rel_err
 from motioncore import Robot
 
 TOL = 1e-9
-
-
-def erd_path(sub: str) -> Path:
-    """A URDF of the installed example-robot-data (the cmeel wheel ships data only)."""
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed")
-    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
-    if not p.exists():
-        pytest.skip(f"{sub} not in example-robot-data")
-    return p
-
-
-def rel_err(a, b) -> float:
-    a, b = np.asarray(a), np.asarray(b)
-    return float(np.abs(a - b).max() / max(1.0, np.abs(b).max()))
 
 
 URDFS = {

@@ -374,7 +374,7 @@ impl FloatingModel {
 
     /// [`Self::rnea`] for `n` rows: `q` `(n, nq)`, `v`, `a` `(n, nv)` (each may be one
     /// shared row), `f_ext` shared by the batch; `tau` `(n, nv)`. Runs 8 rows per vector
-    /// in parallel (bitwise the single-row results).
+    /// in parallel (the single-row results to rounding: see `super::simd`).
     #[allow(clippy::too_many_arguments)]
     pub fn rnea_batch(
         &self,

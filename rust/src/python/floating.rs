@@ -8,7 +8,7 @@
 
 use super::convert::{detached, f64_array, output, shape_err, to_py, write};
 use crate::error::{check_finite, Result};
-use crate::multibody::batch::par_rows;
+use crate::multibody::batch::{par_rows, row};
 use crate::multibody::floating::FloatingModel;
 use crate::multibody::rnea::unpack_fext;
 use crate::multibody::{urdf, Data, Force};
@@ -31,15 +31,6 @@ type Kernel<'a> =
 /// A whole-batch kernel `(model, N, args, out)` (8 rows per vector, `multibody/simd.rs`).
 type BatchKernel<'a> =
     dyn Fn(&FloatingModel, usize, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
-
-#[inline]
-fn row(a: &[f64], k: usize, len: usize) -> &[f64] {
-    if a.len() == len {
-        a
-    } else {
-        &a[k * len..(k + 1) * len]
-    }
-}
 
 impl PyFloatingRobot {
     fn model(&self) -> RwLockReadGuard<'_, FloatingModel> {
