@@ -68,10 +68,8 @@ pub fn check_len(arg: &str, v: &[f64], n: usize) -> Result<()> {
 
 /// Check that every value of `v` is finite; the error names the first bad index.
 pub fn check_finite(arg: &str, v: &[f64]) -> Result<()> {
-    // fast path, branch-free within chunks (vectorizes); the slow one names the index
-    if v.chunks(256)
-        .all(|c| !c.iter().fold(false, |bad, x| bad | !x.is_finite()))
-    {
+    // fast path first; the slow one names the index
+    if all_finite(v) {
         return Ok(());
     }
     if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
@@ -81,6 +79,14 @@ pub fn check_finite(arg: &str, v: &[f64]) -> Result<()> {
         });
     }
     Ok(())
+}
+
+/// Whether every value is finite: branch-free within chunks of 256 (so it vectorizes),
+/// with an early exit between chunks.
+#[inline]
+pub fn all_finite(v: &[f64]) -> bool {
+    v.chunks(256)
+        .all(|c| !c.iter().fold(false, |bad, x| bad | !x.is_finite()))
 }
 
 /// Check that a scalar parameter is finite and strictly positive.

@@ -10,7 +10,7 @@
 //!
 //! Non-square or non-finite input is an [`Error`], never a panic.
 
-use crate::error::{Error, Result};
+use crate::error::{all_finite, Error, Result};
 use nalgebra::DMatrix;
 
 /// `θ_m`: the largest `||A||` for which the `[m/m]` Padé approximant is accurate to unit
@@ -137,12 +137,6 @@ pub fn expm_zoh_unchecked(
     let phi = finite(unpad(n, n, &x[..ld * n]))?;
     let gamma = finite(unpad(n, m, &x[ld * n..]))?;
     Ok((phi, gamma))
-}
-
-/// Whether every value is finite, without an early exit (so that it vectorizes).
-#[inline]
-pub(crate) fn all_finite(x: &[f64]) -> bool {
-    x.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 fn finite(x: DMatrix<f64>) -> Result<DMatrix<f64>> {
