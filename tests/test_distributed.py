@@ -124,6 +124,10 @@ def test_store_without_gathering(client, tmp_path):
                      seed=1, chunk=300, progress=False)
     p = md.store(arr, tmp_path / "traj.npy")
     np.testing.assert_array_equal(np.load(p), arr.compute())
+    pz = md.store(arr, tmp_path / "traj.npz")
+    with np.load(pz) as z:
+        assert list(z.keys()) == ["arr_0"]
+        np.testing.assert_array_equal(z["arr_0"], arr.compute())
     pytest.importorskip("zarr")
     z = md.store(arr, tmp_path / "traj.zarr")
     import dask.array as da

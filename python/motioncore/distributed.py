@@ -207,23 +207,45 @@ def map_batch(client: Any, obj: Any, method: str, *arrays: ArrayLike, chunk: int
 
 
 def store(arr: Any, path: str | Path) -> Path:
-    """Write a (distributed) array to ``path``: a ``.zarr`` store (needs ``zarr``), or a
-    ``.npy`` file filled one chunk at a time, so the client never holds the whole array."""
+    """Write a (distributed) array to ``path``: a ``.zarr`` store (needs ``zarr``), a ``.npy``
+    file or a ``.npz`` archive (one member, ``arr_0``, as :func:`numpy.savez` writes). The
+    ``.npy`` and ``.npz`` files are written one chunk at a time, so the client never holds
+    the whole array; ``np.load`` reads them back."""
     p = Path(path)
     if p.suffix == ".zarr":
         arr.to_zarr(str(p), overwrite=True)
         return p
-    if p.suffix != ".npy":
-        raise ValueError(f"path: expected a .npy file or a .zarr store, got {p.name!r}")
-    out = np.lib.format.open_memmap(p, mode="w+", dtype=arr.dtype, shape=arr.shape)
-    start = 0
+    if p.suffix == ".npy":
+        out = np.lib.format.open_memmap(p, mode="w+", dtype=arr.dtype, shape=arr.shape)
+        start = 0
+        for b in _blocks(arr):
+            out[start:start + b.shape[0]] = b
+            start += b.shape[0]
+        out.flush()
+        del out
+        return p
+    if p.suffix == ".npz":
+        import zipfile
+
+        header = {"descr": np.lib.format.dtype_to_descr(np.dtype(arr.dtype)),
+                  "fortran_order": False, "shape": tuple(int(d) for d in arr.shape)}
+        with zipfile.ZipFile(p, "w", allowZip64=True) as zf, \
+                zf.open("arr_0.npy", "w", force_zip64=True) as f:
+            np.lib.format.write_array_header_2_0(f, header)
+            for b in _blocks(arr):
+                f.write(np.ascontiguousarray(b, dtype=arr.dtype).tobytes())
+        return p
+    raise ValueError(f"path: expected a .npy or .npz file or a .zarr store, got {p.name!r}")
+
+
+def _blocks(arr: Any) -> Any:
+    """The blocks of a dask array along its first axis, gathered one at a time (a numpy
+    array is one block)."""
+    if isinstance(arr, np.ndarray):
+        yield arr
+        return
     for block in arr.blocks:
-        b = np.asarray(block.compute())
-        out[start:start + b.shape[0]] = b
-        start += b.shape[0]
-    out.flush()
-    del out
-    return p
+        yield np.asarray(block.compute())
 
 
 def chunks_for(total: int, workers: int, per_worker: int = 4) -> int:
