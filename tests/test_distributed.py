@@ -122,16 +122,27 @@ def test_store_without_gathering(client, tmp_path):
     U = np.tile([1.0, 0.3], (5, 1))
     arr = md.rollout(client, model, [0, 0, 0], U, 0.1, noise=Additive.diag([0.1] * 3), n=1000,
                      seed=1, chunk=300, progress=False)
-    p = md.store(arr, tmp_path / "traj.npy")
+    import dask.array as da
+
+    # the client gathers one chunk at a time: record every compute store makes
+    gathered = []
+    real = da.Array.compute
+
+    def spy(self, **kw):
+        gathered.append(self.shape[0])
+        return real(self, **kw)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(da.Array, "compute", spy)
+        p = md.store(arr, tmp_path / "traj.npy")
+        pz = md.store(arr, tmp_path / "traj.npz")
+    assert gathered == [300, 300, 300, 100] * 2
     np.testing.assert_array_equal(np.load(p), arr.compute())
-    pz = md.store(arr, tmp_path / "traj.npz")
     with np.load(pz) as z:
         assert list(z.keys()) == ["arr_0"]
         np.testing.assert_array_equal(z["arr_0"], arr.compute())
     pytest.importorskip("zarr")
     z = md.store(arr, tmp_path / "traj.zarr")
-    import dask.array as da
-
     np.testing.assert_array_equal(da.from_zarr(str(z)).compute(), arr.compute())
     with pytest.raises(ValueError, match="path: expected"):
         md.store(arr, tmp_path / "traj.csv")
