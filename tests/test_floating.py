@@ -98,13 +98,37 @@ def test_external_forces_against_pinocchio(pair):
     # pin: one force per joint, universe first, [f; n] in the joint frame
     names = list(pm.names)
     body_of_joint = {"root_joint": 0} | {n: 1 + k for k, n in enumerate(r.joint_names)}
-    fext = [pin.Force.Zero()]
-    for n in names[1:]:
-        row = fe[body_of_joint[n]]
-        fext.append(pin.Force(row[3:], row[:3]))
+
+    def pin_fext(fe):
+        fext = [pin.Force.Zero()]
+        for n in names[1:]:
+            row = fe[body_of_joint[n]]
+            fext.append(pin.Force(row[3:], row[:3]))
+        return fext
+
+    fext = pin_fext(fe)
     assert rel_err(r.rnea(q, v, a, f_ext=fe)[pair.iv], pin.rnea(pm, pd, qp, vp, ap, fext)) < TOL
     assert rel_err(r.forward_dynamics(q, v, tau, f_ext=fe)[pair.iv],
                    pin.aba(pm, pd, qp, vp, taup, fext)) < TOL
+    # a batch: one set of wrenches per configuration (N, n_bodies, 6), or one shared set;
+    # 11 rows: a full group of 8 lanes and a remainder
+    rows = [pair.sample(20 + k) for k in range(11)]
+    fes = rng.normal(size=(11, r.n_joints + 1, 6))
+    Q = np.array([pair.q_ours(x[0]) for x in rows])
+    V = np.array([pair.v_ours(x[1]) for x in rows])
+    A = np.array([pair.v_ours(x[2]) for x in rows])
+    T = np.array([pair.v_ours(x[3]) for x in rows])
+    for f_ext, of_row in ((fes, lambda k: fes[k]), (fe, lambda k: fe)):
+        tb = r.rnea(Q, V, A, f_ext=f_ext)
+        ab = r.forward_dynamics(Q, V, T, f_ext=f_ext)
+        for k, (qk, vk, ak, tk) in enumerate(rows):
+            fk = pin_fext(of_row(k))
+            assert rel_err(tb[k][pair.iv], pin.rnea(pm, pd, qk, vk, ak, fk)) < TOL
+            assert rel_err(ab[k][pair.iv], pin.aba(pm, pd, qk, vk, tk, fk)) < TOL
+    with pytest.raises(ValueError, match=r"f_ext.*\(11, "):
+        r.rnea(Q, V, A, f_ext=fes[:5])
+    with pytest.raises(ValueError, match="f_ext"):
+        r.rnea(q, v, a, f_ext=fes)  # one configuration, many wrench sets
 
 
 def test_configuration_manifold_against_pinocchio(pair):

@@ -192,7 +192,8 @@ class FloatingRobot(_core.FloatingRobot):
     base frame, joint velocities]`` (``nv = n_joints + 6``); ``a`` and ``tau`` follow ``v``
     (the 6 base entries of ``tau`` are the wrench ``[force; moment]`` on the base, base
     frame; zero for an unactuated base). ``joint_names`` are the movable joints after the
-    root; ``body_names`` (rows of ``f_ext``) start with the base. Every method takes one
+    root; ``body_names`` (rows of ``f_ext``) start with the base; ``f_ext`` is ``(n_bodies, 6)``,
+    shared by a batch, or ``(N, n_bodies, 6)``, one set per configuration. Every method takes one
     row or a batch ``(N, len)``, and every array-valued one writes into ``out=`` (a
     C-contiguous float64 array of the result's shape) when given. The base is the URDF root
     link with every link fixed to it; it must have mass. Continuous joints keep one

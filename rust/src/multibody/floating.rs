@@ -373,8 +373,10 @@ impl FloatingModel {
     }
 
     /// [`Self::rnea`] for `n` rows: `q` `(n, nq)`, `v`, `a` `(n, nv)` (each may be one
-    /// shared row), `f_ext` shared by the batch; `tau` `(n, nv)`. Runs 8 rows per vector
-    /// in parallel (the single-row results to rounding: see `super::simd`).
+    /// shared row); `f_ext` flat `[n; f]` rows per body (base first, body frames): one set
+    /// of `6 (nb + 1)` values shared by the batch or `6 (nb + 1)` per row; `tau` `(n, nv)`.
+    /// Runs 8 rows per vector in parallel (the single-row results to rounding: see
+    /// `super::simd`).
     #[allow(clippy::too_many_arguments)]
     pub fn rnea_batch(
         &self,
@@ -382,7 +384,7 @@ impl FloatingModel {
         q: &[f64],
         v: &[f64],
         a: &[f64],
-        f_ext: Option<&[Force<f64>]>,
+        f_ext: Option<&[f64]>,
         gravity: bool,
         tau: &mut [f64],
     ) -> Result<()> {
@@ -390,14 +392,15 @@ impl FloatingModel {
         check_rows("q", q, n, nq)?;
         check_rows("v", v, n, nv)?;
         check_rows("a", a, n, nv)?;
-        self.check_fext(f_ext)?;
+        self.check_fext(n, f_ext)?;
         super::simd::floating_batch(self, false, gravity, n, [q, v, a], f_ext, tau, |d, k, o| {
+            let fe = self.fext_row(f_ext, k);
             self.rnea(
                 d,
                 row(q, k, nq),
                 row(v, k, nv),
                 row(a, k, nv),
-                f_ext,
+                fe.as_deref(),
                 gravity,
                 o,
             )
@@ -412,30 +415,43 @@ impl FloatingModel {
         q: &[f64],
         v: &[f64],
         tau: &[f64],
-        f_ext: Option<&[Force<f64>]>,
+        f_ext: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<()> {
         let (nq, nv) = (self.nq(), self.nv());
         check_rows("q", q, n, nq)?;
         check_rows("v", v, n, nv)?;
         check_rows("tau", tau, n, nv)?;
-        self.check_fext(f_ext)?;
+        self.check_fext(n, f_ext)?;
         super::simd::floating_batch(self, true, true, n, [q, v, tau], f_ext, out, |d, k, o| {
-            self.aba(d, row(q, k, nq), row(v, k, nv), row(tau, k, nv), f_ext, o)
+            let fe = self.fext_row(f_ext, k);
+            self.aba(
+                d,
+                row(q, k, nq),
+                row(v, k, nv),
+                row(tau, k, nv),
+                fe.as_deref(),
+                o,
+            )
         })
     }
 
-    fn check_fext(&self, f_ext: Option<&[Force<f64>]>) -> Result<()> {
-        if let Some(fe) = f_ext {
-            if fe.len() != self.nb() + 1 {
-                return Err(Error::shape(
-                    "f_ext",
-                    format!("{} bodies (base first)", self.nb() + 1),
-                    format!("{}", fe.len()),
-                ));
-            }
+    /// A batch's flat `f_ext`: one shared set of `6 (nb + 1)` values or one per row.
+    fn check_fext(&self, n: usize, f_ext: Option<&[f64]>) -> Result<()> {
+        match f_ext {
+            Some(fe) => check_rows("f_ext", fe, n, 6 * (self.nb() + 1)),
+            None => Ok(()),
         }
-        Ok(())
+    }
+
+    /// The wrenches of row `k` of a batch's flat `f_ext` (the scalar fallback of a lane
+    /// group that failed; not a hot path).
+    fn fext_row(&self, f_ext: Option<&[f64]>, k: usize) -> Option<Vec<Force<f64>>> {
+        f_ext.map(|fe| {
+            let mut v = vec![Force::zero(); self.nb() + 1];
+            super::rnea::unpack_fext(row(fe, k, 6 * (self.nb() + 1)), &mut v);
+            v
+        })
     }
 
     /// Body poses `world_M_i` into `data.o_m_i`; returns the base pose.
@@ -903,12 +919,25 @@ mod tests {
         let mut d = Data::new(&m.tree);
         let (q0, v0, a0) = state(&m);
         let (nq, nv) = (m.nq(), m.nv());
-        let fe: Vec<Force<f64>> = (0..m.nb() + 1)
-            .map(|k| {
-                let x = k as f64;
-                Force::new(Vector3::new(0.1 * x, -0.2, 0.3), Vector3::new(1.0, x, -0.5))
-            })
-            .collect();
+        // wrenches of row r (base first): distinct per row
+        let wrench = |r: usize| -> Vec<Force<f64>> {
+            (0..m.nb() + 1)
+                .map(|k| {
+                    let (x, y) = (k as f64, r as f64);
+                    Force::new(
+                        Vector3::new(0.1 * x, -0.2 + 0.01 * y, 0.3),
+                        Vector3::new(1.0, x, -0.5 - 0.1 * y),
+                    )
+                })
+                .collect()
+        };
+        let flat = |fs: &[Force<f64>]| -> Vec<f64> {
+            fs.iter()
+                .flat_map(|f| f.n.iter().chain(f.f.iter()).copied().collect::<Vec<_>>())
+                .collect()
+        };
+        let fe = wrench(0);
+        let fe_flat = flat(&fe);
         for rows in [1usize, 8, 13, 45] {
             let (mut q, mut v, mut a) = (vec![], vec![], vec![]);
             for k in 0..rows {
@@ -922,17 +951,31 @@ mod tests {
             let mut tau = vec![0.0; rows * nv];
             let mut acc = vec![0.0; rows * nv];
             let mut one = vec![0.0; nv];
-            for (f_ext, grav) in [(None, true), (Some(&fe[..]), true), (None, false)] {
+            let per_row: Vec<f64> = (0..rows).flat_map(|k| flat(&wrench(k))).collect();
+            for (f_ext, grav) in [
+                (None, true),
+                (Some(&fe_flat[..]), true),
+                (Some(&per_row[..]), true),
+                (None, false),
+            ] {
                 m.rnea_batch(rows, &q, &v, &a, f_ext, grav, &mut tau)
                     .unwrap();
                 m.aba_batch(rows, &q, &v, &tau, f_ext, &mut acc).unwrap();
                 for k in 0..rows {
                     let (qk, vk) = (&q[nq * k..nq * (k + 1)], &v[nv * k..nv * (k + 1)]);
                     let ak = &a[nv * k..nv * (k + 1)];
-                    m.rnea(&mut d, qk, vk, ak, f_ext, grav, &mut one).unwrap();
+                    let fk = f_ext.map(|f| {
+                        if f.len() == fe_flat.len() {
+                            wrench(0)
+                        } else {
+                            wrench(k)
+                        }
+                    });
+                    let fk = fk.as_deref();
+                    m.rnea(&mut d, qk, vk, ak, fk, grav, &mut one).unwrap();
                     assert!(eq(&tau[nv * k..nv * (k + 1)], &one), "rnea row {k}");
                     let tk = &tau[nv * k..nv * (k + 1)];
-                    m.aba(&mut d, qk, vk, tk, f_ext, &mut one).unwrap();
+                    m.aba(&mut d, qk, vk, tk, fk, &mut one).unwrap();
                     assert!(eq(&acc[nv * k..nv * (k + 1)], &one), "aba row {k}");
                     if grav {
                         for j in 0..nv {

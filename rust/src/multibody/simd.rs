@@ -19,7 +19,7 @@
 
 use super::data::Data;
 use super::model::{AxisKind, JointType, Model};
-use super::spatial::{Force, Inertia, Motion};
+use super::spatial::{Inertia, Motion};
 use crate::error::{Error, Result};
 use crate::lanes::{sin_cos, F64x8, LANES};
 use nalgebra::{Matrix3, Vector3};
@@ -1101,9 +1101,9 @@ where
 }
 
 /// Batched floating-base RNEA / ABA on lanes: `args` are `q` (rows of `nq`) and two
-/// velocity-like arrays (rows of `nv`), each a batch or one shared row; `fext`
-/// (`(nb + 1) * 6` values, base first) is shared by the batch. A failing group is redone
-/// by `scalar(ws, k, row)`.
+/// velocity-like arrays (rows of `nv`), each a batch or one shared row; `fext` flat
+/// `[n; f]` per body, base first: `6 (nb + 1)` values shared by the batch or as many per
+/// row. A failing group is redone by `scalar(ws, k, row)`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn floating_batch<S>(
     fm: &super::floating::FloatingModel,
@@ -1111,7 +1111,7 @@ pub(crate) fn floating_batch<S>(
     gravity: bool,
     n: usize,
     args: [&[f64]; 3],
-    fext: Option<&[Force<f64>]>,
+    fext: Option<&[f64]>,
     out: &mut [f64],
     scalar: S,
 ) -> Result<()>
@@ -1119,24 +1119,16 @@ where
     S: Fn(&mut Data<f64>, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
     let (nq, nv) = (fm.nq(), fm.nv());
-    let mut fe_lanes: Vec<L> = Vec::new();
-    if let Some(fe) = fext {
-        for f in fe {
-            for k in 0..3 {
-                fe_lanes.push(sp(f.n[k]));
-            }
-            for k in 0..3 {
-                fe_lanes.push(sp(f.f[k]));
-            }
-        }
-    }
-    let fe = fext.map(|_| &fe_lanes[..]);
     par_groups(&fm.tree, n, out, nv, |w, k0, o| {
         let cnt = o.len() / nv;
         let mut ins = std::mem::take(&mut w.ins);
         gather(args[0], nq, k0, cnt, &mut ins[0]);
         gather(args[1], nv, k0, cnt, &mut ins[1]);
         gather(args[2], nv, k0, cnt, &mut ins[2]);
+        if let Some(fe) = fext {
+            gather(fe, 6 * (fm.nb() + 1), k0, cnt, &mut ins[3]);
+        }
+        let fe = fext.map(|_| &ins[3][..]);
         let mut res = std::mem::take(&mut w.out);
         res.clear();
         res.resize(nv, zero());

@@ -135,31 +135,50 @@ impl PyFloatingRobot {
         Ok(())
     }
 
-    fn fext(
+    /// `f_ext` checked against `q`: `(nb + 1, 6)` (shared by a batch) or, with a batch of
+    /// `N` rows of `q`, `(N, nb + 1, 6)`; finite. Returned flat (rows `[n; f]`, base first).
+    fn fext<'py>(
         &self,
-        py: Python<'_>,
-        f_ext: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Option<Vec<Force<f64>>>> {
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Option<PyReadonlyArrayDyn<'py, f64>>> {
         let Some(f) = f_ext.filter(|f| !f.is_none()) else {
             return Ok(None);
         };
-        let nb = self.model().nb() + 1;
+        let (nb, nq) = (self.model().nb() + 1, self.model().nq());
+        let rows = match f64_array(py, q, "q")?.shape() {
+            [r, l] if *l == nq => Some(*r),
+            _ => None, // a single q, or a bad one (reported by the call itself)
+        };
         let a = f64_array(py, f, "f_ext")?;
-        if a.shape() != [nb, 6] {
-            return Err(shape_err(
-                "f_ext",
-                &format!(
-                    "({nb}, 6) (one [n; f] row per body of body_names, base first, body frame)"
-                ),
-                a.shape(),
-            ));
+        let ok = match (a.shape(), rows) {
+            ([b, 6], _) => *b == nb,
+            ([r, b, 6], Some(rr)) => *b == nb && *r == rr,
+            _ => false,
+        };
+        if !ok {
+            let one = format!(
+                "({nb}, 6) (one [n; f] row per body of body_names, base first, body frame)"
+            );
+            let exp = match rows {
+                None => one,
+                Some(r) => format!("{one} or ({r}, {nb}, 6)"),
+            };
+            return Err(shape_err("f_ext", &exp, a.shape()));
         }
-        let s = a.as_slice()?;
-        check_finite("f_ext", s).map_err(to_py)?;
-        let mut v = vec![Force::zero(); nb];
-        unpack_fext(s, &mut v);
-        Ok(Some(v))
+        check_finite("f_ext", a.as_slice()?).map_err(to_py)?;
+        Ok(Some(a))
     }
+}
+
+/// The wrenches of one configuration from a flat `(nb + 1, 6)` `f_ext`.
+fn forces(flat: Option<&[f64]>) -> Option<Vec<Force<f64>>> {
+    flat.map(|s| {
+        let mut v = vec![Force::zero(); s.len() / 6];
+        unpack_fext(s, &mut v);
+        v
+    })
 }
 
 fn scalar_or_array(py: Python<'_>, a: Bound<'_, PyArrayDyn<f64>>) -> PyResult<Py<PyAny>> {
@@ -294,7 +313,8 @@ impl PyFloatingRobot {
         Ok(())
     }
 
-    /// Inverse dynamics `tau` (nv) for `(q, v, a)`; `f_ext` `(n_bodies, 6)` in body frames.
+    /// Inverse dynamics `tau` (nv) for `(q, v, a)`; `f_ext` `(n_bodies, 6)` in body frames
+    /// (shared by a batch) or `(N, n_bodies, 6)` (one set per configuration).
     #[pyo3(signature = (q, v, a, f_ext=None, out=None))]
     fn rnea<'py>(
         &self,
@@ -305,15 +325,16 @@ impl PyFloatingRobot {
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let fe = self.fext(py, f_ext)?;
+        let fa = self.fext(py, q, f_ext)?;
+        let fs = fa.as_ref().map(|a| a.as_slice()).transpose()?;
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run_batched(
             py,
             out,
             &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
             &[nv],
-            &|m, d, s, o| m.rnea(d, s[0], s[1], s[2], fe.as_deref(), true, o),
-            Some(&|m, n, s, o| m.rnea_batch(n, s[0], s[1], s[2], fe.as_deref(), true, o)),
+            &|m, d, s, o| m.rnea(d, s[0], s[1], s[2], forces(fs).as_deref(), true, o),
+            Some(&|m, n, s, o| m.rnea_batch(n, s[0], s[1], s[2], fs, true, o)),
         )
     }
 
@@ -391,7 +412,7 @@ impl PyFloatingRobot {
         })
     }
 
-    /// Forward dynamics (ABA): `a` (nv) under `tau` at `(q, v)`.
+    /// Forward dynamics (ABA): `a` (nv) under `tau` at `(q, v)`; `f_ext` as in `rnea`.
     #[pyo3(signature = (q, v, tau, f_ext=None, out=None))]
     fn forward_dynamics<'py>(
         &self,
@@ -402,15 +423,16 @@ impl PyFloatingRobot {
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let fe = self.fext(py, f_ext)?;
+        let fa = self.fext(py, q, f_ext)?;
+        let fs = fa.as_ref().map(|a| a.as_slice()).transpose()?;
         let (nq, nv) = (self.model().nq(), self.model().nv());
         self.run_batched(
             py,
             out,
             &[("q", q, nq), ("v", v, nv), ("tau", tau, nv)],
             &[nv],
-            &|m, d, s, o| m.aba(d, s[0], s[1], s[2], fe.as_deref(), o),
-            Some(&|m, n, s, o| m.aba_batch(n, s[0], s[1], s[2], fe.as_deref(), o)),
+            &|m, d, s, o| m.aba(d, s[0], s[1], s[2], forces(fs).as_deref(), o),
+            Some(&|m, n, s, o| m.aba_batch(n, s[0], s[1], s[2], fs, o)),
         )
     }
 
