@@ -94,6 +94,14 @@ def test_dynamics_batch_equals_local_batch(client):
     np.testing.assert_array_equal(fd.compute(), robot.forward_dynamics(Q, QD, QDD))
     M = md.map_batch(client, robot, "mass_matrix", Q, chunk=1000, progress=False).compute()
     np.testing.assert_array_equal(M, robot.mass_matrix(Q))
+    # external wrenches: one set per row travels as a batch array (split with the rows),
+    # one shared set as a keyword (sent whole to every chunk)
+    F = rng.normal(size=(2500, len(robot.body_names), 6))
+    arr = md.map_batch(client, robot, "rnea", Q, QD, QDD, F, chunk=777, progress=False)
+    np.testing.assert_array_equal(arr.compute(), robot.rnea(Q, QD, QDD, F))
+    arr = md.map_batch(client, robot, "rnea", Q, QD, QDD, f_ext=F[0], chunk=777,
+                       progress=False)
+    np.testing.assert_array_equal(arr.compute(), robot.rnea(Q, QD, QDD, f_ext=F[0]))
 
 
 def test_failed_chunk_is_named(client):

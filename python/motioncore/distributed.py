@@ -180,8 +180,11 @@ def map_batch(client: Any, obj: Any, method: str, *arrays: ArrayLike, chunk: int
     """``getattr(obj, method)(*arrays, **kwargs)`` on a batch of rows, split into chunks
     of ``chunk`` rows run as tasks on the cluster: e.g.
     ``map_batch(client, robot, "rnea", Q, QD, QDD)`` for a dynamics batch. Every array has
-    the same number of rows ``N`` (first axis); the result is a ``dask.array`` with the
-    chunks' results concatenated along the first axis, equal to the local batch call.
+    the same number of rows ``N`` (first axis) and is split with the rows; keyword
+    arguments go whole to every chunk (so a shared ``f_ext=`` is a keyword, and one set of
+    wrenches per row, ``(N, n_bodies, 6)``, is a positional array). The result is a
+    ``dask.array`` with the chunks' results concatenated along the first axis, equal to
+    the local batch call.
     """
     da, distributed = _import_dask()
     arrs = [np.ascontiguousarray(a, dtype=np.float64) for a in arrays]
