@@ -122,6 +122,13 @@ def test_chained_singularities_and_bad_input():
         nh.BicycleChained(wheelbase=-1)
     with pytest.raises(ValueError, match="drive"):
         nh.Bicycle(drive="middle")
+    # finite inputs whose result overflows float64: an error naming the row, never inf/nan
+    z = np.tile([0.1, 0.2, 0.3, 0.4], (10, 1))
+    z[7, 2] = 1e200  # tan th: sqrt(1 + z3^2) overflows
+    with pytest.raises(ValueError, match=r"z: row 7: the result overflows"):
+        bc.inputs_from_chained(z, np.ones((10, 2)))
+    with pytest.raises(ValueError, match=r"u: row 0: G\(q\) u overflows"):
+        nh.Bicycle(wheelbase=1e-300, drive="front").qdot([0, 0, 0, 1.0], [1e300, 0.0])
 
 
 def test_pfl_and_rollout():

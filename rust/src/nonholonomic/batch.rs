@@ -89,6 +89,30 @@ fn non_finite(name: &str, row: &[f64], r: usize) -> Result<()> {
     Ok(())
 }
 
+/// The first row of `out` (rows from `row0`, `dims = (NA, NB, NO)`) with a non-finite
+/// value, as an error: its inputs are finite and away from the singularities, so they are
+/// too large for the map (e.g. `tan th` beyond 1e154 in the bicycle's input map).
+fn overflow(inp: &Rows<'_>, dims: (usize, usize, usize), out: &[f64], row0: usize) -> Result<()> {
+    let (na, nb, no) = dims;
+    for (j, o) in out.chunks(no).enumerate() {
+        if o.iter().any(|v| !v.is_finite()) {
+            let r = row0 + j;
+            let big = inp.a[r * na..(r + 1) * na]
+                .iter()
+                .chain(&inp.b[r * nb..(r + 1) * nb])
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            return Err(Error::invalid(
+                inp.a_name,
+                format!(
+                    "row {r}: the result overflows float64 (inputs up to {big:e} in \
+                     magnitude are too large for this map)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn at_row(e: Error, row: usize) -> Error {
     match e {
         Error::Singular(m) => Error::Singular(format!("{m} (row {row})")),
@@ -145,7 +169,7 @@ where
                 };
                 let mut z = [F64x8::splat(0.0); NO];
                 let g = kern(&x, &y, &mut z);
-                let mut ok = all_finite(&x) & all_finite(&y);
+                let mut ok = all_finite(&x) & all_finite(&y) & all_finite(&z);
                 for v in &g {
                     for l in v.0 {
                         ok &= l.abs() >= SINGULAR_COS;
@@ -155,6 +179,10 @@ where
                     scan(row, k)?;
                 }
                 store(&z, &mut o[i * NO..], k);
+                if !ok {
+                    // finite inputs away from the singularities: the result overflowed
+                    overflow(&inp, (NA, NB, NO), &o[i * NO..(i + k) * NO], row)?;
+                }
                 i += LANES;
             }
             Ok(())
@@ -482,5 +510,35 @@ mod tests {
             e.starts_with("u: expected finite values") && e.contains("row 9"),
             "{e}"
         );
+    }
+
+    /// Finite inputs whose result overflows (`tan th = z3` near 1e200: `sqrt(1 + z3^2)`)
+    /// are an error naming the row, never an `inf` or `NaN` in the output.
+    #[test]
+    fn overflowing_results_are_errors() {
+        let bc = BicycleChained::new(1.0).unwrap();
+        let mut z = vec![0.1, 0.2, 0.3, 0.4].repeat(11);
+        z[4 * 9 + 2] = 1e200;
+        let v = vec![1.0; 2 * 11];
+        let mut u = vec![0.0; 2 * 11];
+        let e = bicycle_chained_rows(&bc, ChainedOp::InputsFrom, inp_of(&z, &v), &mut u)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("z: row 9: the result overflows") && e.contains("1e200"),
+            "{e}"
+        );
+        z[4 * 9 + 2] = 1e100; // large but representable: fine
+        bicycle_chained_rows(&bc, ChainedOp::InputsFrom, inp_of(&z, &v), &mut u).unwrap();
+        assert!(u.iter().all(|x| x.is_finite()));
+    }
+
+    fn inp_of<'a>(a: &'a [f64], b: &'a [f64]) -> Rows<'a> {
+        Rows {
+            a,
+            a_name: "z",
+            b,
+            b_name: "v",
+        }
     }
 }

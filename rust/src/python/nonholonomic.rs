@@ -175,6 +175,12 @@ fn _nh_qdot<'py>(
         let mut g = [0.0; 8];
         sys.g(q, &mut g[..n * m])?;
         apply_g(&g[..n * m], &us[r * m..(r + 1) * m], o);
+        if !crate::error::all_finite(o) {
+            return Err(crate::error::Error::invalid(
+                "u",
+                format!("row {r}: G(q) u overflows float64 (u is too large)"),
+            ));
+        }
         Ok(())
     })
 }
