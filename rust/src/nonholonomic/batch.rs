@@ -517,7 +517,7 @@ mod tests {
     #[test]
     fn overflowing_results_are_errors() {
         let bc = BicycleChained::new(1.0).unwrap();
-        let mut z = vec![0.1, 0.2, 0.3, 0.4].repeat(11);
+        let mut z = [0.1, 0.2, 0.3, 0.4].repeat(11);
         z[4 * 9 + 2] = 1e200;
         let v = vec![1.0; 2 * 11];
         let mut u = vec![0.0; 2 * 11];
