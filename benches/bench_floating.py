@@ -16,49 +16,16 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import statistics
-import time
-from importlib import metadata
 from pathlib import Path
 
 import motioncore
 import numpy as np
+from _harness import erd_path, once_ms, per_call_us
 
 try:
     import pinocchio as pin
 except ImportError:  # pragma: no cover
     pin = None
-
-
-def erd_path(sub: str) -> Path | None:
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        return None
-    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
-    return p if p.exists() else None
-
-
-def per_call_us(f, args, number: int, repeat: int) -> float:
-    for _ in range(number // 10 + 1):
-        f(*args)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            f(*args)
-        times.append((time.perf_counter() - t0) / number)
-    return statistics.median(times) * 1e6
-
-
-def once_ms(f, repeat: int = 5) -> float:
-    f()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1e3
 
 
 def bench(label: str, path: Path, number: int, repeat: int, nbatch: int) -> None:

@@ -15,27 +15,15 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import statistics
-import time
-from importlib import metadata
-from pathlib import Path
 
 import motioncore
 import numpy as np
+from _harness import erd_path, once_ms, per_call_us
 
 try:
     import pinocchio as pin
 except ImportError:  # pragma: no cover
     pin = None
-
-
-def erd_path(sub: str) -> Path | None:
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        return None
-    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
-    return p if p.exists() else None
 
 
 def chain_urdf(n: int) -> str:
@@ -55,28 +43,6 @@ def chain_urdf(n: int) -> str:
             '<limit lower="-3" upper="3" effort="10" velocity="2"/></joint>'
         )
     return '<robot name="chain32">' + "".join(links) + "".join(joints) + "</robot>"
-
-
-def per_call_us(f, args, number: int, repeat: int) -> float:
-    for _ in range(number // 10 + 1):
-        f(*args)
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            f(*args)
-        times.append((time.perf_counter() - t0) / number)
-    return statistics.median(times) * 1e6
-
-
-def once_ms(f, repeat: int = 5) -> float:
-    f()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1e3
 
 
 def bench(label: str, robot: motioncore.Robot, pm, number: int, repeat: int, nbatch: int):
