@@ -44,6 +44,75 @@ pub fn f64_array<'py>(
     Ok(a.readonly())
 }
 
+/// The array arguments of a "one row or a batch" method, checked: at most 4.
+pub struct RowArgs<'py> {
+    arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; 4],
+    len: usize,
+    /// `Some(N)` for a batch of `N` rows (the first argument was `(N, len)`).
+    pub rows: Option<usize>,
+}
+
+impl<'py> RowArgs<'py> {
+    /// `args` are `(name, object, row length)`: the first is `(len,)` (one row) or
+    /// `(N, len)` (a batch of `N`); every other is `(len,)` (shared by the batch) or, in a
+    /// batch, `(N, len)`; all values finite. Errors name the argument and the shape.
+    pub fn parse(py: Python<'py>, args: &[(&str, &Bound<'py, PyAny>, usize)]) -> PyResult<Self> {
+        assert!(args.len() <= 4, "RowArgs: at most 4 arguments");
+        let mut arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; 4] = [None, None, None, None];
+        let mut rows = None;
+        for (k, &(name, obj, len)) in args.iter().enumerate() {
+            let a = f64_array(py, obj, name)?;
+            let first = args[0].0;
+            let r = match (a.shape(), k, rows) {
+                ([l], _, _) if *l == len => None,
+                ([m, l], 0, _) if *l == len => Some(*m),
+                ([m, l], _, Some(r)) if *l == len && *m == r => Some(r),
+                _ => {
+                    let exp = match rows {
+                        _ if k == 0 => format!("({len},) or (N, {len})"),
+                        Some(r) => format!("({len},) or ({r}, {len}) like {first}"),
+                        None => format!("({len},) like {first}"),
+                    };
+                    return Err(shape_err(name, &exp, a.shape()));
+                }
+            };
+            if k == 0 {
+                rows = r;
+            }
+            crate::error::check_finite(name, a.as_slice()?).map_err(to_py)?;
+            arrays[k] = Some(a);
+        }
+        Ok(Self {
+            arrays,
+            len: args.len(),
+            rows,
+        })
+    }
+
+    /// The arguments' values, in order (`len()` of them).
+    pub fn slices(&self) -> PyResult<([&[f64]; 4], usize)> {
+        let mut s: [&[f64]; 4] = [&[]; 4];
+        for (k, a) in self.arrays.iter().take(self.len).enumerate() {
+            if let Some(a) = a {
+                s[k] = a.as_slice()?;
+            }
+        }
+        Ok((s, self.len))
+    }
+
+    /// The output shape: `tail`, with `N` in front for a batch (at most 4 dimensions).
+    pub fn out_shape(&self, tail: &[usize]) -> ([usize; 4], usize) {
+        let mut shape = [0usize; 4];
+        let mut k = 0;
+        if let Some(r) = self.rows {
+            shape[0] = r;
+            k = 1;
+        }
+        shape[k..k + tail.len()].copy_from_slice(tail);
+        (shape, k + tail.len())
+    }
+}
+
 /// Shape of an array as a string like `(3, 2)`.
 pub fn shape_str(shape: &[usize]) -> String {
     match shape.len() {

@@ -6,7 +6,7 @@
 //! A single row runs on the shared workspace with the GIL held; a batch releases the GIL
 //! and runs in parallel.
 
-use super::convert::{detached, f64_array, output, shape_err, to_py, write};
+use super::convert::{detached, f64_array, output, shape_err, to_py, write, RowArgs};
 use crate::error::{check_finite, Result};
 use crate::multibody::batch::{par_rows, row};
 use crate::multibody::floating::FloatingModel;
@@ -59,39 +59,15 @@ impl PyFloatingRobot {
         f: &Kernel<'_>,
         batch: Option<&BatchKernel<'_>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let mut arrays: Vec<PyReadonlyArrayDyn<'py, f64>> = Vec::with_capacity(args.len());
-        let mut rows: Option<usize> = None;
-        for (k, &(name, obj, len)) in args.iter().enumerate() {
-            let a = f64_array(py, obj, name)?;
-            let r = match (a.shape(), k, rows) {
-                ([l], _, _) if *l == len => None,
-                ([m, l], 0, _) if *l == len => Some(*m),
-                ([m, l], _, Some(r)) if *l == len && *m == r => Some(r),
-                _ => {
-                    let exp = match rows {
-                        Some(r) => format!("({len},) or ({r}, {len})"),
-                        None if k == 0 => format!("({len},) or (N, {len})"),
-                        None => format!("({len},) like {}", args[0].0),
-                    };
-                    return Err(shape_err(name, &exp, a.shape()));
-                }
-            };
-            if k == 0 {
-                rows = r;
-            }
-            check_finite(name, a.as_slice()?).map_err(to_py)?;
-            arrays.push(a);
-        }
-        let slices: Vec<&[f64]> = arrays
-            .iter()
-            .map(|a| a.as_slice())
-            .collect::<std::result::Result<_, _>>()?;
+        let parsed = RowArgs::parse(py, args)?;
+        let (sl, k) = parsed.slices()?;
+        let slices = &sl[..k];
+        let rows = parsed.rows;
         let per: usize = tail.iter().product();
-        let mut shape: Vec<usize> = rows.into_iter().collect();
-        shape.extend_from_slice(tail);
-        let (arr, given) = output(py, out, &shape)?;
+        let (shape, dims) = parsed.out_shape(tail);
+        let (arr, given) = output(py, out, &shape[..dims])?;
         write(&arr, given, |out| {
-            self.run_into(py, &slices, rows, per, args, f, batch, out)
+            self.run_into(py, slices, rows, per, args, f, batch, out)
         })?;
         Ok(arr)
     }

@@ -6,7 +6,7 @@
 //! would cost more than the algorithm); batches `(N, n)` release the GIL and run in
 //! parallel with one workspace per worker thread.
 
-use super::convert::{detached, f64_array, output, shape_err, to_py, write};
+use super::convert::{detached, f64_array, output, shape_err, to_py, write, RowArgs};
 use crate::error::check_finite;
 use crate::multibody::dh::{from_dh, DhConvention, DhRow};
 use crate::multibody::{
@@ -56,28 +56,6 @@ fn rows_of(name: &str, shape: &[usize], n: usize) -> PyResult<Option<usize>> {
         [m, l] if *l == n => Ok(Some(*m)),
         _ => Err(shape_err(name, &format!("({n},) or (N, {n})"), shape)),
     }
-}
-
-/// Check a companion argument against the batch of `q`: `(n,)` always (shared by the
-/// batch), `(N, n)` only in a batch of `N`.
-fn check_companion(name: &str, shape: &[usize], n: usize, rows: Option<usize>) -> PyResult<()> {
-    match (shape, rows) {
-        ([l], _) if *l == n => Ok(()),
-        ([m, l], Some(r)) if *l == n && *m == r => Ok(()),
-        (_, None) => Err(shape_err(name, &format!("({n},) like q"), shape)),
-        (_, Some(r)) => Err(shape_err(
-            name,
-            &format!("({n},) or ({r}, {n}) like q"),
-            shape,
-        )),
-    }
-}
-
-/// A finite float64 array argument, as a slice (with its shape checked by the caller).
-fn finite<'a>(name: &str, a: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<&'a [f64]> {
-    let s = a.as_slice()?;
-    check_finite(name, s).map_err(to_py)?;
-    Ok(s)
 }
 
 fn f64_of(d: &Bound<'_, PyDict>, key: &str, row: usize) -> PyResult<Option<f64>> {
@@ -253,30 +231,16 @@ impl PyRobot {
         // here; the algorithm takes its own read below (inside the GIL-free region for
         // a batch, so that a waiting gravity setter cannot deadlock with the GIL).
         let n = self.model().nb();
-        let (qname, qobj) = args[0];
-        let qa = f64_array(py, qobj, qname)?;
-        let rows = rows_of(qname, qa.shape(), n)?;
-        let mut arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; 3] = [Some(qa), None, None];
-        for (k, &(name, obj)) in args.iter().enumerate().skip(1) {
-            let a = f64_array(py, obj, name)?;
-            check_companion(name, a.shape(), n, rows)?;
-            arrays[k] = Some(a);
+        let mut spec: [(&str, &Bound<'py, PyAny>, usize); 3] = [("", args[0].1, 0); 3];
+        for (k, &(name, obj)) in args.iter().enumerate() {
+            spec[k] = (name, obj, n);
         }
-        let mut slices: [&[f64]; 3] = [&[], &[], &[]];
-        for (k, a) in arrays.iter().enumerate() {
-            if let Some(a) = a {
-                slices[k] = finite(args[k].0, a)?;
-            }
-        }
-        let slices = &slices[..args.len()];
-        let mut shape = [0usize; 4];
-        let mut len = 0;
-        if let Some(r) = rows {
-            shape[0] = r;
-            len = 1;
-        }
-        shape[len..len + shape_tail.len()].copy_from_slice(shape_tail);
-        let (arr, given) = output(py, out, &shape[..len + shape_tail.len()])?;
+        let parsed = RowArgs::parse(py, &spec[..args.len()])?;
+        let (sl, k) = parsed.slices()?;
+        let slices = &sl[..k];
+        let rows = parsed.rows;
+        let (shape, dims) = parsed.out_shape(shape_tail);
+        let (arr, given) = output(py, out, &shape[..dims])?;
         write(&arr, given, |o| match rows {
             None => {
                 let m = self.model();
