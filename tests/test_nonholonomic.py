@@ -192,3 +192,16 @@ def test_parking_demo(tmp_path):
     assert np.abs(r["q"][:, 2]).max() > 0.05  # it had to manoeuvre
     files = parking.run(tmp_path, quick=True)
     assert all(f.exists() for f in files)
+
+
+def test_dynamics_helpers_repr_and_pickle():
+    import pickle
+
+    d = nh.BicycleDynamics(wheelbase=2.5, mass=1200.0, inertia=1800.0, steer_inertia=5.0)
+    assert repr(d) == ("BicycleDynamics(wheelbase=2.5, mass=1200.0, inertia=1800.0, "
+                       "steer_inertia=5.0)")
+    e = pickle.loads(pickle.dumps(d))
+    assert e == d and e != nh.BicycleDynamics(wheelbase=2.0)
+    q, v = np.array([0.1, 0.2, 0.3, 0.4]), np.array([1.0, -0.5])
+    np.testing.assert_array_equal(e.pfl(q, v, [0.2, 0.1]), d.pfl(q, v, [0.2, 0.1]))
+    assert nh.UnicycleDynamic(mass=2.0, inertia=0.3).dynamics() == nh.UnicycleDynamics(2.0, 0.3)

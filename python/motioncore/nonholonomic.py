@@ -235,6 +235,7 @@ class UnicycleChained(_Chained):
     x sin th - y cos th]``, ``v = v2 + z3 v1``, ``w = v1``."""
 
     _kind = "unicycle"
+    _names = ("mass", "inertia")
     n = 3
 
     def __repr__(self) -> str:
@@ -247,6 +248,7 @@ class BicycleChained(_Chained):
     inverse returns ``th, phi`` in ``(-pi/2, pi/2)``."""
 
     _kind = "bicycle"
+    _names = ("wheelbase", "mass", "inertia", "steer_inertia")
     n = 4
 
     def __init__(self, wheelbase: float = 1.0) -> None:
@@ -274,9 +276,20 @@ class ReducedTerms(NamedTuple):
 
 class _Dynamics:
     _kind = ""
+    _names: tuple[str, ...] = ()
     _params: list[float] = []
     n = 0
     m = 2
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in zip(self._names, self._params, strict=True))
+        return f"{type(self).__name__}({args})"
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other._params == self._params  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, *self._params))
 
     def terms(self, q: ArrayLike, v: ArrayLike) -> ReducedTerms:
         """``M(q)``, ``m(q, v)``, ``G^T S`` and ``B, S, G, A`` at ``(q, v)``."""
@@ -323,6 +336,7 @@ class UnicycleDynamics(_Dynamics):
     inputs a driving force along the heading and a yaw torque."""
 
     _kind = "unicycle"
+    _names = ("mass", "inertia")
     n = 3
 
     def __init__(self, mass: float = 1.0, inertia: float = 0.1) -> None:
@@ -334,6 +348,7 @@ class BicycleDynamics(_Dynamics):
     J)``, inputs a driving force at the rear wheel and a steering torque."""
 
     _kind = "bicycle"
+    _names = ("wheelbase", "mass", "inertia", "steer_inertia")
     n = 4
 
     def __init__(self, wheelbase: float = 1.0, mass: float = 1.0, inertia: float = 0.1,
