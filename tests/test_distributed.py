@@ -182,6 +182,11 @@ def test_bad_arguments(client):
         md.rollout(client, model, [0, 0, 0], np.zeros((2, 2)), 0.1)
     with pytest.raises(ValueError, match="U: expected shape"):
         md.rollout(client, model, [0, 0, 0], np.zeros((2, 3)), 0.1, n=10)
+    # per-particle inputs for another number of particles: refused on the client, as the
+    # local rollout refuses them (more rows were silently ignored, fewer failed on workers)
+    for rows in (9, 11):
+        with pytest.raises(ValueError, match=r"U: expected .* \(10, T, 2\) per particle"):
+            md.rollout(client, model, [0, 0, 0], np.zeros((rows, 2, 2)), 0.1, n=10, chunk=4)
 
 
 def test_importing_motioncore_needs_no_dask():

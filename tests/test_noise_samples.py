@@ -81,9 +81,31 @@ def test_bad_given_noise():
     with pytest.raises(ValueError, match="more than one DisturbanceSamples"):
         model.rollout([0, 0, 0], U, 0.1, n=2, noise=[DisturbanceSamples(np.zeros((5, 2)))] * 2)
     with pytest.raises(TypeError, match="rollout only"):
-        mn.split(AdditiveSamples(np.zeros((5, 3))))  # filters, distributed: distributions only
+        mn.split(AdditiveSamples(np.zeros((5, 3))))  # filters, densities: distributions only
     with pytest.raises(TypeError, match="expected motioncore.noise.Additive or Disturbance"):
         model.log_density(np.zeros(3), np.zeros(3), np.zeros(2), 0.1,
                           AdditiveSamples(np.zeros((5, 3))))
     with pytest.raises(TypeError, match="expected Additive, Disturbance"):
         model.rollout([0, 0, 0], U, 0.1, n=2, noise="gauss")
+
+
+def test_samples_copy_the_callers_array_and_subclasses_count():
+    model = mm.Unicycle()
+    U = np.tile([1.0, 0.2], (5, 1))
+    W = np.full((5, 3), 0.01)
+    s = AdditiveSamples(W)
+    W[0, 0] = 5.0  # the caller's array stays writable, and the samples do not change
+    assert s.values[0, 0] == 0.01 and not s.values.flags.writeable
+    np.testing.assert_array_equal(model.rollout([0, 0, 0], U, 0.1, noise=s),
+                                  model.rollout([0, 0, 0], U, 0.1,
+                                                noise=AdditiveSamples(np.full((5, 3), 0.01))))
+
+    class MyNoise(Additive):
+        pass
+
+    mine = MyNoise.diag([0.1, 0.1, 0.1])
+    base = Additive.diag([0.1, 0.1, 0.1])
+    np.testing.assert_array_equal(model.rollout([0, 0, 0], U, 0.1, noise=mine, n=4, seed=2),
+                                  model.rollout([0, 0, 0], U, 0.1, noise=base, n=4, seed=2))
+    with pytest.raises(ValueError, match="more than one Additive"):
+        model.rollout([0, 0, 0], U, 0.1, n=2, noise=[mine, base])

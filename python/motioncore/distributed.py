@@ -8,8 +8,8 @@ first particle index to the core), so the result is **bit-identical** to
 ``model.rollout(...)`` on one machine, whatever the chunking and the number of workers.
 
 The results stay on the workers: :func:`rollout` and :func:`map_batch` return a
-``dask.array`` built from the chunks' futures; :func:`store` writes one to a ``.npy`` file
-(chunk by chunk, the client holding one chunk at a time) or to a Zarr store.
+``dask.array`` built from the chunks' futures; :func:`store` writes one to a ``.npy`` file or
+a ``.npz`` archive (chunk by chunk, the client holding one chunk at a time) or to a Zarr store.
 
 Scaling to a real cluster changes only the client::
 
@@ -133,6 +133,9 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
         raise ValueError(f"x0: expected shape (nx,) or (N, nx), got {x0a.shape}")
     if Ua.ndim not in (2, 3):
         raise ValueError(f"U: expected shape (T, nu) or (N, T, nu), got {Ua.shape}")
+    if Ua.ndim == 3 and Ua.shape[0] != total:
+        raise ValueError(f"U: expected shape (T, {model.nu}) shared by every particle, or "
+                         f"({total}, T, {model.nu}) per particle, got {Ua.shape}")
     for name, g in (("additive_samples", add_s), ("disturbance_samples", dist_s)):
         if g is not None and g.ndim == 3 and g.shape[0] != total:
             raise ValueError(f"{name}: expected {total} particles (N, T, dim), got shape "

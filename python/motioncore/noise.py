@@ -90,7 +90,7 @@ class Disturbance:
 
 
 def _values(values: ArrayLike, name: str) -> NDArray[np.float64]:
-    v = np.ascontiguousarray(values, dtype=np.float64)
+    v = np.array(values, dtype=np.float64, order="C")  # a copy: the caller's array stays theirs
     if v.ndim not in (2, 3):
         raise ValueError(f"{name}: expected shape (T, dim) or (N, T, dim), got {v.shape}")
     if not np.isfinite(v).all():
@@ -146,9 +146,10 @@ def split_all(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.floa
                 "noise: expected Additive, Disturbance, AdditiveSamples, DisturbanceSamples, "
                 f"a list of them or None, got {type(it).__name__}"
             )
-        if type(it) in found:
-            raise ValueError(f"noise: more than one {type(it).__name__} given")
-        found[type(it)] = it.cov if isinstance(it, (Additive, Disturbance)) else it.values
+        kind = next(k for k in kinds if isinstance(it, k))  # subclasses count as their base
+        if kind in found:
+            raise ValueError(f"noise: more than one {kind.__name__} given")
+        found[kind] = it.cov if isinstance(it, (Additive, Disturbance)) else it.values
     for drawn, given in ((Additive, AdditiveSamples), (Disturbance, DisturbanceSamples)):
         if drawn in found and given in found:
             raise ValueError(f"noise: both {drawn.__name__} and {given.__name__} given; give one")

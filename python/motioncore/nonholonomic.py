@@ -235,7 +235,6 @@ class UnicycleChained(_Chained):
     x sin th - y cos th]``, ``v = v2 + z3 v1``, ``w = v1``."""
 
     _kind = "unicycle"
-    _names = ("mass", "inertia")
     n = 3
 
     def __repr__(self) -> str:
@@ -248,7 +247,6 @@ class BicycleChained(_Chained):
     inverse returns ``th, phi`` in ``(-pi/2, pi/2)``."""
 
     _kind = "bicycle"
-    _names = ("wheelbase", "mass", "inertia", "steer_inertia")
     n = 4
 
     def __init__(self, wheelbase: float = 1.0) -> None:
@@ -367,8 +365,9 @@ class UserDynamics:
     ``Gdot_v(q, v)`` (``Gdot v`` along ``qdot = G v``; default: central differences of ``G``
     along ``qdot``, relative error about 1e-10) and ``A(q)`` (default: an orthonormal basis of
     the null space of ``G^T``, by :func:`null_space`). Evaluated with numpy, one
-    configuration at a time; the same methods as :class:`UnicycleDynamics`: the reduced terms,
-    the state-space model, partial feedback linearization and pseudo-velocities.
+    configuration at a time; the methods of :class:`UnicycleDynamics` but the multiplier form
+    ``lagrange_accel``: the reduced terms, the state-space model, partial feedback
+    linearization and pseudo-velocities.
     """
 
     def __init__(self, n: int, m: int, B: Callable[[Array], ArrayLike],
