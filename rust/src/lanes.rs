@@ -1,13 +1,16 @@
 //! Eight particles at once: a plain `[f64; 8]` lane type whose element-wise loops the
 //! compiler turns into SIMD instructions, and the vectorized functions the models and
-//! the noise need (`sin_cos`, `ln`, `sqrt`), plus eight xoshiro256++ streams side by side
-//! and Box–Muller normals on them.
+//! the noise need (`sin_cos`, `ln`, `sqrt`, `atan`, `atan2`), plus eight xoshiro256++
+//! streams side by side and Box–Muller normals on them.
 //!
 //! Model equations are written once, generic over [`Arith`]; the rollout kernel
 //! evaluates them on [`F64x8`] for models that declare [`crate::Model::SIMD`], so the
 //! arithmetic and the transcendental functions of 8 particles run in one set of vector
-//! instructions. The results are bitwise those of the scalar `f64` code (same operations
-//! in the same order, no fused multiply-adds), as the tests check.
+//! instructions. For the models' arithmetic and `sin_cos` the results are bitwise those of
+//! the scalar `f64` code (same operations in the same order, no fused multiply-adds), as
+//! the tests check. `atan` / `atan2` on lanes are this module's own (within 1 ulp of
+//! libm, which the scalar `f64` path calls), so code that uses them (the nonholonomic
+//! chained maps) agrees with its single rows to 4e-16 relative, not bitwise.
 
 use crate::scalar::Arith;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};

@@ -66,6 +66,10 @@ mod tests {
         assert!(seen < 3, "thread index {seen}");
         assert_eq!(install(rayon::current_num_threads), 3);
         set_num_threads(0).unwrap();
+        // back on the caller's pool: no motioncore pool left, and `install` runs `f` on
+        // the calling (test) thread, which belongs to no rayon pool
+        assert!(POOL.read().unwrap().is_none());
+        assert_eq!(install(rayon::current_thread_index), None);
         assert_eq!(num_threads(), rayon::current_num_threads());
     }
 }

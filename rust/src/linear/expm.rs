@@ -256,6 +256,8 @@ struct AbsPowers {
     v: Vec<f64>,
     w: Vec<f64>,
     q: usize,
+    /// `log2` of the scale of `v` (`e^T |M|^q = 2^log2 v`).
+    log2: f64,
 }
 
 impl AbsPowers {
@@ -274,10 +276,14 @@ impl AbsPowers {
             v: vec![1.0; n],
             w: vec![0.0; pp],
             q: 0,
+            log2: 0.0,
         }
     }
 
-    fn norm(&mut self, q: usize) -> f64 {
+    /// `log2 ‖ |M|^q ‖₁`, exact, without overflow or underflow: the row vector
+    /// `e^T |M|^k` is kept normalized to a largest entry of 1 and its scale accumulated
+    /// as a base-2 logarithm (`-inf` when the power is zero).
+    fn log2_norm(&mut self, q: usize) -> f64 {
         while self.q < q {
             // Column blocks of `L` held in registers across the rows.
             for (cb, wc) in self.w.chunks_exact_mut(L).enumerate() {
@@ -291,30 +297,42 @@ impl AbsPowers {
                 wc.copy_from_slice(&acc);
             }
             let n = self.v.len();
-            self.v.copy_from_slice(&self.w[..n]);
+            let big = self.w.iter().copied().fold(0.0, f64::max);
+            if big > 0.0 {
+                let inv = 1.0 / big;
+                for (vi, wi) in self.v.iter_mut().zip(&self.w[..n]) {
+                    *vi = wi * inv;
+                }
+                self.log2 += big.log2();
+            } else {
+                self.v.fill(0.0);
+                self.log2 = f64::NEG_INFINITY;
+            }
             self.q += 1;
         }
-        self.w.iter().copied().fold(0.0, f64::max)
+        self.log2
     }
 }
 
 /// `ℓ(A, m)` of Al-Mohy and Higham (2009), eq. (5.1): extra squarings needed so that the
-/// leading term of the backward error stays below unit roundoff. `pn = ‖ |A|^{2m+1} ‖₁`.
-fn ell_from(pn: f64, a_norm: f64, m: usize) -> i32 {
+/// leading term of the backward error stays below unit roundoff. Takes base-2 logarithms,
+/// `log2_pn = log2 ‖ |A|^{2m+1} ‖₁` and `log2_norm = log2 ‖A‖₁`, so that neither the power
+/// of a large matrix (overflow) nor that of a strongly scaled one (underflow) is lost.
+fn ell_from(log2_pn: f64, log2_norm: f64, m: usize) -> i32 {
     // 1 / |c_{2m+1}| = binom(2m, m) (2m+1)!
-    let mut c_recip = 1.0;
+    let mut c_recip = 1.0f64;
     for k in 0..m {
         c_recip *= (2 * m - k) as f64 / (k + 1) as f64;
     }
     for k in 1..=(2 * m + 1) {
         c_recip *= k as f64;
     }
-    if pn == 0.0 || a_norm == 0.0 {
+    if log2_pn == f64::NEG_INFINITY || log2_norm == f64::NEG_INFINITY {
         return 0;
     }
-    let alpha = pn / (a_norm * c_recip);
-    let u = f64::EPSILON / 2.0;
-    let v = ((alpha / u).log2() / (2 * m) as f64).ceil();
+    let log2_alpha = log2_pn - log2_norm - c_recip.log2();
+    let log2_u = -53.0; // unit roundoff 2^-53
+    let v = ((log2_alpha - log2_u) / (2 * m) as f64).ceil();
     if v.is_finite() && v > 0.0 {
         v as i32
     } else {
@@ -436,6 +454,7 @@ fn expm_top(n: usize, m: usize, f: &[f64], g: &[f64], scale: f64) -> Result<Vec<
     let d6 = norm1(ld, a6).powf(1.0 / 6.0);
     let eta1 = d4.max(d6);
     let mut absp = AbsPowers::new(n, ld, t);
+    let la = a_norm.log2();
     // Degrees 3 to 9: U = M (b1 I + b3 M^2 + ...), V = b0 I + b2 M^2 + ...
     let low = |b: &[f64], pw: &[&[f64]], t: &[f64], u: &mut [f64], v: &mut [f64], w: &mut [f64]| {
         let k = pw.len();
@@ -450,17 +469,17 @@ fn expm_top(n: usize, m: usize, f: &[f64], g: &[f64], scale: f64) -> Result<Vec<
         comb(n, ld, v, b[0], &even[..k]);
     };
     let mut s = 0;
-    if eta1 <= THETA3 && ell_from(absp.norm(7), a_norm, 3) == 0 {
+    if eta1 <= THETA3 && ell_from(absp.log2_norm(7), la, 3) == 0 {
         low(&B3, &[&*a2], t, u, v, w);
-    } else if eta1 <= THETA5 && ell_from(absp.norm(11), a_norm, 5) == 0 {
+    } else if eta1 <= THETA5 && ell_from(absp.log2_norm(11), la, 5) == 0 {
         low(&B5, &[&*a2, &*a4], t, u, v, w);
     } else {
         gemm(n, ld, a4, a4, 0.0, a8);
         let d8 = norm1(ld, a8).powf(0.125);
         let eta3 = d6.max(d8);
-        if eta3 <= THETA7 && ell_from(absp.norm(15), a_norm, 7) == 0 {
+        if eta3 <= THETA7 && ell_from(absp.log2_norm(15), la, 7) == 0 {
             low(&B7, &[&*a2, &*a4, &*a6], t, u, v, w);
-        } else if eta3 <= THETA9 && ell_from(absp.norm(19), a_norm, 9) == 0 {
+        } else if eta3 <= THETA9 && ell_from(absp.log2_norm(19), la, 9) == 0 {
             low(&B9, &[&*a2, &*a4, &*a6, &*a8], t, u, v, w);
         } else {
             // Degree 13 with scaling and squaring.
@@ -470,9 +489,9 @@ fn expm_top(n: usize, m: usize, f: &[f64], g: &[f64], scale: f64) -> Result<Vec<
             let eta5 = eta3.min(eta4);
             s = ((eta5 / THETA13).log2().ceil()).max(0.0) as i32;
             let scale = |s: i32| 2f64.powi(-s);
-            // |2^-s A|^27 = 2^-27s |A|^27: the same products, rescaled.
-            let sc0 = scale(s);
-            s += ell_from(absp.norm(27) * sc0.powi(27), a_norm * sc0, 13);
+            // |2^-s A|^27 = 2^-27s |A|^27: the same products, rescaled (in logarithms).
+            let s0 = f64::from(s);
+            s += ell_from(absp.log2_norm(27) - 27.0 * s0, la - s0, 13);
             if s > 1074 {
                 return Err(Error::invalid(
                     "A",
@@ -546,6 +565,32 @@ mod tests {
 
     fn close(a: &DMatrix<f64>, b: &DMatrix<f64>, rtol: f64) -> bool {
         (a - b).norm() <= rtol * b.norm().max(1e-300)
+    }
+
+    /// `exp [[a, b], [0, c]] = [[e^a, b (e^a - e^c) / (a - c)], [0, e^c]]` for off-diagonal
+    /// `b` up to 1e16: norms where `|A|^27` overflows (and, scaled, `2^-27s` underflows),
+    /// so the ℓ correction must be computed in logarithms. Also checks ℓ itself: a
+    /// strongly non-normal matrix needs extra squarings.
+    #[test]
+    fn badly_scaled_triangular_closed_form() {
+        let mut worst = 0.0f64;
+        for b in [1e3, 1e9, 1e12, 1e13, 1e14, 1e16] {
+            for (a, c) in [(-1.0f64, -2.0f64), (0.5, -0.3), (-0.1, -0.2), (-3.0, 1.0)] {
+                let m = DMatrix::from_row_slice(2, 2, &[a, b, 0.0, c]);
+                let e = expm(&m).unwrap();
+                let want = DMatrix::from_row_slice(
+                    2,
+                    2,
+                    &[a.exp(), b * (a.exp() - c.exp()) / (a - c), 0.0, c.exp()],
+                );
+                worst = worst.max((&e - &want).abs().max() / want.abs().max());
+            }
+        }
+        assert!(worst < 1e-13, "worst relative error {worst:e}");
+        // ℓ from logarithms: a power far beyond float64 (|A|^27 = 2^2000 for ||A|| = 2^40)
+        // asks for squarings instead of none; a zero power for none
+        assert!(ell_from(2000.0, 40.0, 13) > 0);
+        assert_eq!(ell_from(f64::NEG_INFINITY, 3.0, 13), 0);
     }
 
     #[test]

@@ -89,28 +89,24 @@ fn non_finite(name: &str, row: &[f64], r: usize) -> Result<()> {
     Ok(())
 }
 
-/// The first row of `out` (rows from `row0`, `dims = (NA, NB, NO)`) with a non-finite
-/// value, as an error: its inputs are finite and away from the singularities, so they are
-/// too large for the map (e.g. `tan th` beyond 1e154 in the bicycle's input map).
-fn overflow(inp: &Rows<'_>, dims: (usize, usize, usize), out: &[f64], row0: usize) -> Result<()> {
-    let (na, nb, no) = dims;
-    for (j, o) in out.chunks(no).enumerate() {
-        if o.iter().any(|v| !v.is_finite()) {
-            let r = row0 + j;
-            let big = inp.a[r * na..(r + 1) * na]
-                .iter()
-                .chain(&inp.b[r * nb..(r + 1) * nb])
-                .fold(0.0f64, |m, x| m.max(x.abs()));
-            return Err(Error::invalid(
-                inp.a_name,
-                format!(
-                    "row {r}: the result overflows float64 (inputs up to {big:e} in \
-                     magnitude are too large for this map)"
-                ),
-            ));
-        }
+/// Row `r` of the output, `o`, as an error if it has a non-finite value: its inputs are
+/// finite and away from the singularities (checked first), so they are too large for the
+/// map (e.g. `tan th` beyond 1e154 in the bicycle's input map).
+fn overflow(inp: &Rows<'_>, (na, nb): (usize, usize), o: &[f64], r: usize) -> Result<()> {
+    if o.iter().all(|v| v.is_finite()) {
+        return Ok(());
     }
-    Ok(())
+    let big = inp.a[r * na..(r + 1) * na]
+        .iter()
+        .chain(&inp.b[r * nb..(r + 1) * nb])
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    Err(Error::invalid(
+        inp.a_name,
+        format!(
+            "row {r}: the result overflows float64 (inputs up to {big:e} in magnitude are \
+             too large for this map)"
+        ),
+    ))
 }
 
 fn at_row(e: Error, row: usize) -> Error {
@@ -135,14 +131,16 @@ where
 {
     let n = out.len() / NO;
     debug_assert!(inp.a.len() == n * NA && inp.b.len() == n * NB && NA * LANES <= 64);
-    // The rows of a block with a bad lane, in order: the first error found.
-    let scan = |row0: usize, k: usize| -> Result<()> {
-        for r in row0..row0 + k {
+    // The rows of a group with a bad lane (outputs `o`), in order: the first error found.
+    let scan = |row0: usize, o: &[f64]| -> Result<()> {
+        for (j, orow) in o.chunks_exact(NO).enumerate() {
+            let r = row0 + j;
             let ar = &inp.a[r * NA..(r + 1) * NA];
             let br = &inp.b[r * NB..(r + 1) * NB];
             non_finite(inp.a_name, ar, r)?;
             non_finite(inp.b_name, br, r)?;
             scalar(ar, br).map_err(|e| at_row(e, r))?;
+            overflow(&inp, (NA, NB), orow, r)?;
         }
         Ok(())
     };
@@ -175,13 +173,9 @@ where
                         ok &= l.abs() >= SINGULAR_COS;
                     }
                 }
-                if !ok {
-                    scan(row, k)?;
-                }
                 store(&z, &mut o[i * NO..], k);
                 if !ok {
-                    // finite inputs away from the singularities: the result overflowed
-                    overflow(&inp, (NA, NB, NO), &o[i * NO..(i + k) * NO], row)?;
+                    scan(row, &o[i * NO..(i + k) * NO])?;
                 }
                 i += LANES;
             }
@@ -526,6 +520,21 @@ mod tests {
             .to_string();
         assert!(
             e.starts_with("z: row 9: the result overflows") && e.contains("1e200"),
+            "{e}"
+        );
+        // an overflow before a non-finite input in the same group: the first row wins
+        let mut z2 = z.clone();
+        z2[4 * 10] = f64::NAN;
+        let e = bicycle_chained_rows(&bc, ChainedOp::InputsFrom, inp_of(&z2, &v), &mut u)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("z: row 9: the result overflows"), "{e}");
+        z2[4 * 8] = f64::NAN;
+        let e = bicycle_chained_rows(&bc, ChainedOp::InputsFrom, inp_of(&z2, &v), &mut u)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("z: expected finite values") && e.contains("row 8"),
             "{e}"
         );
         z[4 * 9 + 2] = 1e100; // large but representable: fine

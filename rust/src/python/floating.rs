@@ -278,14 +278,21 @@ impl PyFloatingRobot {
         self.model().tree.gravity.into()
     }
     #[setter]
-    fn set_gravity_vector(&self, g: [f64; 3]) -> PyResult<()> {
+    fn set_gravity_vector(&self, py: Python<'_>, g: [f64; 3]) -> PyResult<()> {
         if g.iter().any(|x| !x.is_finite()) {
             return Err(PyValueError::new_err(format!(
                 "gravity_vector: expected 3 finite values, got {g:?}"
             )));
         }
-        let mut m = self.model.write().unwrap_or_else(|e| e.into_inner());
-        m.tree.set_gravity(Vector3::from(g));
+        // Wait for running batches (they hold the read lock) with the GIL released, as
+        // Robot's setter does: the interpreter keeps running meanwhile.
+        py.detach(|| {
+            self.model
+                .write()
+                .unwrap_or_else(|e| e.into_inner())
+                .tree
+                .set_gravity(Vector3::from(g))
+        });
         Ok(())
     }
 
