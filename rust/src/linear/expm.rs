@@ -281,9 +281,13 @@ impl AbsPowers {
     }
 
     /// `log2 ‖ |M|^q ‖₁`, exact, without overflow or underflow: the row vector
-    /// `e^T |M|^k` is kept normalized to a largest entry of 1 and its scale accumulated
-    /// as a base-2 logarithm (`-inf` when the power is zero).
+    /// `e^T |M|^k` is rescaled whenever its largest entry leaves `[2^-300, 2^300]`, the
+    /// scale kept as a base-2 logarithm (`-inf` when the power is zero). One step grows
+    /// the entries by at most `‖M‖₁ < 2^512` (larger norms are refused before), so no
+    /// product overflows in between.
     fn log2_norm(&mut self, q: usize) -> f64 {
+        const HI: f64 = 2.037_035_976_334_486e90; // 2^300
+        const LO: f64 = 1.0 / HI;
         while self.q < q {
             // Column blocks of `L` held in registers across the rows.
             for (cb, wc) in self.w.chunks_exact_mut(L).enumerate() {
@@ -297,20 +301,22 @@ impl AbsPowers {
                 wc.copy_from_slice(&acc);
             }
             let n = self.v.len();
-            let big = self.w.iter().copied().fold(0.0, f64::max);
-            if big > 0.0 {
-                let inv = 1.0 / big;
-                for (vi, wi) in self.v.iter_mut().zip(&self.w[..n]) {
-                    *vi = wi * inv;
-                }
-                self.log2 += big.log2();
-            } else {
-                self.v.fill(0.0);
-                self.log2 = f64::NEG_INFINITY;
-            }
+            self.v.copy_from_slice(&self.w[..n]);
             self.q += 1;
+            let big = self.v.iter().copied().fold(0.0, f64::max);
+            if big > 0.0 && !(LO..=HI).contains(&big) {
+                let inv = 1.0 / big;
+                self.v.iter_mut().for_each(|x| *x *= inv);
+                self.w.iter_mut().for_each(|x| *x *= inv);
+                self.log2 += big.log2();
+            }
         }
-        self.log2
+        let big = self.w.iter().copied().fold(0.0, f64::max);
+        if big > 0.0 {
+            self.log2 + big.log2()
+        } else {
+            f64::NEG_INFINITY
+        }
     }
 }
 
