@@ -74,11 +74,18 @@ def test_rollout_with_given_noise_values(client):
 def test_workers_run_batches_on_their_own_threads(client):
     # Two 1-thread workers on this machine: each limits motioncore's batches to 1 thread
     # (not one per core each, which would run 4 threads on 2 cores).
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("one core: rayon's default is 1 thread already, nothing to limit")
     model = mm.Unicycle()
-    md.rollout(client, model, [0, 0, 0], np.zeros((3, 2)), 0.1, n=64, seed=1, chunk=8,
-               progress=False)
+    workers = list(client.scheduler_info()["workers"])
+    assert len(workers) == 2
+    # one chunk pinned to each worker (a task's first batch sets the worker's pool)
+    futs = [client.submit(md._rollout_chunk, model, np.zeros(3), np.zeros((3, 2)), 0.1, None,
+                          None, 16, 1, 16 * k, workers=[w], pure=False)
+            for k, w in enumerate(workers)]
+    client.gather(futs)
     per_worker = client.run(mc.get_num_threads)
-    assert len(per_worker) == 2
+    assert set(per_worker) == set(workers)
     assert set(per_worker.values()) == {1}, per_worker
 
 
