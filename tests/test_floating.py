@@ -333,6 +333,10 @@ def test_pickle_and_fixed_base_unchanged():
     assert np.array_equal(r2.gravity(q), p.r.gravity(q))
     fixed = Robot.from_urdf(erd_path(URDFS["solo12"]))
     assert fixed.nq == fixed.nv == 12
+    # the same robot from URDF text
+    r3 = Robot.from_urdf_string(erd_path(URDFS["solo12"]).read_text(), floating_base=True)
+    assert type(r3) is type(p.r) and r3.nq == 19
+    assert np.array_equal(r3.gravity(q), p.r.gravity(q))
 
 
 def test_coriolis_matrix(pair):

@@ -140,8 +140,13 @@ class Robot(_core.Robot):
         return cls(os.fspath(path), kind="urdf", gravity=_g(gravity))
 
     @classmethod
-    def from_urdf_string(cls, text: str, gravity: Sequence[float] | None = None) -> Robot:
-        """Parse URDF text."""
+    def from_urdf_string(
+        cls, text: str, gravity: Sequence[float] | None = None, floating_base: bool = False,
+    ) -> Any:
+        """Parse URDF text (as :meth:`from_urdf`; ``floating_base=True`` gives a
+        :class:`FloatingRobot`)."""
+        if floating_base:
+            return FloatingRobot(text, kind="urdf_string", gravity=_g(gravity))
         return cls(text, kind="urdf_string", gravity=_g(gravity))
 
     @classmethod
