@@ -205,3 +205,31 @@ def test_dynamics_helpers_repr_and_pickle():
     q, v = np.array([0.1, 0.2, 0.3, 0.4]), np.array([1.0, -0.5])
     np.testing.assert_array_equal(e.pfl(q, v, [0.2, 0.1]), d.pfl(q, v, [0.2, 0.1]))
     assert nh.UnicycleDynamic(mass=2.0, inertia=0.3).dynamics() == nh.UnicycleDynamics(2.0, 0.3)
+
+
+def test_null_space_batch():
+    import scipy.linalg
+
+    rng = np.random.default_rng(11)
+    A = rng.normal(size=(37, 5, 2))  # a user's A(q) on 37 configurations
+    ns = nh.null_space(A, expect_rank=2)
+    assert ns.basis.shape == (37, 5, 3) and ns.rank == 2
+    assert ns.tol.shape == (37,) and ns.singular_values.shape == (37, 2)
+    for j in range(37):
+        one = nh.null_space(A[j])
+        np.testing.assert_array_equal(ns.basis[j], one.basis)  # the same SVD per matrix
+        assert ns.tol[j] == one.tol
+        np.testing.assert_allclose(A[j].T @ ns.basis[j], 0, atol=1e-14)
+        # spans scipy's null space: the projectors agree
+        z = scipy.linalg.null_space(A[j].T)
+        np.testing.assert_allclose(ns.basis[j] @ ns.basis[j].T, z @ z.T, atol=1e-13)
+    # one rank-deficient matrix: the ranks differ, the error names it
+    B = A.copy()
+    B[23, :, 1] = 2 * B[23, :, 0]
+    with pytest.raises(ValueError, match=r"different numerical ranks: matrix 0 has rank 2, "
+                                         r"matrix 23 rank 1"):
+        nh.null_space(B)
+    with pytest.raises(ValueError, match=r"finite.*in matrix 4"):
+        nh.null_space(np.where(np.arange(37)[:, None, None] == 4, np.nan, A))
+    with pytest.raises(ValueError, match=r"expected 3"):
+        nh.null_space(A, expect_rank=3)

@@ -318,6 +318,9 @@ def _nh_qdot(kind: str, wheelbase: float, drive: str, q: ArrayLike, u: ArrayLike
 def _nh_null_space(
     a: ArrayLike, tol: float | None = None
 ) -> tuple[_F, int, float, list[float]]: ...
+def _nh_null_space_batch(
+    a: ArrayLike, tol: float | None = None
+) -> tuple[_F, int, _F, _F]: ...
 def _nh_is_holonomic(
     fields: Any, q: Sequence[float], m: int, rtol: float | None = None
 ) -> tuple[bool, int, int, int, list[float]]: ...

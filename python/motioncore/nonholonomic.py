@@ -133,11 +133,12 @@ class Bicycle(_Kinematic):
 
 
 class NullSpace(NamedTuple):
-    """A null-space basis with the numbers that decided it."""
+    """A null-space basis with the numbers that decided it (for a batch: ``basis``
+    ``(N, n, n - rank)``, ``tol`` ``(N,)``, ``singular_values`` ``(N, min(n, k))``)."""
 
     basis: Array
     rank: int
-    tol: float
+    tol: Any
     singular_values: Array
 
 
@@ -145,14 +146,27 @@ def null_space(A: ArrayLike, tol: float | None = None, *, expect_rank: int | Non
                ) -> NullSpace:
     """Orthonormal basis ``G`` (``(n, n - rank)``) of the null space of ``A^T`` for an
     ``(n, k)`` constraint matrix ``A`` (so ``A^T G = 0``), by a full SVD. Singular values
-    ``<= tol`` count as zero (default ``max(n, k) * eps * sigma_max``).
+    ``<= tol`` count as zero (default ``max(n, k) * eps * sigma_max``, per matrix).
+
+    A batch ``(N, n, k)`` (e.g. a user's ``A(q)`` on ``N`` configurations) runs in
+    parallel in the core and gives bases ``(N, n, n - rank)``; its matrices must share one
+    numerical rank (a ``ValueError`` names the first that does not).
 
     ``expect_rank``: if given (e.g. ``k`` for constraints assumed independent, as the notes
     do after 11.3), a different numerical rank raises a ``ValueError`` that reports it.
     """
     arr = np.asarray(A, dtype=np.float64)
+    if arr.ndim == 3:
+        basis, rank, t, sv = _core._nh_null_space_batch(arr, tol)
+        if expect_rank is not None and rank != expect_rank and len(arr):
+            raise ValueError(
+                f"A: rank-deficient constraint matrices: numerical rank {rank}, expected "
+                f"{expect_rank} (matrix 0: singular values {list(sv[0])}, tol {t[0]:.3g}); "
+                "the constraints are not linearly independent"
+            )
+        return NullSpace(basis, int(rank), t, sv)
     if arr.ndim != 2:
-        raise ValueError(f"A: expected shape (n, k), got {arr.shape}")
+        raise ValueError(f"A: expected shape (n, k) or (N, n, k), got {arr.shape}")
     basis, rank, t, sv = _core._nh_null_space(arr, tol)
     if expect_rank is not None and rank != expect_rank:
         raise ValueError(

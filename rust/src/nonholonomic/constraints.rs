@@ -212,6 +212,49 @@ pub fn null_space(a: &[f64], n: usize, k: usize, tol: Option<f64>) -> Result<Nul
     })
 }
 
+/// [`null_space`] of each of `count` matrices `n x k` (row-major, one after the other), in
+/// parallel. Their numerical ranks must agree, so that the bases stack to
+/// `count x n x (n - rank)`; otherwise the error names the first matrix whose rank differs
+/// from that of matrix 0.
+pub fn null_space_batch(
+    a: &[f64],
+    count: usize,
+    n: usize,
+    k: usize,
+    tol: Option<f64>,
+) -> Result<Vec<NullSpace>> {
+    use rayon::prelude::*;
+    check_len("A", a, count * n * k)?;
+    let all: Vec<NullSpace> = crate::threads::install(|| {
+        a.par_chunks(n * k)
+            .enumerate()
+            .map(|(j, m)| {
+                null_space(m, n, k, tol).map_err(|e| match e {
+                    Error::NonFinite { arg, got } => Error::NonFinite {
+                        arg,
+                        got: format!("{got} in matrix {j}"),
+                    },
+                    other => other,
+                })
+            })
+            .collect::<Result<_>>()
+    })?;
+    if let Some(r0) = all.first().map(|x| x.rank) {
+        if let Some((j, o)) = all.iter().enumerate().find(|(_, x)| x.rank != r0) {
+            return Err(Error::invalid(
+                "A",
+                format!(
+                    "the matrices of the batch have different numerical ranks: matrix 0 has \
+                     rank {r0}, matrix {j} rank {} (singular values {:?}, tol {:.3e}); their \
+                     null spaces do not stack",
+                    o.rank, o.singular_values, o.tol
+                ),
+            ));
+        }
+    }
+    Ok(all)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -205,6 +205,43 @@ fn _nh_null_space<'py>(
     (basis, ns.rank, ns.tol, ns.singular_values).into_pyobject(py)
 }
 
+/// `_nh_null_space_batch(A, tol)`: `(bases, rank, tols, singular_values)` for an
+/// `(N, n, k)` batch of matrices of one numerical rank: bases `(N, n, n - rank)`, `tols`
+/// `(N,)`, `singular_values` `(N, min(n, k))`.
+#[pyfunction]
+#[pyo3(signature = (a, tol=None))]
+fn _nh_null_space_batch<'py>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    tol: Option<f64>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let a = f64_array(py, a, "A")?;
+    let (count, n, k) = match a.shape() {
+        [c, n, k] => (*c, *n, *k),
+        s => return Err(shape_err("A", "(N, n, k)", s)),
+    };
+    let s = a.as_slice()?;
+    let all = detached(py, || {
+        crate::nonholonomic::constraints::null_space_batch(s, count, n, k, tol)
+    })?;
+    let (dim, rank, nsv) = all
+        .first()
+        .map(|x| (x.dim, x.rank, x.singular_values.len()))
+        .unwrap_or((n, 0, k.min(n)));
+    let bases = new_array(py, &[count, n, dim]);
+    let tols = new_array(py, &[count]);
+    let svs = new_array(py, &[count, nsv]);
+    {
+        let (b, t, v) = (slice_mut(&bases), slice_mut(&tols), slice_mut(&svs));
+        for (j, x) in all.iter().enumerate() {
+            b[j * n * dim..(j + 1) * n * dim].copy_from_slice(&x.basis);
+            t[j] = x.tol;
+            v[j * nsv..(j + 1) * nsv].copy_from_slice(&x.singular_values);
+        }
+    }
+    (bases, rank, tols, svs).into_pyobject(py)
+}
+
 /// `_nh_is_holonomic(fields, q, m, rtol)`: `(holonomic, rank, m, n, singular_values)`;
 /// `fields(q)` returns `G(q)` as an `(n, m)` array.
 #[pyfunction]
@@ -450,6 +487,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_nh_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_qdot, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_null_space, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_null_space_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_is_holonomic, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_chained, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_reduced, m)?)?;
