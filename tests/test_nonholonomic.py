@@ -233,3 +233,29 @@ def test_null_space_batch():
         nh.null_space(np.where(np.arange(37)[:, None, None] == 4, np.nan, A))
     with pytest.raises(ValueError, match=r"expected 3"):
         nh.null_space(A, expect_rank=3)
+
+
+def test_pfl_and_pseudo_velocities_batched():
+    rng = np.random.default_rng(5)
+    d = nh.BicycleDynamics(wheelbase=2.5, mass=1200.0, inertia=1800.0, steer_inertia=5.0)
+    N = 29
+    Q = np.column_stack([rng.uniform(-3, 3, (N, 3)), rng.uniform(-1.2, 1.2, N)])
+    V, A = rng.normal(size=(N, 2)), rng.normal(size=(N, 2))
+    T = d.pfl(Q, V, A)
+    assert T.shape == (N, 2)
+    for k in range(N):
+        np.testing.assert_array_equal(T[k], d.pfl(Q[k], V[k], A[k]))  # the same code per row
+        np.testing.assert_allclose(d.vdot(Q[k], V[k], T[k]), A[k], atol=1e-10)
+    np.testing.assert_array_equal(d.pfl(Q, V, A[0]), np.array([d.pfl(Q[k], V[k], A[0])
+                                                             for k in range(N)]))
+    QD = np.einsum("nij,nj->ni", nh.Bicycle(wheelbase=2.5).G(Q), V)  # qdot = G v
+    np.testing.assert_allclose(d.pseudo_velocities(Q, QD), V, atol=1e-12)
+    Q[17, 3] = np.pi / 2  # steering at its singularity in one row
+    with pytest.raises(ValueError, match=r"row 17"):
+        d.pfl(Q, V, A)
+    with pytest.raises(ValueError, match=r"v: expected shape \(2,\) or \(29, 2\)"):
+        d.pfl(Q, V[:5], A)
+    u = nh.UnicycleDynamics(mass=3.0, inertia=0.4)
+    Qu = rng.normal(size=(8, 3))
+    np.testing.assert_array_equal(u.pfl(Qu, [1.0, 0.5], [0.2, -0.1])[3],
+                                  u.pfl(Qu[3], [1.0, 0.5], [0.2, -0.1]))

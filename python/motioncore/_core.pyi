@@ -327,6 +327,10 @@ def _nh_is_holonomic(
 def _nh_chained(
     kind: str, wheelbase: float, op: str, a: ArrayLike, b: ArrayLike | None = None
 ) -> _F: ...
+def _nh_reduced_batch(
+    kind: str, params: Sequence[float], op: str, q: ArrayLike, y: ArrayLike,
+    a: ArrayLike | None = None,
+) -> _F: ...
 def _nh_reduced(
     kind: str,
     params: Sequence[float],

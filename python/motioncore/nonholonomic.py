@@ -324,11 +324,18 @@ class _Dynamics:
 
     def pfl(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
         """Partial feedback linearization (11.35): ``tau = (G^T S)^{-1} (M a + m)``, which
-        leaves ``vdot = a``. A ``ValueError`` when ``G^T S`` is singular."""
+        leaves ``vdot = a``. A ``ValueError`` when ``G^T S`` is singular. A batch: ``q``
+        ``(N, n)`` with ``v``, ``a`` ``(N, m)`` or one shared row gives ``(N, m)``, computed
+        in parallel in the core."""
+        if np.ndim(q) == 2:
+            return _core._nh_reduced_batch(self._kind, self._params, "pfl", q, v, a)
         return _core._nh_reduced(self._kind, self._params, "pfl", _vec(q), _vec(v), _vec(a))
 
     def pseudo_velocities(self, q: ArrayLike, qdot: ArrayLike) -> Array:
-        """(11.38): ``v = (G^T G)^{-1} G^T qdot``."""
+        """(11.38): ``v = (G^T G)^{-1} G^T qdot``; a batch ``q`` ``(N, n)`` with ``qdot``
+        ``(N, n)`` (or one shared row) gives ``(N, m)``."""
+        if np.ndim(q) == 2:
+            return _core._nh_reduced_batch(self._kind, self._params, "pseudo", q, qdot)
         return _core._nh_reduced(self._kind, self._params, "pseudo", _vec(q), _vec(qdot))
 
     def lagrange_accel(self, x: ArrayLike, tau: ArrayLike) -> tuple[Array, Array]:

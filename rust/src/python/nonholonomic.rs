@@ -483,6 +483,82 @@ fn _nh_reduced<'py>(
     }
 }
 
+/// `_nh_reduced_batch(kind, params, op, q, y, a=None)`: [`_nh_reduced`]'s `"pfl"`
+/// (`y = v`, `a`: torques) or `"pseudo"` (`y = qdot`: pseudo-velocities) for `(N, n)` rows
+/// of `q`, in parallel; `y` and `a` are `(N, len)` or one shared row. Returns `(N, m)`.
+#[pyfunction]
+#[pyo3(signature = (kind, params, op, q, y, a=None))]
+#[allow(clippy::too_many_arguments)]
+fn _nh_reduced_batch<'py>(
+    py: Python<'py>,
+    kind: &str,
+    params: Vec<f64>,
+    op: &str,
+    q: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    a: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let d = dyn_of(kind, &params).map_err(to_py)?;
+    let (n, m) = match &d {
+        Dyn::Uni(s) => (s.n(), s.m()),
+        Dyn::Bike(s) => (s.n(), s.m()),
+    };
+    let (yname, ylen) = match op {
+        "pfl" => ("v", m),
+        "pseudo" => ("qdot", n),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "op: expected \"pfl\" or \"pseudo\" for a batch, got {other:?}"
+            )))
+        }
+    };
+    let mut spec = vec![("q", q, n), (yname, y, ylen)];
+    if op == "pfl" {
+        let a = a.ok_or_else(|| PyValueError::new_err("a: required for \"pfl\""))?;
+        spec.push(("a", a, m));
+    }
+    let args = super::convert::RowArgs::parse(py, &spec)?;
+    let rows = args.rows.ok_or_else(|| {
+        PyValueError::new_err(format!("q: expected a batch (N, {n}) here, got one row"))
+    })?;
+    let (sl, k) = args.slices()?;
+    let sl = &sl[..k];
+    let out = new_array(py, &[rows, m]);
+    {
+        let o = slice_mut(&out);
+        let one = |r: usize| -> Result<Vec<f64>> {
+            let at = |x: &[f64], len: usize| -> Vec<f64> {
+                crate::multibody::batch::row(x, r, len).to_vec()
+            };
+            let (qr, yr) = (at(sl[0], n), at(sl[1], ylen));
+            let res = match (&d, op) {
+                (Dyn::Uni(s), "pfl") => pfl_torque(s, &qr, &yr, &at(sl[2], m)),
+                (Dyn::Bike(s), "pfl") => pfl_torque(s, &qr, &yr, &at(sl[2], m)),
+                (Dyn::Uni(s), _) => pseudo_velocities(s, &qr, &yr),
+                (Dyn::Bike(s), _) => pseudo_velocities(s, &qr, &yr),
+            };
+            res.map_err(|e| match e {
+                Error::Singular(msg) => Error::Singular(format!("{msg} (row {r})")),
+                Error::Invalid { arg, msg } => Error::Invalid {
+                    arg,
+                    msg: format!("{msg} (row {r})"),
+                },
+                other => other,
+            })
+        };
+        detached(py, || {
+            use rayon::prelude::*;
+            o.par_chunks_mut(m.max(1))
+                .enumerate()
+                .try_for_each(|(r, orow)| {
+                    orow.copy_from_slice(&one(r)?);
+                    Ok(())
+                })
+        })?;
+    }
+    Ok(out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_nh_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_qdot, m)?)?;
@@ -491,5 +567,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_nh_is_holonomic, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_chained, m)?)?;
     m.add_function(wrap_pyfunction!(_nh_reduced, m)?)?;
+    m.add_function(wrap_pyfunction!(_nh_reduced_batch, m)?)?;
     Ok(())
 }
