@@ -89,9 +89,9 @@ fn non_finite(name: &str, row: &[f64], r: usize) -> Result<()> {
     Ok(())
 }
 
-/// Row `r` of the output, `o`, as an error if it has a non-finite value: its inputs are
-/// finite and away from the singularities (checked first), so they are too large for the
-/// map (e.g. `tan th` beyond 1e154 in the bicycle's input map).
+/// Row `r`'s outputs `o` as an error if one is not finite: its inputs are finite and away
+/// from the singularities (checked first), so they are too large for the map (e.g.
+/// `tan th` beyond 1e154 in the bicycle's input map).
 fn overflow(inp: &Rows<'_>, (na, nb): (usize, usize), o: &[f64], r: usize) -> Result<()> {
     if o.iter().all(|v| v.is_finite()) {
         return Ok(());
@@ -116,6 +116,34 @@ fn at_row(e: Error, row: usize) -> Error {
     }
 }
 
+/// The `k` rows of a lane group with a bad lane (from `row0`; lane outputs `z`), in order:
+/// the first error found (non-finite input, singular configuration by `scalar`, overflowed
+/// result). Cold and out of line.
+#[cold]
+#[inline(never)]
+fn scan<const NA: usize, const NB: usize, const NO: usize, S>(
+    inp: &Rows<'_>,
+    scalar: &S,
+    row0: usize,
+    k: usize,
+    z: &[F64x8; NO],
+) -> Result<()>
+where
+    S: Fn(&[f64], &[f64]) -> Result<()>,
+{
+    for j in 0..k {
+        let r = row0 + j;
+        let ar = &inp.a[r * NA..(r + 1) * NA];
+        let br = &inp.b[r * NB..(r + 1) * NB];
+        non_finite(inp.a_name, ar, r)?;
+        non_finite(inp.b_name, br, r)?;
+        scalar(ar, br).map_err(|e| at_row(e, r))?;
+        let orow: [f64; NO] = std::array::from_fn(|c| z[c].0[j]);
+        overflow(inp, (NA, NB), &orow, r)?;
+    }
+    Ok(())
+}
+
 /// Apply the lane kernel `kern` to every row of `inp`, writing `NO` values per row into
 /// `out`. `kern` returns `NG` guard values per lane that must satisfy
 /// `|g| >= SINGULAR_COS`; `scalar(a_row, b_row)` gives the error of a bad row.
@@ -131,19 +159,6 @@ where
 {
     let n = out.len() / NO;
     debug_assert!(inp.a.len() == n * NA && inp.b.len() == n * NB && NA * LANES <= 64);
-    // The rows of a group with a bad lane (outputs `o`), in order: the first error found.
-    let scan = |row0: usize, o: &[f64]| -> Result<()> {
-        for (j, orow) in o.chunks_exact(NO).enumerate() {
-            let r = row0 + j;
-            let ar = &inp.a[r * NA..(r + 1) * NA];
-            let br = &inp.b[r * NB..(r + 1) * NB];
-            non_finite(inp.a_name, ar, r)?;
-            non_finite(inp.b_name, br, r)?;
-            scalar(ar, br).map_err(|e| at_row(e, r))?;
-            overflow(&inp, (NA, NB), orow, r)?;
-        }
-        Ok(())
-    };
     let res: Vec<Result<()>> = out
         .par_chunks_mut(BLOCK * NO)
         .enumerate()
@@ -173,10 +188,10 @@ where
                         ok &= l.abs() >= SINGULAR_COS;
                     }
                 }
-                store(&z, &mut o[i * NO..], k);
                 if !ok {
-                    scan(row, &o[i * NO..(i + k) * NO])?;
+                    scan::<NA, NB, NO, _>(&inp, &scalar, row, k, &z)?;
                 }
+                store(&z, &mut o[i * NO..], k);
                 i += LANES;
             }
             Ok(())
