@@ -233,6 +233,9 @@ def test_null_space_batch():
         nh.null_space(np.where(np.arange(37)[:, None, None] == 4, np.nan, A))
     with pytest.raises(ValueError, match=r"expected 3"):
         nh.null_space(A, expect_rank=3)
+    for shape in ((3, 0, 2), (3, 2, 0)):  # an empty dimension: a ValueError, not a panic
+        with pytest.raises(ValueError, match=r"A: expected shape \(N, n, k\) with n, k >= 1"):
+            nh.null_space(np.zeros(shape))
 
 
 def test_pfl_and_pseudo_velocities_batched():

@@ -224,21 +224,27 @@ pub fn null_space_batch(
     tol: Option<f64>,
 ) -> Result<Vec<NullSpace>> {
     use rayon::prelude::*;
+    if n == 0 || k == 0 {
+        return Err(Error::shape(
+            "A",
+            "shape (N, n, k) with n, k >= 1",
+            format!("({count}, {n}, {k})"),
+        ));
+    }
     check_len("A", a, count * n * k)?;
-    let all: Vec<NullSpace> = crate::threads::install(|| {
-        a.par_chunks(n * k)
-            .enumerate()
-            .map(|(j, m)| {
-                null_space(m, n, k, tol).map_err(|e| match e {
-                    Error::NonFinite { arg, got } => Error::NonFinite {
-                        arg,
-                        got: format!("{got} in matrix {j}"),
-                    },
-                    other => other,
-                })
+    let all: Vec<NullSpace> = a
+        .par_chunks(n * k)
+        .enumerate()
+        .map(|(j, m)| {
+            null_space(m, n, k, tol).map_err(|e| match e {
+                Error::NonFinite { arg, got } => Error::NonFinite {
+                    arg,
+                    got: format!("{got} in matrix {j}"),
+                },
+                other => other,
             })
-            .collect::<Result<_>>()
-    })?;
+        })
+        .collect::<Result<_>>()?;
     if let Some(r0) = all.first().map(|x| x.rank) {
         if let Some((j, o)) = all.iter().enumerate().find(|(_, x)| x.rank != r0) {
             return Err(Error::invalid(

@@ -113,6 +113,43 @@ impl<'py> RowArgs<'py> {
     }
 }
 
+/// External wrenches `f_ext` of a dynamics call, checked against `q` (rows of `nq`):
+/// `(nbodies, 6)` (shared by a batch) or, with a batch of `N` rows of `q`,
+/// `(N, nbodies, 6)`; finite. `bodies` names the rows in the error. `None` stays `None`;
+/// a `q` of a bad shape is left to the call to report.
+pub fn fext_arg<'py>(
+    py: Python<'py>,
+    f_ext: Option<&Bound<'py, PyAny>>,
+    q: &Bound<'py, PyAny>,
+    nq: usize,
+    nbodies: usize,
+    bodies: &str,
+) -> PyResult<Option<PyReadonlyArrayDyn<'py, f64>>> {
+    let Some(f) = f_ext.filter(|f| !f.is_none()) else {
+        return Ok(None);
+    };
+    let rows = match f64_array(py, q, "q")?.shape() {
+        [r, l] if *l == nq => Some(*r),
+        _ => None,
+    };
+    let a = f64_array(py, f, "f_ext")?;
+    let ok = match (a.shape(), rows) {
+        ([b, 6], _) => *b == nbodies,
+        ([r, b, 6], Some(rr)) => *b == nbodies && *r == rr,
+        _ => false,
+    };
+    if !ok {
+        let one = format!("({nbodies}, 6) (one [n; f] row per body of {bodies}, body frame)");
+        let exp = match rows {
+            None => one,
+            Some(r) => format!("{one} or ({r}, {nbodies}, 6)"),
+        };
+        return Err(shape_err("f_ext", &exp, a.shape()));
+    }
+    crate::error::check_finite("f_ext", a.as_slice()?).map_err(to_py)?;
+    Ok(Some(a))
+}
+
 /// Shape of an array as a string like `(3, 2)`.
 pub fn shape_str(shape: &[usize]) -> String {
     match shape.len() {

@@ -6,8 +6,8 @@
 //! A single row runs on the shared workspace with the GIL held; a batch releases the GIL
 //! and runs in parallel.
 
-use super::convert::{detached, f64_array, output, shape_err, to_py, write, RowArgs};
-use crate::error::{check_finite, Result};
+use super::convert::{detached, fext_arg, output, to_py, write, RowArgs};
+use crate::error::Result;
 use crate::multibody::batch::{par_rows, row};
 use crate::multibody::floating::FloatingModel;
 use crate::multibody::rnea::unpack_fext;
@@ -111,40 +111,14 @@ impl PyFloatingRobot {
         Ok(())
     }
 
-    /// `f_ext` checked against `q`: `(nb + 1, 6)` (shared by a batch) or, with a batch of
-    /// `N` rows of `q`, `(N, nb + 1, 6)`; finite. Returned flat (rows `[n; f]`, base first).
     fn fext<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         f_ext: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Option<PyReadonlyArrayDyn<'py, f64>>> {
-        let Some(f) = f_ext.filter(|f| !f.is_none()) else {
-            return Ok(None);
-        };
-        let (nb, nq) = (self.model().nb() + 1, self.model().nq());
-        let rows = match f64_array(py, q, "q")?.shape() {
-            [r, l] if *l == nq => Some(*r),
-            _ => None, // a single q, or a bad one (reported by the call itself)
-        };
-        let a = f64_array(py, f, "f_ext")?;
-        let ok = match (a.shape(), rows) {
-            ([b, 6], _) => *b == nb,
-            ([r, b, 6], Some(rr)) => *b == nb && *r == rr,
-            _ => false,
-        };
-        if !ok {
-            let one = format!(
-                "({nb}, 6) (one [n; f] row per body of body_names, base first, body frame)"
-            );
-            let exp = match rows {
-                None => one,
-                Some(r) => format!("{one} or ({r}, {nb}, 6)"),
-            };
-            return Err(shape_err("f_ext", &exp, a.shape()));
-        }
-        check_finite("f_ext", a.as_slice()?).map_err(to_py)?;
-        Ok(Some(a))
+        let m = self.model();
+        fext_arg(py, f_ext, q, m.nq(), m.nb() + 1, "body_names, base first")
     }
 }
 

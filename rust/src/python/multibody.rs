@@ -6,14 +6,14 @@
 //! would cost more than the algorithm); batches `(N, n)` release the GIL and run in
 //! parallel with one workspace per worker thread.
 
-use super::convert::{detached, f64_array, output, shape_err, to_py, write, RowArgs};
+use super::convert::{detached, f64_array, fext_arg, output, shape_err, to_py, write, RowArgs};
 use crate::error::check_finite;
 use crate::multibody::dh::{from_dh, DhConvention, DhRow};
 use crate::multibody::{
     aba, batch, coriolis, crba, energy, kinematics, rnea, urdf, Data, JointType, Model, Se3,
 };
 use nalgebra::{Matrix3, Matrix4, Vector3};
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
@@ -46,15 +46,6 @@ impl std::ops::DerefMut for Ws<'_> {
             Ws::Shared(g) => &mut *g,
             Ws::Own(d) => &mut *d,
         }
-    }
-}
-
-/// How many rows a `q`-like array holds: `None` for one configuration `(n,)`.
-fn rows_of(name: &str, shape: &[usize], n: usize) -> PyResult<Option<usize>> {
-    match shape {
-        [l] if *l == n => Ok(None),
-        [m, l] if *l == n => Ok(Some(*m)),
-        _ => Err(shape_err(name, &format!("({n},) or (N, {n})"), shape)),
     }
 }
 
@@ -250,33 +241,6 @@ impl PyRobot {
             Some(r) => detached(py, || batched(&self.model(), r, slices, o)),
         })?;
         Ok(arr)
-    }
-
-    fn fext_array<'py>(
-        &self,
-        py: Python<'py>,
-        f_ext: Option<&Bound<'py, PyAny>>,
-        n: usize,
-        rows: Option<usize>,
-    ) -> PyResult<Option<PyReadonlyArrayDyn<'py, f64>>> {
-        let Some(f) = f_ext.filter(|f| !f.is_none()) else {
-            return Ok(None);
-        };
-        let a = f64_array(py, f, "f_ext")?;
-        let ok = match (a.shape(), rows) {
-            ([b, 6], _) if *b == n => true,
-            ([r, b, 6], Some(rr)) if *b == n && *r == rr => true,
-            _ => false,
-        };
-        if !ok {
-            let exp = match rows {
-                None => format!("({n}, 6) (one [n; f] row per body, body frame)"),
-                Some(r) => format!("({n}, 6) or ({r}, {n}, 6)"),
-            };
-            return Err(shape_err("f_ext", &exp, a.shape()));
-        }
-        check_finite("f_ext", a.as_slice()?).map_err(to_py)?;
-        Ok(Some(a))
     }
 }
 
@@ -490,14 +454,7 @@ impl PyRobot {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.model().nb();
-        let fe = match f_ext.filter(|f| !f.is_none()) {
-            None => None,
-            Some(_) => {
-                let qa = f64_array(py, q, "q")?;
-                let rows = rows_of("q", qa.shape(), n)?;
-                self.fext_array(py, f_ext, n, rows)?
-            }
-        };
+        let fe = fext_arg(py, f_ext, q, n, n, "body_names")?;
         let fs = fe.as_ref().map(|a| a.as_slice()).transpose()?;
         self.run(
             py,
@@ -601,14 +558,7 @@ impl PyRobot {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.model().nb();
-        let fe = match f_ext.filter(|f| !f.is_none()) {
-            None => None,
-            Some(_) => {
-                let qa = f64_array(py, q, "q")?;
-                let rows = rows_of("q", qa.shape(), n)?;
-                self.fext_array(py, f_ext, n, rows)?
-            }
-        };
+        let fe = fext_arg(py, f_ext, q, n, n, "body_names")?;
         let fs = fe.as_ref().map(|a| a.as_slice()).transpose()?;
         self.run(
             py,

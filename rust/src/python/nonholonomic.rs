@@ -527,15 +527,13 @@ fn _nh_reduced_batch<'py>(
     {
         let o = slice_mut(&out);
         let one = |r: usize| -> Result<Vec<f64>> {
-            let at = |x: &[f64], len: usize| -> Vec<f64> {
-                crate::multibody::batch::row(x, r, len).to_vec()
-            };
+            let at = |x, len| crate::multibody::batch::row(x, r, len);
             let (qr, yr) = (at(sl[0], n), at(sl[1], ylen));
             let res = match (&d, op) {
-                (Dyn::Uni(s), "pfl") => pfl_torque(s, &qr, &yr, &at(sl[2], m)),
-                (Dyn::Bike(s), "pfl") => pfl_torque(s, &qr, &yr, &at(sl[2], m)),
-                (Dyn::Uni(s), _) => pseudo_velocities(s, &qr, &yr),
-                (Dyn::Bike(s), _) => pseudo_velocities(s, &qr, &yr),
+                (Dyn::Uni(s), "pfl") => pfl_torque(s, qr, yr, at(sl[2], m)),
+                (Dyn::Bike(s), "pfl") => pfl_torque(s, qr, yr, at(sl[2], m)),
+                (Dyn::Uni(s), _) => pseudo_velocities(s, qr, yr),
+                (Dyn::Bike(s), _) => pseudo_velocities(s, qr, yr),
             };
             res.map_err(|e| match e {
                 Error::Singular(msg) => Error::Singular(format!("{msg} (row {r})")),
