@@ -40,8 +40,13 @@ def test_malformed_toml(tmp_path):
 
 
 def test_demo_writes_figures_and_data(tmp_path):
+    from motioncore.demos import expected_files
+
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--quick"]) == 0
+    # exactly the files the demo promises (.ci/run checks the same list in a bare venv)
+    assert sorted(p.name for p in out.iterdir()) == sorted(expected_files())
+    assert len(expected_files()) == 13
     for name in ("additive", "nonlinear_accurate", "nonlinear_poor_steering",
                  "nonlinear_poor_velocity"):
         png = out / f"two_wheeled_{name}.png"
@@ -73,3 +78,21 @@ def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "motioncore", "models"], capture_output=True,
                        text=True, check=True)
     assert "unicycle" in r.stdout
+
+
+def test_version(capsys):
+    import motioncore
+
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0
+    assert capsys.readouterr().out.strip() == f"motioncore {motioncore.__version__}"
+    assert motioncore.__version__ == "0.1.0"
+
+
+def test_demo_fails_when_a_promised_file_is_missing(tmp_path, monkeypatch):
+    from motioncore.demos import auv
+
+    monkeypatch.setattr(auv, "FILES", (*auv.FILES, "never_written.png"))
+    monkeypatch.setattr("motioncore.demos.DEMOS", ["auv"])
+    assert main(["demo", "--out", str(tmp_path), "--quick"]) == 1

@@ -310,3 +310,18 @@ def test_noisy_rollout_and_toml_round_trip(tmp_path):
         m.to_toml(p)
         m2 = type(m).from_toml(p)
         assert m2.config == m.config
+
+
+def test_rotation_from_quat_matches_scipy():
+    from motioncore.aerial import rotation_from_quat
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(50, 4))
+    r = rotation_from_quat(q * 3.0)  # normalized first
+    assert r.shape == (50, 3, 3)
+    assert np.allclose(r, Rotation.from_quat(q).as_matrix(), atol=1e-14)
+    assert np.allclose(rotation_from_quat(q[0]), Rotation.from_quat(q[0]).as_matrix(), atol=1e-14)
+    for bad in ([0.0, 0.0, 0.0, 0.0], [np.nan, 0, 0, 1], [0.0, 0.0, 1.0]):
+        with pytest.raises(ValueError, match="q: expected"):
+            rotation_from_quat(bad)

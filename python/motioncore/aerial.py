@@ -18,7 +18,8 @@ from numpy.typing import ArrayLike, NDArray
 from motioncore import config as _cfg
 from motioncore.models import MotionModel
 
-__all__ = ["FixedWing", "Quadrotor", "RigidBody", "euler_from_quat", "quat_from_euler"]
+__all__ = ["FixedWing", "Quadrotor", "RigidBody", "euler_from_quat", "quat_from_euler",
+           "rotation_from_quat"]
 
 Array = NDArray[np.float64]
 
@@ -44,6 +45,25 @@ def euler_from_quat(q: ArrayLike) -> Array:
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
     return np.stack([roll, pitch, yaw], axis=-1)
+
+
+def rotation_from_quat(q: ArrayLike) -> Array:
+    """Rotation matrices ``[..., 3, 3]`` (body to world) of unit quaternions ``[..., 4]``
+    stored ``[x, y, z, w]``; the quaternions are normalized first (a zero one is a
+    ``ValueError``). The Hamilton convention of Siciliano et al. (2009), eq. 2.33."""
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (4,):
+        raise ValueError(f"q: expected quaternions of shape (..., 4), got shape {q.shape}")
+    n = np.linalg.norm(q, axis=-1, keepdims=True)
+    if not np.all(np.isfinite(n)) or np.any(n == 0.0):
+        raise ValueError("q: expected finite quaternions of non-zero norm")
+    x, y, z, w = np.moveaxis(q / n, -1, 0)
+    r = np.stack([
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+    ], axis=-1)
+    return r.reshape(q.shape[:-1] + (3, 3))
 
 
 class _Vehicle(MotionModel):

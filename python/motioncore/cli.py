@@ -3,6 +3,7 @@
 - ``motioncore demo [--out DIR] [--quick]``: the notes' experiments on built-in defaults,
   written as PNG figures and ``.npz`` data into ``DIR`` (default ``./motioncore-demo``);
 - ``motioncore models``: the models with their states, inputs and disturbances;
+- ``motioncore --version``: the version;
 - ``motioncore simulate CONFIG.toml [--out DIR]``: run a simulation file (see
   ``examples/unicycle_noisy.toml``): a model file with ``[simulate]`` and ``[noise]`` tables.
 """
@@ -34,6 +35,10 @@ def _demo(args: argparse.Namespace) -> int:
         print(f"  {name}: {len(files)} files in {time.perf_counter() - t0:.1f} s")
         for f in files:
             print(f"    {f}")
+        missing = [f for f in mod.FILES if not (out / f).is_file()]
+        if missing:
+            print(f"motioncore demo: error: {name} did not write {missing}", file=sys.stderr)
+            return 1
     return 0
 
 
@@ -133,7 +138,10 @@ def _simulate(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``motioncore`` command."""
+    from motioncore import __version__
+
     p = argparse.ArgumentParser(prog="motioncore", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"motioncore {__version__}")
     sub = p.add_subparsers(dest="cmd", required=True)
     d = sub.add_parser("demo", help="the notes' experiments on built-in defaults")
     d.add_argument("--out", default="motioncore-demo", help="output folder")

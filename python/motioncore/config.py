@@ -17,11 +17,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
 
-import tomllib
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # Python 3.10: the same parser as the package tomli (a dependency there only)
+    import tomli as tomllib
 
 PRESET_DIR = Path(__file__).parent / "presets"
 

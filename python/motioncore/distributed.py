@@ -58,11 +58,10 @@ def _import_dask() -> tuple[Any, Any]:
 def _worker_threads() -> None:
     """On a Dask worker, run batches on the worker's own threads only: several workers on
     one machine (a ``LocalCluster``) would otherwise each start one thread per core."""
+    _, distributed = _import_dask()
     try:
-        from distributed import get_worker
-
-        n = int(get_worker().state.nthreads)
-    except (ImportError, ValueError, AttributeError):  # not on a worker
+        n = int(distributed.get_worker().state.nthreads)
+    except (ValueError, AttributeError):  # not on a worker
         return
     if n > 0 and _core.get_num_threads() != n:
         _core.set_num_threads(n)

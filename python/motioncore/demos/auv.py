@@ -11,6 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
+#: The files :func:`run` writes into its output folder.
+FILES: tuple[str, ...] = ("auv.png", "auv.npz")
+
 
 def run(outdir: Path, quick: bool) -> list[Path]:
     import matplotlib
@@ -56,11 +59,11 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     ax2.grid(True, alpha=0.3)
     ax2.legend(loc="best")
     fig.tight_layout()
-    png = outdir / "auv.png"
+    png = outdir / FILES[0]
     fig.savefig(png, dpi=80 if quick else 120)
     plt.close(fig)
 
-    npz = outdir / "auv.npz"
+    npz = outdir / FILES[1]
     np.savez(
         npz, t=t, U=U, x_euler=xe, x_zoh=xz, Ad_euler=euler.A, Bd_euler=euler.B,
         Ad_zoh=zoh.A, Bd_zoh=zoh.B, dt=dt, mass=auv.mass, drag=np.asarray(auv.drag),

@@ -13,6 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+#: The files :func:`run` writes into its output folder.
+FILES: tuple[str, ...] = ("gait.png", "gait.npz")
+
 
 def run(outdir: Path, quick: bool) -> list[Path]:
     import matplotlib
@@ -60,10 +63,10 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     )
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    png = outdir / "gait.png"
+    png = outdir / FILES[0]
     fig.savefig(png, dpi=120)
     plt.close(fig)
-    npz = outdir / "gait.npz"
+    npz = outdir / FILES[1]
     np.savez(npz, t=t, hip=hip, feet=feet, leg_angle=alpha, sides=g.sides,
              hip_height=g.hip_height, speed=g.speed)
     return [png, npz]

@@ -18,6 +18,9 @@ import numpy as np
 
 from motioncore.nonholonomic import Bicycle, BicycleChained
 
+#: The files :func:`run` writes into its output folder.
+FILES: tuple[str, ...] = ("parking.png", "parking.npz")
+
 
 def _rk4(f, x0, t):  # type: ignore[no-untyped-def]
     xs = np.empty((len(t), len(x0)))
@@ -92,9 +95,9 @@ def run(outdir: Path, quick: bool = False) -> list[Path]:
     ax2.set_xlabel("t (s)")
     ax2.legend(fontsize=8)
     fig.tight_layout()
-    png = outdir / "parking.png"
+    png = outdir / FILES[0]
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    npz = outdir / "parking.npz"
+    npz = outdir / FILES[1]
     np.savez(npz, **r)
     return [png, npz]

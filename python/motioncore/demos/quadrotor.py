@@ -11,6 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
+#: The files :func:`run` writes into its output folder.
+FILES: tuple[str, ...] = ("quadrotor.png", "quadrotor.npz")
+
 
 def _reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     # Figure-of-eight in the north-east plane at altitude 1 m (p_d = -1), period 8 s.
@@ -22,12 +25,12 @@ def _reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _controller(quad, x, t, g=9.81):
-    from scipy.spatial.transform import Rotation
+    from motioncore.aerial import rotation_from_quat
 
     pr, vr, ar = _reference(t)
     a_des = ar + 6.0 * (pr - x[:3]) + 4.0 * (vr - x[3:6])
     f = quad.mass * (a_des - np.array([0.0, 0.0, g]))  # = -T b3
-    r = Rotation.from_quat(x[6:10]).as_matrix()
+    r = rotation_from_quat(x[6:10])
     thrust = -f @ r[:, 2]
     b3 = -f / np.linalg.norm(f)
     b2 = np.cross(b3, [1.0, 0.0, 0.0])
@@ -100,9 +103,9 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     ax3.set_title(f"rotor thrusts ({int(np.array(sats).any(axis=1).sum())} saturated steps)")
     ax3.legend(fontsize=8)
     fig.subplots_adjust(left=0.02, right=0.98, wspace=0.4, bottom=0.12)
-    png = outdir / "quadrotor.png"
+    png = outdir / FILES[0]
     fig.savefig(png, dpi=110)
     plt.close(fig)
-    npz = outdir / "quadrotor.npz"
+    npz = outdir / FILES[1]
     np.savez(npz, t=t, x=xs_a, thrusts=ua, reference=ref)
     return [png, npz]

@@ -29,6 +29,9 @@ CASES = [
      Disturbance.diag([0.01, 0.0005])),
 ]
 
+#: The files :func:`run` writes into its output folder (one figure per case, then the data).
+FILES: tuple[str, ...] = (*(f"two_wheeled_{c[0]}.png" for c in CASES), "two_wheeled.npz")
+
 
 def run(outdir: Path, quick: bool = False) -> list[Path]:
     """Write one PNG per case and ``two_wheeled.npz`` with the trajectories."""
@@ -50,12 +53,12 @@ def run(outdir: Path, quick: bool = False) -> list[Path]:
         data[name] = traj
         fig, ax = plt.subplots(figsize=(6, 5))
         plot.particles(traj, ax, every=20, title=f"Two-wheeled robot: {title}")
-        path = outdir / f"two_wheeled_{name}.png"
+        path = outdir / FILES[i]
         fig.tight_layout()
         fig.savefig(path, dpi=110)
         plt.close(fig)
         files.append(path)
-    npz = outdir / "two_wheeled.npz"
+    npz = outdir / FILES[-1]
     np.savez_compressed(npz, **data)
     files.append(npz)
     return files
