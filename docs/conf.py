@@ -34,7 +34,6 @@ version = release
 extensions = [
     "myst_parser",
     "sphinx.ext.autodoc",
-    "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     # MathJax 3 shipped inside a PyPI wheel, copied into _static/mathjax: the site needs no
@@ -56,8 +55,9 @@ html_static_path: list[str] = []
 autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 autoclass_content = "both"
-napoleon_numpy_docstring = True
-napoleon_google_docstring = False
+# Docstrings are plain reST; those written in Rust (the extension's) use single backticks
+# for code, as rustdoc does: render them as literals.
+default_role = "literal"
 
 # Every reference must resolve (-n): names of numpy, matplotlib, dask and the standard library
 # are not documented here, and there is no network for intersphinx at build time.
@@ -70,6 +70,9 @@ nitpick_ignore_regex = [
     (r"py:.*", r"(int|float|str|bool|bytes|object|tuple|list|dict|type|None|complex|"
                r"Exception|ValueError|RuntimeError|RuntimeWarning|TypeError)"),
     (r"py:.*", r"motioncore\._core\..*"),
+    # Private bases (shown by :show-inheritance:) are not documented.
+    (r"py:.*", r"motioncore(\.\w+)*\._\w+"),
+    (r"py:.*", r"(dict|tuple|list|type|set)\[.*"),
     (r"py:.*", r"_core\..*"),
 ]
 

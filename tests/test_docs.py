@@ -112,7 +112,8 @@ def test_api_walk_finds_the_catalogue():
                      "motioncore.models.MODELS", "motioncore.nonholonomic.BicycleChained",
                      "motioncore.filters.ekf_predict", "motioncore.noise.Additive"):
         assert expected in names, expected
-    assert not any(n.split(".")[-1].startswith("_") for n in names)
+    private = [n for n in names if re.match(r"_(?!_)", n.split(".")[-1])]
+    assert not private, private
 
 
 def test_generated_pages_exist():
@@ -128,6 +129,22 @@ def test_generated_pages_exist():
         assert (out / "_generated" / src).is_file(), src
     assert (out / "_static" / "mathjax" / "tex-chtml.js").is_file()   # served locally
     assert "cdn.jsdelivr" not in (out / "index.html").read_text()
+
+
+def test_no_raw_tex_in_built_pages():
+    """Every formula of every page reached the math role (MathJax typesets only those): no
+    ``$...$`` left in the text of a page, outside code."""
+    out = site()
+    bad = []
+    for page in out.rglob("*.html"):
+        if page.is_relative_to(out / "rust") or page.is_relative_to(out / "_modules"):
+            continue
+        html = re.sub(r"<(pre|script|style|code)\b.*?</\1>", " ", page.read_text(), flags=re.S)
+        html = re.sub(r'<(span|div) class="math[^"]*">.*?</\1>', " ", html, flags=re.S)
+        text = re.sub(r"<[^>]+>", " ", html)
+        bad += [f"{page.relative_to(out)}: {m.group(0)[:60]}"
+                for m in re.finditer(r"\$[^$\s][^$]*?\$|\\begin\{", text)]
+    assert not bad, "\n".join(bad[:30])
 
 
 def test_docs_cite_what_a_reader_can_open():

@@ -17,12 +17,14 @@ import subprocess
 import pytest
 from _docs_site import missing, site
 
+# Page: the least number of formulas, highlighted code tokens, images and API entries it shows.
 PAGES = {
-    "index.html": {"math": True, "code": True, "images": False},
-    "models/multibody.html": {"math": True, "code": True, "images": False},
-    "theory/discretization.html": {"math": True, "code": True, "images": False},
-    "_generated/gallery.html": {"math": False, "code": False, "images": True},
-    "_generated/api/motioncore.models.html": {"math": False, "code": False, "images": False},
+    "index.html": {"math": 5, "code": 20, "images": 0, "objects": 0},
+    "models/multibody.html": {"math": 20, "code": 100, "images": 0, "objects": 0},
+    "theory/discretization.html": {"math": 20, "code": 100, "images": 0, "objects": 0},
+    "_generated/gallery.html": {"math": 0, "code": 0, "images": 5, "objects": 0},
+    "_generated/api/motioncore.models.html": {"math": 0, "code": 0, "images": 0,
+                                              "objects": 50},
 }
 
 PROBE = """
@@ -39,8 +41,15 @@ window.addEventListener("load", function () {
       typeset: document.querySelectorAll(".math mjx-container").length,
       errors: document.querySelectorAll("mjx-merror, [data-mjx-error]").length,
       highlighted: document.querySelectorAll("div.highlight pre span").length,
+      objects: document.querySelectorAll("dl.py").length,
       mathjax: typeof MathJax !== "undefined" && !!MathJax.startup,
+      error_tex: [],
     };
+    if (r.mathjax && MathJax.startup.document) {
+      Array.from(MathJax.startup.document.math).forEach(function (m) {
+        if (MathJax.startup.toMML(m.root).indexOf("merror") >= 0) { r.error_tex.push(m.math); }
+      });
+    }
     var el = document.createElement("pre");
     el.id = "mc-probe";
     el.textContent = JSON.stringify(r);
@@ -86,17 +95,16 @@ def test_page_renders(name):
     out = site()
     want = PAGES[name]
     r, dom = render(browser, out / name)
-    assert r["mathjax"], f"{name}: MathJax did not load (it is served from _static/mathjax)"
-    assert r["errors"] == 0, f"{name}: {r['errors']} formulas with TeX errors"
+    if r["math"]:
+        assert r["mathjax"], f"{name}: MathJax did not load (served from _static/mathjax)"
+    assert r["errors"] == 0, f"{name}: formulas with TeX errors: {r['error_tex']}"
     assert r["typeset"] == r["math"], f"{name}: {r['math'] - r['typeset']} formulas not typeset"
-    if want["math"]:
-        assert r["math"] >= 5, f"{name}: expected equations, found {r['math']}"
+    assert r["math"] >= want["math"], f"{name}: expected equations, found {r['math']}"
     body = re.sub(r"<(pre|script|style|code)\b.*?</\1>", " ", dom, flags=re.S)
     body = re.sub(r"<[^>]+>", " ", body)
     raw = re.findall(r"\$[^$\s][^$]{0,80}\$|\\\(|\\\[", body)
     assert not raw, f"{name}: raw TeX left on the page: {raw[:5]}"
-    if want["code"]:
-        assert r["highlighted"] > 20, f"{name}: code blocks not highlighted"
+    assert r["highlighted"] >= want["code"], f"{name}: code blocks not highlighted"
     assert not r["broken"], f"{name}: missing images {r['broken']}"
-    if want["images"]:
-        assert r["images"] >= 5, f"{name}: expected the gallery's figures, found {r['images']}"
+    assert r["images"] >= want["images"], f"{name}: expected figures, found {r['images']}"
+    assert r["objects"] >= want["objects"], f"{name}: expected API entries, found {r['objects']}"

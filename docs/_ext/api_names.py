@@ -5,7 +5,8 @@ One walk of the package, used twice: ``docs/conf.py`` writes one API page per mo
 ``tests/test_docs.py`` checks that the built site's object inventory holds every name it
 finds. A public name is one listed in the module's ``__all__``; a module without ``__all__``
 exports its names that do not start with ``_`` and are defined in it (classes and functions
-whose ``__module__`` is the module, and data that is not an imported module, typing alias or
+whose ``__module__`` is the module, the model classes that ``motioncore.models`` imports from
+the family modules, and data that is not an imported module, typing alias or
 ``__future__`` feature).
 """
 
@@ -20,6 +21,10 @@ import typing
 from pathlib import Path
 
 PACKAGE = "motioncore"
+# Modules without ``__all__`` whose imports of other motioncore classes are part of their
+# interface (``motioncore.models`` gathers every model family; its docstring says so). Any
+# other module's imports are its own business. (With an ``__all__`` in models.py this can go.)
+CATALOGUES = {"motioncore.models"}
 # Imported only when asked: needs the optional ``distributed`` extra.
 OPTIONAL = {"motioncore.distributed"}
 
@@ -44,20 +49,24 @@ def _is_data(obj: object) -> bool:
 
 
 def public_names(modname: str) -> list[str]:
-    """The public names of one module."""
+    """The public names of one module: its ``__all__`` and every class or function it
+    defines whose name does not start with ``_`` (a class returned by a public function is
+    public even when ``__all__`` forgets it); without ``__all__``, also its data."""
     mod = importlib.import_module(modname)
     explicit = getattr(mod, "__all__", None)
-    if explicit is not None:
-        return sorted(explicit)
-    out = []
+    out = set(explicit or ())
     for name, obj in vars(mod).items():
         if name.startswith("_"):
             continue
         if inspect.isclass(obj) or inspect.isfunction(obj) or inspect.isbuiltin(obj):
-            if getattr(obj, "__module__", None) == modname:
-                out.append(name)
-        elif _is_data(obj) and not callable(obj):
-            out.append(name)
+            owner = getattr(obj, "__module__", None) or ""
+            if owner == modname:
+                out.add(name)
+            elif (modname in CATALOGUES and owner.startswith(PACKAGE + ".")
+                  and not any(p.startswith("_") for p in owner.split("."))):
+                out.add(name)  # a model family imported into the catalogue
+        elif explicit is None and _is_data(obj) and not callable(obj):
+            out.add(name)
     return sorted(out)
 
 
@@ -87,6 +96,19 @@ def class_members(cls: type) -> list[str]:
     return sorted(out)
 
 
+def _summary(obj: object) -> str:
+    """One line on a module constant: its keys or items, or its value."""
+    def lit(v: object) -> str:
+        return f"``{v!r}``" if not inspect.isclass(v) else f"``{v.__name__}``"
+
+    if isinstance(obj, dict):
+        keys = ", ".join(lit(k) for k in obj)
+        return f"A ``dict`` of {len(obj)} entries, keyed by {keys}."
+    if isinstance(obj, (list, tuple)):
+        return f"A ``{type(obj).__name__}`` of {len(obj)}: {', '.join(lit(v) for v in obj)}."
+    return f"Value {lit(obj)}."
+
+
 def write_pages(outdir: Path) -> list[str]:
     """Write ``outdir/<module>.rst`` for every public module; returns the page names."""
     outdir.mkdir(parents=True, exist_ok=True)
@@ -97,22 +119,27 @@ def write_pages(outdir: Path) -> list[str]:
         reexp = [n for n in names if n not in own]
         title = f"``{modname}``"
         lines = [title, "=" * len(title), "", f".. automodule:: {modname}", "   :no-members:", ""]
-        if reexp:
-            lines += ["Also importable from here:", ""]
-            lines += [f"- :py:obj:`{modname}.{n} <{home(modname, n)}>`" for n in reexp]
-            lines.append("")
         mod = importlib.import_module(modname)
+        if reexp:
+            lines += ["Also importable from here (documented where they are defined):", ""]
+            for n in reexp:
+                obj = getattr(mod, n)
+                kind = "class" if inspect.isclass(obj) else "function"
+                lines += [f".. py:{kind}:: {n}", f"   :module: {modname}",
+                          "   :no-index-entry:", "   :no-contents-entry:", "",
+                          f"   Alias of :py:obj:`{home(modname, n)}`.", ""]
         for n in own:
             obj = getattr(mod, n)
-            if inspect.isclass(obj):
+            if not (inspect.isclass(obj) or inspect.isroutine(obj)):
+                lines += [f".. py:data:: {n}", f"   :module: {modname}", "",
+                          f"   {_summary(obj)}", ""]
+            elif inspect.isclass(obj):
                 lines += [f".. autoclass:: {modname}::{n}", "   :members:",
                           "   :inherited-members: tuple, dict, list, BaseException",
                           "   :undoc-members:",
                           "   :show-inheritance:", ""]
-            elif inspect.isroutine(obj):
-                lines += [f".. autofunction:: {modname}::{n}", ""]
             else:
-                lines += [f".. autodata:: {modname}::{n}", "   :no-value:", ""]
+                lines += [f".. autofunction:: {modname}::{n}", ""]
         (outdir / f"{modname}.rst").write_text("\n".join(lines))
         pages.append(modname)
     return pages

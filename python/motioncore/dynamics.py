@@ -4,21 +4,20 @@
 from a URDF file or string, a standard DH table or a modified DH table, with the algorithms
 of Featherstone's *Rigid Body Dynamics Algorithms* (2008) running in Rust:
 
-============================  ==========================================  ===============
-method                        what                                        one / batch
-============================  ==========================================  ===============
-``rnea(q, qd, qdd)``          inverse dynamics ``tau`` (N m or N)          (n,) / (N, n)
-``gravity(q)``                generalized gravity ``g(q)``                 (n,) / (N, n)
-``nonlinear_effects(q, qd)``  ``C(q, qd) qd + g(q)``                       (n,) / (N, n)
-``coriolis_matrix(q, qd)``    ``C(q, qd)``, ``Mdot - 2C`` skew-symmetric   (n, n) / (N, n, n)
-``mass_matrix(q)``            ``M(q)`` (CRBA)                              (n, n) / (N, n, n)
-``forward_dynamics(q, qd,     ``qdd`` (ABA)                                (n,) / (N, n)
-tau)``
-``forward_kinematics(q)``     world-from-frame 4x4 poses                   (F, 4, 4) /
-                                                                          (N, F, 4, 4)
-``kinetic_energy(q, qd)``     ``1/2 qd^T M qd`` (J)                        float / (N,)
-``potential_energy(q)``       ``-sum m_i g . c_i`` (J)                     float / (N,)
-============================  ==========================================  ===============
+================================  ==========================================  ==================
+method                            what                                        one / batch
+================================  ==========================================  ==================
+``rnea(q, qd, qdd)``              inverse dynamics ``tau`` (N m or N)         (n,) / (N, n)
+``gravity(q)``                    generalized gravity ``g(q)``                (n,) / (N, n)
+``nonlinear_effects(q, qd)``      ``C(q, qd) qd + g(q)``                      (n,) / (N, n)
+``coriolis_matrix(q, qd)``        ``C(q, qd)``, ``Mdot - 2C`` skew-symmetric  (n, n) / (N, n, n)
+``mass_matrix(q)``                ``M(q)`` (CRBA)                             (n, n) / (N, n, n)
+``forward_dynamics(q, qd, tau)``  ``qdd`` (ABA)                               (n,) / (N, n)
+``forward_kinematics(q)``         world-from-frame 4x4 poses                  (F, 4, 4) /
+                                                                              (N, F, 4, 4)
+``kinetic_energy(q, qd)``         ``1/2 qd^T M qd`` (J)                       float / (N,)
+``potential_energy(q)``           ``-sum m_i g . c_i`` (J)                    float / (N,)
+================================  ==========================================  ==================
 
 Conventions: SI units, radians, float64; world z up, gravity ``(0, 0, -9.81)`` by default
 (:attr:`Robot.gravity_vector`, settable); ``q``, ``qd``, ``qdd``, ``tau`` in the order of

@@ -1,6 +1,7 @@
 """The notes' two-wheeled robot experiments (note 000, "Two-wheeled kinematic model").
 
 Particle clouds of the unicycle under
+
 - additive Gaussian disturbances, ``R = diag(0.05, 0.05, 0.1)``;
 - the nonlinear speed/heading disturbances, ``R = diag(R_v, R_theta)`` =
   ``diag(0.001, 0.0005)`` (accurate steering and velocity control),

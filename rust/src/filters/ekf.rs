@@ -4,7 +4,7 @@
 //! `F_e = L = dF/de` the exact Jacobians of the model's discrete step (dual numbers,
 //! [`crate::jacobian`]) at `(x, u, e = 0)`, and `Q` the covariance of the disturbance `e`
 //! over the step (for a discretized continuous white noise of intensity `Q_c`, use
-//! [`crate::linear::van_loan`] or `Q = Q_c / dt` for a disturbance held over the step).
+//! [`crate::linear::van_loan()`] or `Q = Q_c / dt` for a disturbance held over the step).
 //! For a linear model this is exactly the Kalman filter's `A P A^T + G Q G^T`.
 
 use crate::error::{check_finite, check_len, Error, Result};

@@ -125,7 +125,7 @@ pub fn expm_unchecked(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 
 /// The zero-order-hold exponential, unchecked: `(Φ, Γ)` with
 /// `e^{[[A, B], [0, 0]] dt} = [[Φ, Γ], [0, I]]` (`A` n x n, `B` n x m), computed on the
-/// top `n` rows only (see [`expm_top`]).
+/// top `n` rows only (see `expm_top`).
 pub fn expm_zoh_unchecked(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,

@@ -1,6 +1,6 @@
 //! The chained-form maps and the input fields `G(q)` over many configurations at once:
 //! rows are taken 8 at a time into structure-of-arrays [`F64x8`] lanes (AVX-512 with
-//! `target-cpu=native`), the equations — written once over [`Arith`] in
+//! `target-cpu=native`), the equations — written once over [`Arith`](crate::scalar::Arith) in
 //! [`super::chained`] and [`super::constraints`] — run on the lanes (vector `sin_cos`,
 //! `atan`, `sqrt`), and the finiteness of the inputs and the singularity guards
 //! (`|cos th|`, `|cos phi|` against [`SINGULAR_COS`]) are checked in the same pass as a lane
