@@ -239,7 +239,8 @@ class LinearSystem(MotionModel):
         return super().step(x, u, dt, e)
 
     def rollout(self, x0: ArrayLike, U: ArrayLike, dt: float, *args: Any, **kw: Any) -> Array:
-        """As :meth:`~motioncore.models.MotionModel.rollout` (a discrete system requires its own ``dt``)."""
+        """As :meth:`~motioncore.models.MotionModel.rollout` (a discrete system requires its
+        own ``dt``)."""
         self._check_dt(dt)
         return super().rollout(x0, U, dt, *args, **kw)
 
