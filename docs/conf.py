@@ -101,6 +101,40 @@ def _performance() -> None:
     (GEN / "performance.md").write_text(head + body)
 
 
+def _catalogue() -> None:
+    """One table per model kind of ``motioncore.models.MODELS``: the names of its state,
+    inputs and disturbance and its parameters with their defaults, read from the model
+    built on its defaults (what ``motioncore models`` prints)."""
+    import dataclasses
+
+    import motioncore.models as mm
+
+    lines = ["# Model catalogue", "",
+             "Every kind of `motioncore.models.MODELS`, generated at build time from the model "
+             "built on its defaults (`motioncore models` prints the same). Parameters are "
+             "keyword arguments of the class and fields of its config "
+             "(`motioncore.config`); presets are on the [presets](presets.md) page.", ""]
+    for kind, cls in mm.MODELS.items():
+        path = f"{cls.__module__}.{cls.__qualname__}"
+        lines += [f"## `{kind}`", "", f"{{py:class}}`{path}`", ""]
+        try:
+            m = cls()
+        except (TypeError, ValueError) as e:
+            lines += [f"Built from its matrices, not from defaults ({e}).", ""]
+            continue
+        cfg = m.config
+        params = [f"`{f.name} = {getattr(cfg, f.name)!r}`" for f in dataclasses.fields(cfg)]
+        rows = [("state", m.state_names), ("inputs", m.input_names),
+                ("disturbance", m.disturbance_names)]
+        lines += ["| | |", "| --- | --- |"]
+        lines += [f"| {what} | {', '.join(f'`{n}`' for n in names)} |" for what, names in rows]
+        lines.append(f"| parameters | {', '.join(params) if params else 'none'} |")
+        presets = sorted(cls.presets())
+        lines.append(f"| presets | {', '.join(f'`{p}`' for p in presets) if presets else 'none'} |")
+        lines.append("")
+    (GEN / "catalogue.md").write_text("\n".join(lines) + "\n")
+
+
 def _presets() -> None:
     """One table row per preset TOML file: model, name, source, parameters."""
     rows = ["| preset | model | source | parameters |", "| --- | --- | --- | --- |"]
@@ -167,6 +201,7 @@ def _rust_docs(app, exc) -> None:  # noqa: ANN001
 GEN.mkdir(exist_ok=True)
 api_names.write_pages(GEN / "api")
 _performance()
+_catalogue()
 _presets()
 _gallery()
 

@@ -120,6 +120,7 @@ def test_generated_pages_exist():
     out = site()
     for page in ("index", "conventions", "models/multibody", "theory/errata",
                  "_generated/gallery", "_generated/performance", "_generated/presets",
+                 "_generated/catalogue",
                  "_generated/api/motioncore.models"):
         assert (out / f"{page}.html").is_file(), page
     gallery = (out / "_generated" / "gallery.html").read_text()
