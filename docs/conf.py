@@ -150,17 +150,20 @@ def _presets() -> None:
 
 # One caption per demo of ``motioncore.demos.DEMOS``; a demo without one fails the build.
 GALLERY = {
-    "two_wheeled": "Noisy rollouts of the unicycle and the differential drive: particle "
-                   "clouds with their 2-sigma covariance ellipses (see "
-                   "[planar models](../models/planar.md)).",
+    "two_wheeled": "Noisy rollouts of the two-wheeled robot (unicycle): additive state noise "
+                   "against speed and heading noise of three sizes, particle clouds with their "
+                   "2-sigma covariance ellipses (see [planar models](../models/planar.md) and "
+                   "[disturbances](../theory/motion-models.md)).",
     "auv": "The linear AUV driven by `u = [sin t, cos t]`, discretized by Euler and by "
            "zero-order hold (see [linear models](../models/linear.md)).",
-    "quadrotor": "A quadrotor following a reference with a cascaded controller, one `step` "
-                 "per 2 ms (see [aerial vehicles](../models/aerial.md)).",
+    "quadrotor": "A Crazyflie-class quadrotor flying a figure-of-eight under a geometric SE(3) "
+                 "tracking controller (Lee, Leok & McClamroch 2010), one `step` per 2 ms (see "
+                 "[aerial vehicles](../models/aerial.md)).",
     "gait": "The rolling-polygon gait: hip path on arcs about each stance foot and the "
             "rolling polygon (see [ground vehicles and gait](../models/ground.md)).",
-    "parking": "Parking manoeuvres of the car-like robot planned in chained form (see "
-               "[nonholonomic systems](../models/nonholonomic.md)).",
+    "parking": "Parallel parking of the rear-wheel-drive bicycle, planned in chained form with "
+               "the sinusoidal steering of Murray & Sastry (1993) and mapped back to the car "
+               "(see [chained forms](../theory/chained-forms.md)).",
 }
 
 

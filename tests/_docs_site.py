@@ -4,8 +4,10 @@ reference checked (``-n``); see docs/conf.py."""
 
 from __future__ import annotations
 
+import atexit
 import functools
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -39,7 +41,11 @@ def require_sphinx() -> None:
 
 @functools.lru_cache(maxsize=1)
 def _build() -> tuple[Path, int, str]:
-    out = Path(os.environ.get("MOTIONCORE_DOCS_OUT") or tempfile.mkdtemp(prefix="mc-docs-"))
+    # MOTIONCORE_DOCS_OUT: build (incrementally) there and keep it, e.g. docs/_build/html.
+    keep = os.environ.get("MOTIONCORE_DOCS_OUT")
+    out = Path(keep or tempfile.mkdtemp(prefix="mc-docs-"))
+    if not keep:
+        atexit.register(shutil.rmtree, out, ignore_errors=True)
     cmd = [sys.executable, "-m", "sphinx", "-W", "-n", "--keep-going", "-q", "-b", "html",
            str(DOCS), str(out)]
     p = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from _docs_site import DOCS, ROOT, build_log, require_sphinx, site
+from _docs_site import DOCS, REQUIRED, ROOT, build_log, require_sphinx, site
 
 sys.path.insert(0, str(DOCS / "_ext"))
 import api_names  # noqa: E402
@@ -129,6 +129,10 @@ def test_generated_pages_exist():
     for src in imgs:
         assert (out / "_generated" / src).is_file(), src
     assert (out / "_static" / "mathjax" / "tex-chtml.js").is_file()   # served locally
+    # The Rust reference (cargo doc --no-deps, run by .ci/docs.sh) is copied into the site.
+    if REQUIRED or (ROOT / "target" / "doc" / "motioncore" / "index.html").is_file():
+        assert (out / "rust" / "motioncore" / "index.html").is_file()
+        assert 'href="rust/motioncore/index.html"' in (out / "rust.html").read_text()
     assert "cdn.jsdelivr" not in (out / "index.html").read_text()
 
 
