@@ -172,6 +172,9 @@ def _gallery() -> None:
     calls) and lay out their figures."""
     import importlib
 
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, whatever the display
     from motioncore.demos import DEMOS
 
     out = GEN / "gallery"
