@@ -21,14 +21,20 @@ def fd_jacobian(f, x, h=1e-6):
     return np.stack(cols, -1)
 
 
-def erd_path(sub: str) -> Path:
-    """A URDF of the installed example-robot-data (the cmeel wheel ships data only); skips
-    the test when the package or the file is missing."""
+def erd_robots() -> Path:
+    """The robots folder of the installed example-robot-data (the cmeel wheel ships data
+    only); skips the test when the package is missing."""
     try:
         dist = metadata.distribution("example-robot-data")
     except metadata.PackageNotFoundError:
         pytest.skip("example-robot-data is not installed")
-    p = Path(str(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{sub}")))
+    return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+
+
+def erd_path(sub: str) -> Path:
+    """A URDF of the installed example-robot-data; skips the test when the package or the
+    file is missing."""
+    p = erd_robots() / sub
     if not p.exists():
         pytest.skip(f"{sub} not in example-robot-data")
     return p

@@ -107,13 +107,22 @@ class Robot:
         base: ArrayLike | None = None,
         tool: ArrayLike | None = None,
         gravity: Sequence[float] | None = None,
+        allow_indefinite_inertia: bool | None = None,
     ) -> Robot: ...
     @classmethod
     def from_urdf(
-        cls, path: str | os.PathLike[str], gravity: Sequence[float] | None = None
+        cls,
+        path: str | os.PathLike[str],
+        gravity: Sequence[float] | None = None,
+        allow_indefinite_inertia: bool | None = None,
     ) -> Robot: ...
     @classmethod
-    def from_urdf_string(cls, text: str, gravity: Sequence[float] | None = None) -> Robot: ...
+    def from_urdf_string(
+        cls,
+        text: str,
+        gravity: Sequence[float] | None = None,
+        allow_indefinite_inertia: bool | None = None,
+    ) -> Robot: ...
     @property
     def name(self) -> str: ...
     @property
@@ -185,6 +194,7 @@ class FloatingRobot:
         source: str | os.PathLike[str],
         kind: str = "urdf",
         gravity: Sequence[float] | None = None,
+        allow_indefinite_inertia: bool | None = None,
     ) -> FloatingRobot: ...
     @property
     def name(self) -> str: ...

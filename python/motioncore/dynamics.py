@@ -95,8 +95,9 @@ def _row_dict(row: DHRow | Mapping[str, Any], k: int) -> dict[str, Any]:
 
 
 def _rebuild_robot(cls: type, source: Any, kind: str, base: Any, tool: Any,
-                   gravity: list[float]) -> Robot:
-    return cls(source, kind=kind, base=base, tool=tool, gravity=gravity)
+                   gravity: list[float], allow_indefinite_inertia: bool | None = None) -> Robot:
+    return cls(source, kind=kind, base=base, tool=tool, gravity=gravity,
+               allow_indefinite_inertia=allow_indefinite_inertia)
 
 
 class Robot(_core.Robot):
@@ -109,45 +110,54 @@ class Robot(_core.Robot):
     ``upper_limits``, ``effort_limits``, ``gravity_vector`` (m/s^2, settable).
     """
 
-    _spec: tuple[Any, str, Any, Any]
+    _spec: tuple[Any, str, Any, Any, bool | None]
 
     def __new__(cls, source: Any, kind: str = "urdf", base: Any = None, tool: Any = None,
-                gravity: Sequence[float] | None = None) -> Robot:
-        obj = super().__new__(cls, source, kind, base, tool, gravity)
+                gravity: Sequence[float] | None = None,
+                allow_indefinite_inertia: bool | None = None) -> Robot:
+        obj = super().__new__(cls, source, kind, base, tool, gravity, allow_indefinite_inertia)
         # What rebuilds it elsewhere (pickling, e.g. for motioncore.distributed): the URDF
         # text rather than a path, which may not exist on another machine.
         if kind == "urdf":
             with open(os.fspath(source), encoding="utf-8") as f:
                 source, kind = f.read(), "urdf_string"
-        obj._spec = (source, kind, base, tool)
+        obj._spec = (source, kind, base, tool, allow_indefinite_inertia)
         return obj
 
     def __reduce__(self) -> tuple[Any, ...]:
-        source, kind, base, tool = self._spec
+        source, kind, base, tool, allow = self._spec
         return (_rebuild_robot, (type(self), source, kind, base, tool,
-                                 list(self.gravity_vector)))
+                                 list(self.gravity_vector), allow))
 
     @classmethod
     def from_urdf(
         cls, path: str | os.PathLike[str], gravity: Sequence[float] | None = None,
-        floating_base: bool = False,
+        floating_base: bool = False, allow_indefinite_inertia: bool | None = None,
     ) -> Any:
-        """Load a URDF file (meshes and visuals ignored; fixed joints merged, their link
-        frames kept). The root link is fixed to the world, or with ``floating_base=True``
-        a free-flying base: a :class:`FloatingRobot` (Pinocchio's free-flyer conventions)."""
+        """Load a URDF file (meshes, visuals and unknown elements ignored; fixed joints
+        merged, their link frames kept). The root link is fixed to the world, or with
+        ``floating_base=True`` a free-flying base: a :class:`FloatingRobot` (Pinocchio's
+        free-flyer conventions). An inertia tensor that is not positive semi-definite is an
+        error unless ``allow_indefinite_inertia=True`` (default ``None``: false), which uses
+        it as written, as Pinocchio does. Only a regular file of at most 64 MiB is read."""
         if floating_base:
-            return FloatingRobot(os.fspath(path), kind="urdf", gravity=_g(gravity))
-        return cls(os.fspath(path), kind="urdf", gravity=_g(gravity))
+            return FloatingRobot(os.fspath(path), kind="urdf", gravity=_g(gravity),
+                                 allow_indefinite_inertia=allow_indefinite_inertia)
+        return cls(os.fspath(path), kind="urdf", gravity=_g(gravity),
+                   allow_indefinite_inertia=allow_indefinite_inertia)
 
     @classmethod
     def from_urdf_string(
         cls, text: str, gravity: Sequence[float] | None = None, floating_base: bool = False,
+        allow_indefinite_inertia: bool | None = None,
     ) -> Any:
         """Parse URDF text (as :meth:`from_urdf`; ``floating_base=True`` gives a
         :class:`FloatingRobot`)."""
         if floating_base:
-            return FloatingRobot(text, kind="urdf_string", gravity=_g(gravity))
-        return cls(text, kind="urdf_string", gravity=_g(gravity))
+            return FloatingRobot(text, kind="urdf_string", gravity=_g(gravity),
+                                 allow_indefinite_inertia=allow_indefinite_inertia)
+        return cls(text, kind="urdf_string", gravity=_g(gravity),
+                   allow_indefinite_inertia=allow_indefinite_inertia)
 
     @classmethod
     def from_dh(
@@ -185,8 +195,10 @@ def _g(gravity: Sequence[float] | None) -> list[float] | None:
     return g
 
 
-def _rebuild_floating(cls: type, text: str, gravity: list[float]) -> FloatingRobot:
-    return cls(text, kind="urdf_string", gravity=gravity)
+def _rebuild_floating(cls: type, text: str, gravity: list[float],
+                      allow_indefinite_inertia: bool | None = None) -> FloatingRobot:
+    return cls(text, kind="urdf_string", gravity=gravity,
+               allow_indefinite_inertia=allow_indefinite_inertia)
 
 
 class FloatingRobot(_core.FloatingRobot):
@@ -206,18 +218,22 @@ class FloatingRobot(_core.FloatingRobot):
     """
 
     _text: str
+    _allow_indefinite_inertia: bool | None
 
     def __new__(cls, source: Any, kind: str = "urdf",
-                gravity: Sequence[float] | None = None) -> FloatingRobot:
-        obj = super().__new__(cls, source, kind, gravity)
+                gravity: Sequence[float] | None = None,
+                allow_indefinite_inertia: bool | None = None) -> FloatingRobot:
+        obj = super().__new__(cls, source, kind, gravity, allow_indefinite_inertia)
         if kind == "urdf":
             with open(os.fspath(source), encoding="utf-8") as f:
                 source = f.read()
         obj._text = source
+        obj._allow_indefinite_inertia = allow_indefinite_inertia
         return obj
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (_rebuild_floating, (type(self), self._text, list(self.gravity_vector)))
+        return (_rebuild_floating, (type(self), self._text, list(self.gravity_vector),
+                                    self._allow_indefinite_inertia))
 
     def neutral(self) -> Any:
         """The neutral configuration: base at the origin, identity quaternion, joints 0."""

@@ -44,9 +44,12 @@ pub mod rnea;
 mod simd;
 pub mod spatial;
 pub mod urdf;
+pub mod urdf_reader;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod urdf_tests;
 
 pub use data::Data;
 pub use model::{Frame, JointType, Limits, Model, ModelBuilder};

@@ -298,6 +298,18 @@ pub fn check_inertial(
     com: &Vector3<f64>,
     i_com: &Matrix3<f64>,
 ) -> Result<()> {
+    check_inertial_finite(what, mass, com, i_com)?;
+    check_inertia_psd(what, i_com, "")
+}
+
+/// The checks of [`check_inertial`] but positive semi-definiteness: finite, mass `>= 0`,
+/// symmetric tensor.
+pub fn check_inertial_finite(
+    what: &str,
+    mass: f64,
+    com: &Vector3<f64>,
+    i_com: &Matrix3<f64>,
+) -> Result<()> {
     if !mass.is_finite() || mass < 0.0 {
         return Err(Error::invalid(
             what,
@@ -317,13 +329,20 @@ pub fn check_inertial(
     if (i_com - i_com.transpose()).abs().max() > 1e-9 * scale {
         return Err(Error::invalid(what, "inertia tensor must be symmetric"));
     }
+    Ok(())
+}
+
+/// Error (ending with `hint`) unless the symmetric `i_com` is positive semi-definite up
+/// to rounding (smallest eigenvalue `>= -1e-12` of the largest entry, or of 1).
+pub fn check_inertia_psd(what: &str, i_com: &Matrix3<f64>, hint: &str) -> Result<()> {
+    let scale = i_com.abs().max().max(1e-300);
     let ev = i_com.symmetric_eigenvalues();
     let min = ev.min();
     if min < -1e-12 * scale.max(1.0) {
         return Err(Error::invalid(
             what,
             format!(
-                "inertia tensor must be positive (semi-)definite, got eigenvalues {:?}",
+                "inertia tensor must be positive (semi-)definite, got eigenvalues {:?}{hint}",
                 ev.as_slice()
             ),
         ));

@@ -1,55 +1,105 @@
-//! Kinematic trees from URDF (parsed by the `urdf-rs` crate).
+//! Kinematic trees from URDF (read by [`super::urdf_reader`]).
 //!
 //! Read: links' `<inertial>` (mass, origin xyz/rpy of the centre-of-mass frame, inertia
 //! tensor in that frame), joints' `<origin>` (xyz, rpy = `Rz(yaw) Ry(pitch) Rx(roll)`),
 //! `<axis>` (normalized; default x), `<limit>`, types `revolute`, `continuous`,
-//! `prismatic`, `fixed`. Ignored: visuals, collisions, meshes, materials, transmissions,
-//! `<mimic>` (a mimic joint stays an independent joint, as in Pinocchio's default),
-//! `<dynamics>` (damping/friction). A link without `<inertial>` is massless.
+//! `prismatic`, `fixed`. Ignored: visuals, collisions, meshes, materials, textures,
+//! transmissions, unknown elements, `<mimic>` (a mimic joint stays an independent joint,
+//! as in Pinocchio's default), `<dynamics>` (damping/friction). A link without
+//! `<inertial>` is massless.
 //!
 //! The root link (the only link that is no joint's child) is fixed to the world. Joints
 //! are numbered depth-first from the root, children in file order. Fixed joints are
 //! merged into their parent body; every link keeps a frame of its own name.
 //!
 //! Errors (all [`Error::Invalid`] or [`Error::Unsupported`], naming the joint or link):
-//! malformed XML, `floating`/`planar`/`spherical` joints, a joint whose parent or child
-//! link does not exist, a link that is the child of two joints, a cycle, several roots,
-//! negative or non-finite mass, an inertia tensor that is not symmetric positive
-//! semi-definite, a zero axis.
+//! malformed XML, a file or text beyond the [`ReadLimits`], `floating`/`planar`/`spherical`
+//! joints, a joint whose parent or child link does not exist, a link that is the child of
+//! two joints, a cycle, several roots, negative or non-finite mass, non-finite numbers,
+//! a zero axis, and an inertia tensor that is not symmetric positive semi-definite unless
+//! [`UrdfOptions::allow_indefinite_inertia`] accepts it (as Pinocchio does, which takes
+//! the tensor as written).
 
-use super::model::{check_inertial, JointType, Limits, Model, ModelBuilder};
-use super::spatial::{rpy, Inertia, Se3};
+use super::model::{
+    check_inertia_psd, check_inertial_finite, JointType, Limits, Model, ModelBuilder,
+};
+use super::spatial::{Inertia, Se3};
+pub use super::urdf_reader::{
+    parse_urdf, read_urdf_file, ReadLimits, UrdfInertial, UrdfJoint, UrdfJointType, UrdfLimit,
+    UrdfLink, UrdfRobot,
+};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::HashMap;
 use std::path::Path;
 
-fn pose(p: &urdf_rs::Pose) -> Se3<f64> {
-    let r = p.rpy.0;
-    Se3::new(rpy(r[0], r[1], r[2]), Vector3::from(p.xyz.0))
+/// The name of [`UrdfOptions::allow_indefinite_inertia`] wherever users set it (the keyword
+/// of the Python loaders) and wherever a message points to it.
+pub const ALLOW_INDEFINITE_INERTIA: &str = "allow_indefinite_inertia";
+
+/// How the URDF loaders read and check a file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UrdfOptions {
+    /// Accept a link inertia tensor that is not positive semi-definite (rounding in
+    /// exported files: e.g. an eigenvalue of -3.5e-8), using it as written as Pinocchio
+    /// does. Default `false`: such a tensor is an error naming the link.
+    pub allow_indefinite_inertia: bool,
+    /// Bounds on the file or text (see [`ReadLimits::DEFAULT`]).
+    pub limits: ReadLimits,
 }
 
-/// A model from a URDF file.
+impl UrdfOptions {
+    /// The defaults of every loader.
+    pub const DEFAULT: Self = Self {
+        allow_indefinite_inertia: false,
+        limits: ReadLimits::DEFAULT,
+    };
+}
+
+impl Default for UrdfOptions {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// A model from a URDF file (default [`UrdfOptions`]).
 pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model<f64>> {
-    let p = path.as_ref();
-    let text = std::fs::read_to_string(p).map_err(|e| {
-        Error::invalid(
-            "path",
-            format!("cannot read URDF file {}: {e}", p.display()),
-        )
-    })?;
-    from_urdf_str(&text)
+    from_urdf_file_with(path, &UrdfOptions::DEFAULT)
+}
+
+/// A model from a URDF file; only a regular file within the limits is read (see
+/// [`read_urdf_file`]).
+pub fn from_urdf_file_with(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<Model<f64>> {
+    from_urdf_str_with(&read_urdf_file(path.as_ref(), &opts.limits)?, opts)
+}
+
+/// A model from URDF text (default [`UrdfOptions`]).
+pub fn from_urdf_str(text: &str) -> Result<Model<f64>> {
+    from_urdf_str_with(text, &UrdfOptions::DEFAULT)
 }
 
 /// A model from URDF text.
-pub fn from_urdf_str(text: &str) -> Result<Model<f64>> {
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| Error::invalid("urdf", format!("malformed URDF: {e}")))?;
-    from_urdf_robot(&robot)
+pub fn from_urdf_str_with(text: &str, opts: &UrdfOptions) -> Result<Model<f64>> {
+    from_urdf_robot(&parse_urdf(text, &opts.limits)?, opts)
 }
 
-/// A model from a parsed `urdf_rs::Robot`.
-pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
+/// The spatial inertia of a link in its own frame (zero without `<inertial>`).
+fn link_inertia(l: &UrdfLink) -> Inertia<f64> {
+    match &l.inertial {
+        None => Inertia::zero(),
+        Some(i) => {
+            Inertia::from_com(i.mass, Vector3::zeros(), inertia_matrix(i)).transformed(&i.origin)
+        }
+    }
+}
+
+fn inertia_matrix(i: &UrdfInertial) -> Matrix3<f64> {
+    let [xx, xy, xz, yy, yz, zz] = i.inertia;
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
+}
+
+/// A model from a read [`UrdfRobot`]: the one place where a URDF becomes a [`Model`].
+pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f64>> {
     let mut link_idx: HashMap<&str, usize> = HashMap::new();
     for (k, l) in robot.links.iter().enumerate() {
         if link_idx.insert(l.name.as_str(), k).is_some() {
@@ -71,33 +121,27 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
         if joint_names.insert(j.name.as_str(), k).is_some() {
             return Err(Error::invalid(&what, "duplicate joint name"));
         }
-        match j.joint_type {
-            urdf_rs::JointType::Floating
-            | urdf_rs::JointType::Planar
-            | urdf_rs::JointType::Spherical => {
+        match j.kind {
+            UrdfJointType::Floating | UrdfJointType::Planar | UrdfJointType::Spherical => {
                 return Err(Error::Unsupported(format!(
-                    "{what}: joint type {:?} (supported: revolute, continuous, prismatic, fixed)",
-                    j.joint_type
+                    "{what}: joint type {:?} is not supported inside the tree (supported: revolute, \
+                     continuous, prismatic, fixed). Floating base: the floating-base loaders \
+                     (Python: floating_base=True) make the root link free-flying",
+                    j.kind.as_str()
                 )))
             }
             _ => {}
         }
-        let p = *link_idx.get(j.parent.link.as_str()).ok_or_else(|| {
-            Error::invalid(
-                &what,
-                format!("parent link {:?} does not exist", j.parent.link),
-            )
+        let p = *link_idx.get(j.parent.as_str()).ok_or_else(|| {
+            Error::invalid(&what, format!("parent link {:?} does not exist", j.parent))
         })?;
-        let c = *link_idx.get(j.child.link.as_str()).ok_or_else(|| {
-            Error::invalid(
-                &what,
-                format!("child link {:?} does not exist", j.child.link),
-            )
+        let c = *link_idx.get(j.child.as_str()).ok_or_else(|| {
+            Error::invalid(&what, format!("child link {:?} does not exist", j.child))
         })?;
         if p == c {
             return Err(Error::invalid(
                 &what,
-                format!("cycle: link {:?} is its own parent", j.parent.link),
+                format!("cycle: link {:?} is its own parent", j.parent),
             ));
         }
         if let Some(other) = parent_joint[c] {
@@ -105,7 +149,7 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
                 &what,
                 format!(
                     "link {:?} is already the child of joint {:?}: a link has one parent (a cycle or a closed chain)",
-                    j.child.link, robot.joints[other].name
+                    j.child, robot.joints[other].name
                 ),
             ));
         }
@@ -138,22 +182,20 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
     };
     // inertial checks
     for l in &robot.links {
-        let i = &l.inertial;
-        let t = &i.inertia;
-        let ic = Matrix3::new(
-            t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-        );
-        let o = pose(&i.origin);
-        check_inertial(&format!("link {:?}", l.name), i.mass.value, &o.pos, &ic)?;
+        let Some(i) = &l.inertial else { continue };
+        let what = format!("link {:?}", l.name);
+        let ic = inertia_matrix(i);
+        check_inertial_finite(&what, i.mass, &i.origin.pos, &ic)?;
+        if !opts.allow_indefinite_inertia {
+            check_inertia_psd(
+                &what,
+                &ic,
+                &format!(
+                    "; the option {ALLOW_INDEFINITE_INERTIA} (default false) accepts it as written, as Pinocchio does"
+                ),
+            )?;
+        }
     }
-    let link_inertia = |l: usize| -> Inertia<f64> {
-        let i = &robot.links[l].inertial;
-        let t = &i.inertia;
-        let ic = Matrix3::new(
-            t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-        );
-        Inertia::from_com(i.mass.value, Vector3::zeros(), ic).transformed(&pose(&i.origin))
-    };
 
     let mut b = ModelBuilder::new(&robot.name);
     // where each link's frame is: (body, placement in body)
@@ -164,10 +206,10 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
     while let Some(k) = stack.pop() {
         let j = &robot.joints[k];
         let what = format!("joint {:?}", j.name);
-        let p = link_idx[j.parent.link.as_str()];
-        let c = link_idx[j.child.link.as_str()];
+        let p = link_idx[j.parent.as_str()];
+        let c = link_idx[j.child.as_str()];
         let (pbody, pplace) = at[p].expect("parent visited before child");
-        let origin = pplace.mul(&pose(&j.origin));
+        let origin = pplace.mul(&j.origin);
         if origin
             .rot
             .iter()
@@ -176,31 +218,31 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
         {
             return Err(Error::invalid(&what, "origin must be finite"));
         }
-        let here = match j.joint_type {
-            urdf_rs::JointType::Fixed => {
-                b.attach_inertia(pbody, &origin, &link_inertia(c));
+        let here = match j.kind {
+            UrdfJointType::Fixed => {
+                b.attach_inertia(pbody, &origin, &link_inertia(&robot.links[c]));
                 (pbody, origin)
             }
-            ref t => {
+            t => {
                 let kind = match t {
-                    urdf_rs::JointType::Revolute => JointType::Revolute,
-                    urdf_rs::JointType::Continuous => JointType::Continuous,
+                    UrdfJointType::Revolute => JointType::Revolute,
+                    UrdfJointType::Continuous => JointType::Continuous,
                     _ => JointType::Prismatic,
                 };
-                let lim = &j.limit;
-                let limits = if kind == JointType::Continuous {
-                    Limits {
+                // no <limit>: unbounded; a continuous joint has no position limits
+                let limits = match (&j.limit, kind) {
+                    (None, _) => Limits::default(),
+                    (Some(lim), JointType::Continuous) => Limits {
                         effort: lim.effort,
                         velocity: lim.velocity,
                         ..Limits::default()
-                    }
-                } else {
-                    Limits {
+                    },
+                    (Some(lim), _) => Limits {
                         lower: lim.lower,
                         upper: lim.upper,
                         effort: lim.effort,
                         velocity: lim.velocity,
-                    }
+                    },
                 };
                 let body = b.add_joint(
                     &j.name,
@@ -208,8 +250,8 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
                     kind,
                     pbody,
                     origin,
-                    Vector3::from(j.axis.xyz.0),
-                    link_inertia(c),
+                    Vector3::from(j.axis),
+                    link_inertia(&robot.links[c]),
                     limits,
                 )?;
                 (Some(body), Se3::identity())
@@ -234,13 +276,22 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
     Ok(b.build())
 }
 
-/// A floating-base model from URDF text: the root link becomes a free-flying base (see
-/// [`super::floating`]); every link fixed to the root is merged into the base. Error if
-/// the merged base has no mass.
+/// A floating-base model from URDF text (default [`UrdfOptions`]): the root link becomes
+/// a free-flying base (see [`super::floating`]); every link fixed to the root is merged
+/// into the base. Error if the merged base has no mass.
 pub fn from_urdf_str_floating(text: &str) -> Result<super::floating::FloatingModel> {
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| Error::invalid("urdf", format!("malformed URDF: {e}")))?;
-    let tree = from_urdf_robot(&robot)?;
+    from_urdf_str_floating_with(text, &UrdfOptions::DEFAULT)
+}
+
+/// A floating-base model from URDF text, as [`from_urdf_str_floating`].
+pub fn from_urdf_str_floating_with(
+    text: &str,
+    opts: &UrdfOptions,
+) -> Result<super::floating::FloatingModel> {
+    let robot = parse_urdf(text, &opts.limits)?;
+    let tree = from_urdf_robot(&robot, opts)?;
+    let link_idx: HashMap<&str, &UrdfLink> =
+        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
     let mut base = Inertia::zero();
     let mut base_name = String::new();
     for f in tree.frames() {
@@ -250,15 +301,8 @@ pub fn from_urdf_str_floating(text: &str) -> Result<super::floating::FloatingMod
         if base_name.is_empty() {
             base_name = f.name.clone();
         }
-        if let Some(l) = robot.links.iter().find(|l| l.name == f.name) {
-            let i = &l.inertial;
-            let t = &i.inertia;
-            let ic = Matrix3::new(
-                t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-            );
-            let li =
-                Inertia::from_com(i.mass.value, Vector3::zeros(), ic).transformed(&pose(&i.origin));
-            base = base.add(&li.transformed(&f.placement));
+        if let Some(l) = link_idx.get(f.name.as_str()) {
+            base = base.add(&link_inertia(l).transformed(&f.placement));
         }
     }
     super::floating::FloatingModel::new(tree, base, &base_name)

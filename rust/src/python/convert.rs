@@ -1,6 +1,7 @@
 //! Array conversion and error mapping shared by the bindings.
 
 use crate::error::Error;
+use crate::multibody::urdf;
 use numpy::ndarray::IxDyn;
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -259,5 +260,36 @@ pub fn write<F: FnOnce(&mut [f64]) -> PyResult<()>>(
         f(rw.as_slice_mut()?)
     } else {
         f(slice_mut(arr))
+    }
+}
+
+/// The URDF options of a loader call: `None` keeps the default of [`urdf::UrdfOptions`].
+pub(crate) fn urdf_options(allow_indefinite_inertia: Option<bool>) -> urdf::UrdfOptions {
+    let mut opts = urdf::UrdfOptions::DEFAULT;
+    if let Some(a) = allow_indefinite_inertia {
+        opts.allow_indefinite_inertia = a;
+    }
+    opts
+}
+
+/// The URDF text of `source`: the file it names when `kind == "urdf"` (read only if it is
+/// a regular file within the limits, see [`urdf::read_urdf_file`]), else the text itself.
+pub(crate) fn urdf_text(
+    source: &Bound<'_, PyAny>,
+    kind: &str,
+    opts: &urdf::UrdfOptions,
+) -> PyResult<String> {
+    if kind == "urdf" {
+        let path: std::path::PathBuf = source.extract().map_err(|_| {
+            PyTypeError::new_err("source: expected a path (str or os.PathLike) to a URDF file")
+        })?;
+        source
+            .py()
+            .detach(|| urdf::read_urdf_file(&path, &opts.limits))
+            .map_err(to_py)
+    } else {
+        source
+            .extract()
+            .map_err(|_| PyTypeError::new_err("source: expected the URDF text as a str"))
     }
 }

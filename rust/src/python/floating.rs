@@ -6,7 +6,7 @@
 //! A single row runs on the shared workspace with the GIL held; a batch releases the GIL
 //! and runs in parallel.
 
-use super::convert::{detached, fext_arg, output, to_py, write, RowArgs};
+use super::convert::{detached, fext_arg, output, to_py, urdf_options, urdf_text, write, RowArgs};
 use crate::error::Result;
 use crate::multibody::batch::{par_rows, row};
 use crate::multibody::floating::FloatingModel;
@@ -14,7 +14,7 @@ use crate::multibody::rnea::unpack_fext;
 use crate::multibody::{urdf, Data, Force};
 use nalgebra::Vector3;
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::sync::{Mutex, RwLock, RwLockReadGuard};
 
@@ -144,34 +144,23 @@ fn scalar_or_array(py: Python<'_>, a: Bound<'_, PyArrayDyn<f64>>) -> PyResult<Py
 impl PyFloatingRobot {
     /// Build from URDF `source` (a path, or the text when `kind == "urdf_string"`).
     #[new]
-    #[pyo3(signature = (source, kind="urdf", gravity=None))]
-    fn new(source: &Bound<'_, PyAny>, kind: &str, gravity: Option<[f64; 3]>) -> PyResult<Self> {
-        let text: String = match kind {
-            "urdf" => {
-                let path: std::path::PathBuf = source.extract().map_err(|_| {
-                    PyTypeError::new_err(
-                        "source: expected a path (str or os.PathLike) to a URDF file",
-                    )
-                })?;
-                std::fs::read_to_string(&path).map_err(|e| {
-                    PyValueError::new_err(format!(
-                        "path: cannot read URDF file {}: {e}",
-                        path.display()
-                    ))
-                })?
-            }
-            "urdf_string" => source
-                .extract()
-                .map_err(|_| PyTypeError::new_err("source: expected the URDF text as a str"))?,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "kind: a floating base is built from 'urdf' or 'urdf_string', got {other:?}"
-                )))
-            }
-        };
+    #[pyo3(signature = (source, kind="urdf", gravity=None, allow_indefinite_inertia=None))]
+    fn new(
+        source: &Bound<'_, PyAny>,
+        kind: &str,
+        gravity: Option<[f64; 3]>,
+        allow_indefinite_inertia: Option<bool>,
+    ) -> PyResult<Self> {
+        if kind != "urdf" && kind != "urdf_string" {
+            return Err(PyValueError::new_err(format!(
+                "kind: a floating base is built from 'urdf' or 'urdf_string', got {kind:?}"
+            )));
+        }
+        let opts = urdf_options(allow_indefinite_inertia);
+        let text = urdf_text(source, kind, &opts)?;
         let mut m = source
             .py()
-            .detach(|| urdf::from_urdf_str_floating(&text))
+            .detach(|| urdf::from_urdf_str_floating_with(&text, &opts))
             .map_err(to_py)?;
         if let Some(g) = gravity {
             if g.iter().any(|x| !x.is_finite()) {

@@ -6,7 +6,10 @@
 //! would cost more than the algorithm); batches `(N, n)` release the GIL and run in
 //! parallel with one workspace per worker thread.
 
-use super::convert::{detached, f64_array, fext_arg, output, shape_err, to_py, write, RowArgs};
+use super::convert::{
+    detached, f64_array, fext_arg, output, shape_err, to_py, urdf_options, urdf_text, write,
+    RowArgs,
+};
 use crate::error::check_finite;
 use crate::multibody::dh::{from_dh, DhConvention, DhRow};
 use crate::multibody::{
@@ -250,13 +253,14 @@ impl PyRobot {
     /// or `"mdh"` (a list of row dicts). `base` and `tool` (4x4) apply to DH tables;
     /// `gravity` (3,) overrides the default `(0, 0, -9.81)`.
     #[new]
-    #[pyo3(signature = (source, kind="urdf", base=None, tool=None, gravity=None))]
+    #[pyo3(signature = (source, kind="urdf", base=None, tool=None, gravity=None, allow_indefinite_inertia=None))]
     fn new(
         source: &Bound<'_, PyAny>,
         kind: &str,
         base: Option<&Bound<'_, PyAny>>,
         tool: Option<&Bound<'_, PyAny>>,
         gravity: Option<[f64; 3]>,
+        allow_indefinite_inertia: Option<bool>,
     ) -> PyResult<Self> {
         let g = gravity_arg(gravity)?;
         let py = source.py();
@@ -265,26 +269,18 @@ impl PyRobot {
                 if base.is_some_and(|b| !b.is_none()) || tool.is_some_and(|t| !t.is_none()) {
                     return Err(PyValueError::new_err("base/tool: only for DH tables"));
                 }
-                let text: String = if kind == "urdf" {
-                    let path: std::path::PathBuf = source.extract().map_err(|_| {
-                        PyTypeError::new_err(
-                            "source: expected a path (str or os.PathLike) to a URDF file",
-                        )
-                    })?;
-                    std::fs::read_to_string(&path).map_err(|e| {
-                        PyValueError::new_err(format!(
-                            "path: cannot read URDF file {}: {e}",
-                            path.display()
-                        ))
-                    })?
-                } else {
-                    source.extract().map_err(|_| {
-                        PyTypeError::new_err("source: expected the URDF text as a str")
-                    })?
-                };
-                py.detach(|| urdf::from_urdf_str(&text)).map_err(to_py)?
+                let opts = urdf_options(allow_indefinite_inertia);
+                let text = urdf_text(source, kind, &opts)?;
+                py.detach(|| urdf::from_urdf_str_with(&text, &opts))
+                    .map_err(to_py)?
             }
             "dh" | "mdh" => {
+                if allow_indefinite_inertia.is_some() {
+                    return Err(PyValueError::new_err(format!(
+                        "{}: only for URDF sources",
+                        urdf::ALLOW_INDEFINITE_INERTIA
+                    )));
+                }
                 let list: Vec<Bound<'_, PyAny>> = source
                     .extract()
                     .map_err(|_| PyTypeError::new_err("rows: expected a list of dicts"))?;
@@ -322,29 +318,33 @@ impl PyRobot {
 
     /// Load a URDF file.
     #[classmethod]
-    #[pyo3(signature = (path, gravity=None))]
+    #[pyo3(signature = (path, gravity=None, allow_indefinite_inertia=None))]
     fn from_urdf<'py>(
         cls: &Bound<'py, PyType>,
         path: &Bound<'py, PyAny>,
         gravity: Option<[f64; 3]>,
+        allow_indefinite_inertia: Option<bool>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let kw = PyDict::new(cls.py());
         kw.set_item("kind", "urdf")?;
         kw.set_item("gravity", gravity)?;
+        kw.set_item(urdf::ALLOW_INDEFINITE_INERTIA, allow_indefinite_inertia)?;
         cls.call((path,), Some(&kw))
     }
 
     /// Parse URDF text.
     #[classmethod]
-    #[pyo3(signature = (text, gravity=None))]
+    #[pyo3(signature = (text, gravity=None, allow_indefinite_inertia=None))]
     fn from_urdf_string<'py>(
         cls: &Bound<'py, PyType>,
         text: &Bound<'py, PyAny>,
         gravity: Option<[f64; 3]>,
+        allow_indefinite_inertia: Option<bool>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let kw = PyDict::new(cls.py());
         kw.set_item("kind", "urdf_string")?;
         kw.set_item("gravity", gravity)?;
+        kw.set_item(urdf::ALLOW_INDEFINITE_INERTIA, allow_indefinite_inertia)?;
         cls.call((text,), Some(&kw))
     }
 
