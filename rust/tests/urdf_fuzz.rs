@@ -265,9 +265,10 @@ fn mutated_urdfs_load_or_fail_cleanly() {
     let seeds = [TWO_LINK, TREE];
     for s in seeds {
         from_urdf_str(s).expect("an unmutated seed loads");
-        from_urdf_str_floating(s).expect("an unmutated seed loads on a floating base");
     }
-    let cases = 3000u64;
+    // (the two-link arm's base is massless: no floating base)
+    from_urdf_str_floating(TREE).expect("the tree loads on a floating base");
+    let cases = 5000u64;
     let t0 = Instant::now();
     let (mut ok, mut err) = (0usize, 0usize);
     let mut slowest = Duration::ZERO;

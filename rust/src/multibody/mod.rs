@@ -3,7 +3,8 @@
 //! - [`spatial`]: 6-D motion/force vectors `[angular; linear]`, spatial inertias,
 //!   rigid transforms acting as Plücker transforms; generic over the scalar.
 //! - [`model`]: the immutable tree ([`Model`], built by [`ModelBuilder`], [`dh`] or
-//!   [`urdf`]); [`data`]: the reusable workspace ([`Data`]).
+//!   [`urdf`], which reads files with [`urdf_reader`]); [`data`]: the reusable workspace
+//!   ([`Data`]).
 //! - Algorithms, each a forward and a backward pass after Featherstone's *Rigid Body
 //!   Dynamics Algorithms* (2008): [`rnea`] (inverse dynamics, gravity, nonlinear effects),
 //!   [`crba`] (mass matrix), [`aba`] (forward dynamics), [`kinematics`], [`energy`],

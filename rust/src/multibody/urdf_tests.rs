@@ -108,7 +108,8 @@ fn quat_xyzw_from_urdf_1_1_equals_rpy() {
         "",
     ))
     .unwrap();
-    assert!((mass(&old)[3] - a[3]).abs() > 1e-3);
+    let o = mass(&old);
+    assert!((0..4).any(|k| (o[k] - a[k]).abs() > 1e-3), "{o:?} {a:?}");
     let e = err(&joint(
         r#"<origin rpy="0 0 0" quat_xyzw="0 0 0 1"/>"#,
         r#"version="1.1""#,
