@@ -117,7 +117,7 @@ def test_visual_only_and_unknown_elements_are_ignored():
     extra = ('<visual><geometry><mesh filename="m.dae"/></geometry>'
              '<material name="skin"><texture /></material></visual><sensor type="?"/>')
     text = _one_joint('ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.5"', extra)
-    assert Robot.from_urdf_string(text).mass_matrix([0.2]) == pytest.approx([[0.5]], abs=0)
+    assert Robot.from_urdf_string(text).mass_matrix([0.2]).tolist() == [[0.5]]
     assert FloatingRobot(text, kind="urdf_string").nv == 7
 
 
@@ -128,7 +128,14 @@ def test_texture_without_filename_loads(name):
     # these failed on `<texture />` without a filename (the visuals are ignored anyway)
     path = erd_path(name)
     for floating in (False, True):
-        r = Robot.from_urdf(path, floating_base=floating)
+        if "romeo" in name:
+            # what stops this one now is its link "body", whose inertia has an eigenvalue
+            # of -0.021: the clear error, and the option that accepts it as Pinocchio does
+            with pytest.raises(ValueError, match=r'link "body".*allow_indefinite_inertia'):
+                Robot.from_urdf(path, floating_base=floating)
+            r = Robot.from_urdf(path, floating_base=floating, allow_indefinite_inertia=True)
+        else:
+            r = Robot.from_urdf(path, floating_base=floating)
         assert r.n_joints > 20
 
 
@@ -145,7 +152,7 @@ def test_indefinite_inertia_is_refused_unless_the_option_accepts_it():
                                    allow_indefinite_inertia=False)
     r = Robot.from_urdf_string(text, allow_indefinite_inertia=True)
     # the tensor as written: about z through the centre of mass, M = izz
-    assert r.mass_matrix([0.7]) == pytest.approx([[0.5]], abs=0)
+    assert r.mass_matrix([0.7]).tolist() == [[0.5]]
     f = Robot.from_urdf_string(text, floating_base=True, allow_indefinite_inertia=True)
     assert f.nv == 7
     # pickling keeps the option (the copy is rebuilt from the text)
@@ -160,7 +167,8 @@ def test_indefinite_inertia_is_refused_unless_the_option_accepts_it():
 def test_tiago_antenna_inertia_against_pinocchio():
     pin = pytest.importorskip("pinocchio")
     path = erd_path("tiago_description/robots/tiago.urdf")
-    with pytest.raises(ValueError, match=r'link "base_antenna_left_link".*allow_indefinite_inertia'):
+    antenna = r'link "base_antenna_left_link".*allow_indefinite_inertia'
+    with pytest.raises(ValueError, match=antenna):
         Robot.from_urdf(path)
     r = Robot.from_urdf(path, allow_indefinite_inertia=True)
     pm = pin.buildModelFromUrdf(str(path))

@@ -40,9 +40,10 @@ pub const ALLOW_INDEFINITE_INERTIA: &str = "allow_indefinite_inertia";
 /// How the URDF loaders read and check a file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct UrdfOptions {
-    /// Accept a link inertia tensor that is not positive semi-definite (rounding in
-    /// exported files: e.g. an eigenvalue of -3.5e-8), using it as written as Pinocchio
-    /// does. Default `false`: such a tensor is an error naming the link.
+    /// Accept a link inertia tensor that is not positive semi-definite (rounding in an
+    /// exported file, e.g. an eigenvalue of -3.5e-8, or a wrong tensor), using it as
+    /// written as Pinocchio does. Default `false`: such a tensor is an error naming the
+    /// link and this option.
     pub allow_indefinite_inertia: bool,
     /// Bounds on the file or text (see [`ReadLimits::DEFAULT`]).
     pub limits: ReadLimits,

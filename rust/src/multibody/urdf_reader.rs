@@ -395,12 +395,8 @@ impl<'a> Parser<'a> {
             let what = format!("link {:?}: <inertial>", links[k].name);
             links[k].inertial = Some(UrdfInertial {
                 origin: parts.origin.unwrap_or_else(Se3::identity),
-                mass: parts
-                    .mass
-                    .ok_or_else(|| Error::invalid(&what, "missing <mass value=...>"))?,
-                inertia: parts
-                    .inertia
-                    .ok_or_else(|| Error::invalid(&what, "missing <inertia ixx=... izz=...>"))?,
+                mass: present(parts.mass, &what, "<mass value=...>")?,
+                inertia: present(parts.inertia, &what, "<inertia ixx=... izz=...>")?,
             });
         }
         let joints = self
@@ -409,12 +405,8 @@ impl<'a> Parser<'a> {
             .map(|j| {
                 let what = format!("joint {:?}", j.name);
                 Ok(UrdfJoint {
-                    parent: j
-                        .parent
-                        .ok_or_else(|| Error::invalid(&what, "missing <parent link=...>"))?,
-                    child: j
-                        .child
-                        .ok_or_else(|| Error::invalid(&what, "missing <child link=...>"))?,
+                    parent: present(j.parent, &what, "<parent link=...>")?,
+                    child: present(j.child, &what, "<child link=...>")?,
                     name: j.name,
                     kind: j.kind,
                     origin: j.origin.unwrap_or_else(Se3::identity),
@@ -622,6 +614,11 @@ fn origin(attrs: &Attrs, what: &str, version_1_1: bool) -> Result<Pose> {
         (None, None) => nalgebra::Matrix3::identity(),
     };
     Ok(Se3::new(rot, Vector3::from(xyz)))
+}
+
+/// The element `tag` that `what` requires.
+fn present<T>(v: Option<T>, what: &str, tag: &str) -> Result<T> {
+    v.ok_or_else(|| Error::invalid(what, format!("missing {tag}")))
 }
 
 /// 1-based line of byte offset `pos` in `text`.

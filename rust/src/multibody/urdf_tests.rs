@@ -308,7 +308,10 @@ fn many_attributes_are_read_in_linear_time() {
     let attrs: String = (0..100_000).map(|k| format!(" a{k}=\"{k}\"")).collect();
     let t0 = Instant::now();
     let text = format!("<robot name='r'><link name='a'{attrs}/><skipped{attrs}/></robot>");
-    assert_eq!(parse_urdf(&text, &ReadLimits::DEFAULT).unwrap().links.len(), 1);
+    assert_eq!(
+        parse_urdf(&text, &ReadLimits::DEFAULT).unwrap().links.len(),
+        1
+    );
     // a hang guard only (a quadratic duplicate check took minutes here)
     assert!(t0.elapsed() < Duration::from_secs(20), "{:?}", t0.elapsed());
     let e = err("<robot name='r'><link name='a' name='b'/></robot>");
