@@ -183,3 +183,21 @@ def test_bad_numbers_name_the_element():
         '<axis xyz="0 0 1"/>', '<origin rpy="nan 0 0"/><axis xyz="0 0 1"/>')
     with pytest.raises(ValueError, match=r'joint "j" <origin>: rpy: expected finite'):
         Robot.from_urdf_string(text)
+
+
+def test_a_100000_link_chain_is_within_the_limits():
+    # the limits stop hostile files, not big robots
+    n = 100_000
+    inertial = ('<inertial><origin xyz="0 0 0.05"/><mass value="0.1"/>'
+                '<inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>')
+    links = "".join(f'<link name="l{k}">{inertial}</link>' for k in range(n + 1))
+    joints = "".join(
+        f'<joint name="j{k}" type="revolute"><parent link="l{k}"/><child link="l{k + 1}"/>'
+        f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>'
+        f'<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        for k in range(n)
+    )
+    text = f'<robot name="long">{links}{joints}</robot>'
+    assert len(text) > 10_000_000
+    r = Robot.from_urdf_string(text)
+    assert r.n_joints == n and r.joint_names[-1] == f"j{n - 1}"

@@ -355,6 +355,8 @@ pub fn check_inertia_psd(what: &str, i_com: &Matrix3<f64>, hint: &str) -> Result
 #[derive(Clone, Debug)]
 pub struct ModelBuilder {
     m: Model<f64>,
+    /// The joint names so far, for the duplicate check in constant time per joint.
+    names: std::collections::HashSet<String>,
 }
 
 impl ModelBuilder {
@@ -376,6 +378,7 @@ impl ModelBuilder {
                 frames: vec![],
                 gravity: Vector3::from(DEFAULT_GRAVITY),
             },
+            names: std::collections::HashSet::new(),
         }
     }
 
@@ -385,7 +388,7 @@ impl ModelBuilder {
     }
 
     fn check_name(&self, what: &str, name: &str) -> Result<()> {
-        if self.m.joint_names.iter().any(|n| n == name) {
+        if self.names.contains(name) {
             return Err(Error::invalid(
                 what,
                 format!("duplicate joint name {name:?}"),
@@ -452,6 +455,7 @@ impl ModelBuilder {
             JointType::Prismatic => Motion::new(Vector3::zeros(), axis),
             _ => Motion::new(axis, Vector3::zeros()),
         };
+        self.names.insert(joint_name.to_string());
         let m = &mut self.m;
         m.parent.push(parent);
         m.kind.push(kind);
