@@ -298,6 +298,18 @@ pub fn check_inertial(
     com: &Vector3<f64>,
     i_com: &Matrix3<f64>,
 ) -> Result<()> {
+    check_inertial_finite(what, mass, com, i_com)?;
+    check_inertia_psd(what, i_com, "")
+}
+
+/// The checks of [`check_inertial`] but positive semi-definiteness: finite, mass `>= 0`,
+/// symmetric tensor.
+pub fn check_inertial_finite(
+    what: &str,
+    mass: f64,
+    com: &Vector3<f64>,
+    i_com: &Matrix3<f64>,
+) -> Result<()> {
     if !mass.is_finite() || mass < 0.0 {
         return Err(Error::invalid(
             what,
@@ -317,13 +329,20 @@ pub fn check_inertial(
     if (i_com - i_com.transpose()).abs().max() > 1e-9 * scale {
         return Err(Error::invalid(what, "inertia tensor must be symmetric"));
     }
+    Ok(())
+}
+
+/// Error (ending with `hint`) unless the symmetric `i_com` is positive semi-definite up
+/// to rounding (smallest eigenvalue `>= -1e-12` of the largest entry, or of 1).
+pub fn check_inertia_psd(what: &str, i_com: &Matrix3<f64>, hint: &str) -> Result<()> {
+    let scale = i_com.abs().max().max(1e-300);
     let ev = i_com.symmetric_eigenvalues();
     let min = ev.min();
     if min < -1e-12 * scale.max(1.0) {
         return Err(Error::invalid(
             what,
             format!(
-                "inertia tensor must be positive (semi-)definite, got eigenvalues {:?}",
+                "inertia tensor must be positive (semi-)definite, got eigenvalues {:?}{hint}",
                 ev.as_slice()
             ),
         ));
@@ -336,6 +355,8 @@ pub fn check_inertial(
 #[derive(Clone, Debug)]
 pub struct ModelBuilder {
     m: Model<f64>,
+    /// The joint names so far, for the duplicate check in constant time per joint.
+    names: std::collections::HashSet<String>,
 }
 
 impl ModelBuilder {
@@ -357,6 +378,7 @@ impl ModelBuilder {
                 frames: vec![],
                 gravity: Vector3::from(DEFAULT_GRAVITY),
             },
+            names: std::collections::HashSet::new(),
         }
     }
 
@@ -366,7 +388,7 @@ impl ModelBuilder {
     }
 
     fn check_name(&self, what: &str, name: &str) -> Result<()> {
-        if self.m.joint_names.iter().any(|n| n == name) {
+        if self.names.contains(name) {
             return Err(Error::invalid(
                 what,
                 format!("duplicate joint name {name:?}"),
@@ -433,6 +455,7 @@ impl ModelBuilder {
             JointType::Prismatic => Motion::new(Vector3::zeros(), axis),
             _ => Motion::new(axis, Vector3::zeros()),
         };
+        self.names.insert(joint_name.to_string());
         let m = &mut self.m;
         m.parent.push(parent);
         m.kind.push(kind);
