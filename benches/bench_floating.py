@@ -38,11 +38,14 @@ def bench(label: str, path: Path, number: int, repeat: int, nbatch: int) -> None
     tau = robot.rnea(q, v, a)
     if pm is not None:  # the same state in Pinocchio's joint order
         names = list(pm.names)[2:]
-        perm = np.array([robot.joint_names.index(n) for n in names])
+        tree = robot.joint_names[1:]  # after the free-flyer root
+        perm = np.array([tree.index(n) for n in names])
         iq, iv = np.r_[0:7, 7 + perm], np.r_[0:6, 6 + perm]
         qp, vp, ap, taup = q[iq], v[iv], a[iv], tau[iv]
-    print(f"\n## {label}: {robot.n_joints} joints + free flyer (nq {robot.nq}, nv {robot.nv})")
+    print(f"\n## {label}: {robot.n_joints - 1} joints + free flyer (nq {robot.nq}, nv {robot.nv})")
     print(f"{'call':<26}{'motioncore us':>15}{'pin us':>10}{'pin/mc':>9}")
+    frame = robot.frame_names[-1]
+    fid = pm.getFrameId(frame) if pm is not None else None
     rows = [
         ("rnea", robot.rnea, (q, v, a), "rnea", lambda: (qp, vp, ap)),
         ("forward_dynamics / aba", robot.forward_dynamics, (q, v, tau), "aba",
@@ -51,6 +54,12 @@ def bench(label: str, path: Path, number: int, repeat: int, nbatch: int) -> None
         ("gravity", robot.gravity, (q,), "computeGeneralizedGravity", lambda: (qp,)),
         ("centroidal matrix / ccrba", robot.centroidal_momentum_matrix, (q,), "ccrba",
          lambda: (qp, vp)),
+        ("rnea_derivatives", robot.rnea_derivatives, (q, v, a), "computeRNEADerivatives",
+         lambda: (qp, vp, ap)),
+        ("fd derivatives / aba", robot.forward_dynamics_derivatives, (q, v, tau),
+         "computeABADerivatives", lambda: (qp, vp, taup)),
+        ("frame_jacobian", lambda x: robot.frame_jacobian(x, frame), (q,),
+         "computeFrameJacobian", lambda: (qp, fid, pin.LOCAL)),
     ]
     for name, f, args, pname, pargs in rows:
         mc_us = per_call_us(f, args, number, repeat)
@@ -89,6 +98,23 @@ def bench(label: str, path: Path, number: int, repeat: int, nbatch: int) -> None
               f"ratio {pin_ms / mc_ms:.1f}x")
         print(f"  aba:  motioncore {mc_aba_ms:.2f} ms, Python loop over pin {pin_aba_ms:.2f} ms,"
               f" ratio {pin_aba_ms / mc_aba_ms:.1f}x")
+        nd = min(nbatch, 1000)
+        mc_d = once_ms(lambda: robot.rnea_derivatives(Q[:nd], V[:nd], A[:nd]))
+        mc_fd = once_ms(lambda: robot.forward_dynamics_derivatives(Q[:nd], V[:nd], T[:nd]))
+
+        def loop_d():
+            for k in range(nd):
+                pin.computeRNEADerivatives(pm, pd, Qp[k], Vp[k], Ap[k])
+
+        def loop_fd():
+            for k in range(nd):
+                pin.computeABADerivatives(pm, pd, Qp[k], Vp[k], Tp[k])
+
+        pin_d, pin_fd = once_ms(loop_d, repeat=3), once_ms(loop_fd, repeat=3)
+        print(f"  rnea_derivatives ({nd}): motioncore {mc_d:.2f} ms, Python loop over pin "
+              f"{pin_d:.2f} ms, ratio {pin_d / mc_d:.1f}x")
+        print(f"  aba derivatives ({nd}):  motioncore {mc_fd:.2f} ms, Python loop over pin "
+              f"{pin_fd:.2f} ms, ratio {pin_fd / mc_fd:.1f}x")
     else:
         print(f"  rnea: motioncore {mc_ms:.2f} ms; aba {mc_aba_ms:.2f} ms (pin not installed)")
 

@@ -7,7 +7,8 @@ Run (venv with motioncore built by `maturin develop --release`, plus the test ex
 
 Per call: median over `repeat` blocks of `number` calls each, one configuration per call,
 both libraries in the same process on the same inputs. Batch: N = 10,000 configurations in
-one motioncore call (parallel, GIL released) vs a Python loop over `pin.rnea`/`pin.aba`.
+one motioncore call (parallel, GIL released) vs a Python loop over `pin.rnea`/`pin.aba`
+and over `pin.computeRNEADerivatives` / `pin.computeABADerivatives` (N = 1,000 for those).
 """
 
 from __future__ import annotations
@@ -53,15 +54,23 @@ def bench(label: str, robot: motioncore.Robot, pm, number: int, repeat: int, nba
     tau = robot.rnea(q, qd, qdd)
     print(f"\n## {label}: {n} joints")
     print(f"{'call':<22}{'motioncore us':>15}{'pin us':>10}{'pin/mc':>9}")
+    frame = robot.frame_names[-1]
+    fid = pm.getFrameId(frame) if pm is not None and pm.existFrame(frame) else None
     rows = [
         ("rnea", robot.rnea, (q, qd, qdd), "rnea", (q, qd, qdd)),
         ("mass_matrix / crba", robot.mass_matrix, (q,), "crba", (q,)),
         ("forward_dynamics / aba", robot.forward_dynamics, (q, qd, tau), "aba", (q, qd, tau)),
         ("gravity", robot.gravity, (q,), "computeGeneralizedGravity", (q,)),
+        ("rnea_derivatives", robot.rnea_derivatives, (q, qd, qdd), "computeRNEADerivatives",
+         (q, qd, qdd)),
+        ("fd derivatives / aba", robot.forward_dynamics_derivatives, (q, qd, tau),
+         "computeABADerivatives", (q, qd, tau)),
+        ("frame_jacobian", lambda x: robot.frame_jacobian(x, frame), (q,),
+         "computeFrameJacobian", (q, fid, pin.LOCAL) if pin else ()),
     ]
     for name, f, args, pname, pargs in rows:
         mc_us = per_call_us(f, args, number, repeat)
-        if pm is not None:
+        if pm is not None and (pname != "computeFrameJacobian" or fid is not None):
             pf = getattr(pin, pname)
             pin_us = per_call_us(lambda *a, pf=pf: pf(pm, pd, *a), pargs, number, repeat)
             print(f"{name:<22}{mc_us:>15.3f}{pin_us:>10.3f}{pin_us / mc_us:>9.2f}")
@@ -93,6 +102,23 @@ def bench(label: str, robot: motioncore.Robot, pm, number: int, repeat: int, nba
             f"  aba:  motioncore {mc_aba_ms:.2f} ms, Python loop over pin {pin_aba_ms:.2f} ms, "
             f"ratio {pin_aba_ms / mc_aba_ms:.1f}x"
         )
+        nd = min(nbatch, 1000)
+        mc_d = once_ms(lambda: robot.rnea_derivatives(Q[:nd], QD[:nd], QDD[:nd]))
+        mc_fd = once_ms(lambda: robot.forward_dynamics_derivatives(Q[:nd], QD[:nd], out[:nd]))
+
+        def loop_d():
+            for k in range(nd):
+                pin.computeRNEADerivatives(pm, pd, Q[k], QD[k], QDD[k])
+
+        def loop_fd():
+            for k in range(nd):
+                pin.computeABADerivatives(pm, pd, Q[k], QD[k], out[k])
+
+        pin_d, pin_fd = once_ms(loop_d, repeat=3), once_ms(loop_fd, repeat=3)
+        print(f"  rnea_derivatives ({nd}): motioncore {mc_d:.2f} ms, Python loop over pin "
+              f"{pin_d:.2f} ms, ratio {pin_d / mc_d:.1f}x")
+        print(f"  aba derivatives ({nd}):  motioncore {mc_fd:.2f} ms, Python loop over pin "
+              f"{pin_fd:.2f} ms, ratio {pin_fd / mc_fd:.1f}x")
     else:
         print(f"  rnea: motioncore {mc_ms:.2f} ms; aba {mc_aba_ms:.2f} ms (pin not installed)")
 

@@ -12,7 +12,7 @@ import pickle
 import numpy as np
 import pytest
 from conftest import erd_path, rel_err
-from motioncore import FloatingRobot, Robot
+from motioncore import Robot
 
 TOL = 1e-9
 
@@ -33,8 +33,10 @@ class Pair:
         self.pd = self.pm.createData()
         self.r = Robot.from_urdf(path, floating_base=True)
         names = list(self.pm.names)[2:]
-        assert sorted(names) == sorted(self.r.joint_names)
-        perm = np.array([self.r.joint_names.index(n) for n in names])
+        assert self.r.joint_names[0] == "root_joint"
+        tree = self.r.joint_names[1:]  # the joints after the free-flyer root
+        assert sorted(names) == sorted(tree)
+        perm = np.array([tree.index(n) for n in names])
         self.iv = np.r_[0:6, 6 + perm]  # ours[iv] is in pin's order
         self.iq = np.r_[0:7, 7 + perm]
 
@@ -63,9 +65,11 @@ def pair(request):
 
 def test_shapes_and_names(pair):
     r, pm = pair.r, pair.pm
-    assert isinstance(r, FloatingRobot)
-    assert (r.nq, r.nv) == (pm.nq, pm.nv) == (r.n_joints + 7, r.n_joints + 6)
-    assert len(r.body_names) == r.n_joints + 1
+    assert isinstance(r, Robot) and r.floating_base
+    nj = r.n_joints - 1  # after the root
+    assert r.joint_types[0] == "free_flyer" and r.base_name == r.body_names[0]
+    assert (r.nq, r.nv) == (pm.nq, pm.nv) == (nj + 7, nj + 6)
+    assert len(r.body_names) == nj + 1
     assert r.total_mass == pytest.approx(pair.pin.computeTotalMass(pm), rel=1e-12)
 
 
@@ -94,10 +98,10 @@ def test_external_forces_against_pinocchio(pair):
     qp, vp, ap, taup = pair.sample(7)
     q, v, a, tau = pair.q_ours(qp), pair.v_ours(vp), pair.v_ours(ap), pair.v_ours(taup)
     rng = np.random.default_rng(3)
-    fe = rng.normal(size=(r.n_joints + 1, 6))  # ours: [n; f], base first
+    fe = rng.normal(size=(len(r.body_names), 6))  # ours: [n; f], base first
     # pin: one force per joint, universe first, [f; n] in the joint frame
     names = list(pm.names)
-    body_of_joint = {"root_joint": 0} | {n: 1 + k for k, n in enumerate(r.joint_names)}
+    body_of_joint = {n: k for k, n in enumerate(r.joint_names)}  # root_joint: the base
 
     def pin_fext(fe):
         fext = [pin.Force.Zero()]
@@ -113,7 +117,7 @@ def test_external_forces_against_pinocchio(pair):
     # a batch: one set of wrenches per configuration (N, n_bodies, 6), or one shared set;
     # 11 rows: a full group of 8 lanes and a remainder
     rows = [pair.sample(20 + k) for k in range(11)]
-    fes = rng.normal(size=(11, r.n_joints + 1, 6))
+    fes = rng.normal(size=(11, len(r.body_names), 6))
     Q = np.array([pair.q_ours(x[0]) for x in rows])
     V = np.array([pair.v_ours(x[1]) for x in rows])
     A = np.array([pair.v_ours(x[2]) for x in rows])
@@ -147,7 +151,7 @@ def test_configuration_manifold_against_pinocchio(pair):
     assert rel_err(n[pair.iq], pin.neutral(pm)) == 0
     qr = r.random_configuration(5)
     assert np.linalg.norm(qr[3:7]) == pytest.approx(1.0)
-    lo, hi = np.array(r.lower_limits), np.array(r.upper_limits)
+    lo, hi = np.array(r.lower_limits)[7:], np.array(r.upper_limits)[7:]
     assert np.all((qr[7:] >= np.where(np.isfinite(lo), lo, -np.pi))
                   & (qr[7:] <= np.where(np.isfinite(hi), hi, np.pi)))
 
@@ -180,7 +184,7 @@ def test_frames_against_pinocchio(pair):
             fid = pm.getFrameId(name, pin.BODY)
             assert rel_err(poses[k], pd.oMf[fid].homogeneous) < TOL
             checked += 1
-    assert checked >= r.n_joints
+    assert checked >= r.n_joints - 1
 
 
 def test_batches_match_single_rows():
@@ -192,7 +196,7 @@ def test_batches_match_single_rows():
     v, a = rng.normal(size=(n, r.nv)), rng.normal(size=(n, r.nv))
     tau = rng.normal(size=r.nv)  # shared row
     for k in (0, 17, 39):
-        # 8 rows per vector (multibody/simd.rs): up to the lanes' sin_cos rounding
+        # 8 rows per vector (multibody/batch.rs): up to the lanes' sin_cos rounding
         np.testing.assert_allclose(r.rnea(q, v, a)[k], r.rnea(q[k], v[k], a[k]),
                                    rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(r.forward_dynamics(q, v, tau)[k],

@@ -164,7 +164,7 @@ def test_batch_equals_rows_and_out(name):
     q, qd, qdd = rng.standard_normal((3, N, n))
     tau = r.rnea(q, qd, qdd)
     assert tau.shape == (N, n)
-    # rnea / aba / gravity / nle batches run 8 rows per vector (multibody/simd.rs): equal to
+    # rnea / aba / gravity / nle batches run 8 rows per vector (multibody/batch.rs): equal to
     # the single rows up to the rounding of the lanes' sin_cos (tests/test_multibody_lanes.py)
     def lane_eq(a, b):
         return np.allclose(a, b, rtol=1e-12, atol=1e-12)
@@ -285,9 +285,9 @@ def test_bad_input_shapes_and_values():
     r = ROBOTS["two_link"]
     with pytest.raises(ValueError, match=r"q: expected shape \(2,\) or \(N, 2\), got \(3,\)"):
         r.rnea([0, 0, 0], [0, 0], [0, 0])
-    with pytest.raises(ValueError, match="qd"):
+    with pytest.raises(ValueError, match="v: expected shape"):
         r.rnea([0, 0], [0, 0, 0], [0, 0])
-    with pytest.raises(ValueError, match="qdd"):
+    with pytest.raises(ValueError, match="a: expected shape"):
         r.rnea(np.zeros((5, 2)), np.zeros((5, 2)), np.zeros((4, 2)))
     with pytest.raises(ValueError, match="q: expected finite"):
         r.mass_matrix([0.0, float("nan")])

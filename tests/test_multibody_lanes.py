@@ -1,5 +1,5 @@
 """Batched rnea / forward_dynamics / gravity / nonlinear_effects run 8 configurations per
-vector (rust/src/multibody/simd.rs): every row of a batch must equal the single-row call to
+vector (rust/src/multibody/batch.rs): every row of a batch must equal the single-row call to
 1e-12 relative (the lanes' vector sin_cos is crate::fastmath's, the single call keeps
 libm's; everything else is the same operations in the same order) on real robots (fixed
 Panda and Talos, floating Solo12 and Talos), for full groups of 8, a remainder, the serial

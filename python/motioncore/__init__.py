@@ -2,7 +2,7 @@
 
 from motioncore import _core
 from motioncore import models as _models  # noqa: F401  (before linear, which subclasses it)
-from motioncore.dynamics import DHRow, FloatingRobot, Robot
+from motioncore.dynamics import DHRow, Robot
 from motioncore.linear import discretize
 
 __version__: str = _core.__version__
@@ -24,5 +24,5 @@ def get_num_threads() -> int:
     return _core.get_num_threads()
 
 
-__all__ = ["DHRow", "FloatingRobot", "Robot", "__version__", "discretize", "get_num_threads",
+__all__ = ["DHRow", "Robot", "__version__", "discretize", "get_num_threads",
            "set_num_threads"]

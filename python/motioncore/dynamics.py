@@ -1,44 +1,47 @@
-"""Rigid-body dynamics of robot arms and trees (SPEC section 5, note 002).
+"""Rigid-body dynamics of robot arms, trees and floating-base robots.
 
-:class:`Robot` is a kinematic tree (revolute, continuous, prismatic and fixed joints) built
-from a URDF file or string, a standard DH table or a modified DH table, with the algorithms
-of Featherstone's *Rigid Body Dynamics Algorithms* (2008) running in Rust:
+:class:`Robot` is a kinematic tree (revolute, continuous, prismatic, fixed and free-flyer
+joints) built from a URDF file or string, a standard DH table or a modified DH table, its
+root fixed to the world or, with ``floating_base=True``, on a free-flying base; the
+algorithms of Featherstone's *Rigid Body Dynamics Algorithms* (2008) run in Rust, one
+implementation each for both kinds of base. Names and arguments are Pinocchio's:
 
-============================  ==========================================  ===============
-method                        what                                        one / batch
-============================  ==========================================  ===============
-``rnea(q, qd, qdd)``          inverse dynamics ``tau`` (N m or N)          (n,) / (N, n)
-``gravity(q)``                generalized gravity ``g(q)``                 (n,) / (N, n)
-``nonlinear_effects(q, qd)``  ``C(q, qd) qd + g(q)``                       (n,) / (N, n)
-``coriolis_matrix(q, qd)``    ``C(q, qd)``, ``Mdot - 2C`` skew-symmetric   (n, n) / (N, n, n)
-``mass_matrix(q)``            ``M(q)`` (CRBA)                              (n, n) / (N, n, n)
-``forward_dynamics(q, qd,     ``qdd`` (ABA)                                (n,) / (N, n)
+======================================  ====================================  ==============
+method                                  what                                  one / batch
+======================================  ====================================  ==============
+``rnea(q, v, a)``                       inverse dynamics ``tau``              (nv,)/(N, nv)
+``gravity(q)``                          generalized gravity ``g(q)``          (nv,)/(N, nv)
+``nonlinear_effects(q, v)``             ``C(q, v) v + g(q)``                  (nv,)/(N, nv)
+``coriolis_matrix(q, v)``               ``C(q, v)``, ``Mdot - 2C`` skew       (nv, nv)/(N..)
+``mass_matrix(q)``                      ``M(q)`` (CRBA)                       (nv, nv)/(N..)
+``forward_dynamics(q, v, tau)``         ``a`` (ABA)                           (nv,)/(N, nv)
+``forward_kinematics(q)``               world-from-frame 4x4 poses            (F, 4, 4)/(N..)
+``kinetic_energy(q, v)``                ``1/2 v^T M v`` (J)                   float/(N,)
+``potential_energy(q)``                 ``-sum m_i g . c_i`` (J)              float/(N,)
+``integrate(q, v, dt)``                 ``q (+) v dt`` on the manifold        (nq,)/(N, nq)
+``difference(q0, q1)``                  ``q1 (-) q0``                         (nv,)/(N, nv)
+``center_of_mass(q)``                   centre of mass (world)                (3,)/(N, 3)
+``centroidal_momentum_matrix(q)``       ``A_G`` (Pinocchio's ``ccrba``)        (6, nv)/(N..)
+``centroidal_momentum_rate(q, v, a)``   ``dh_G/dt``                           (6,)/(N, 6)
+``rnea_derivatives(q, v, a)``           ``dtau/dq``, ``dtau/dv``, ``M``         3 x (nv, nv)
+``forward_dynamics_derivatives(q, v,    ``da/dq``, ``da/dv``, ``M^-1``          3 x (nv, nv)
 tau)``
-``forward_kinematics(q)``     world-from-frame 4x4 poses                   (F, 4, 4) /
-                                                                          (N, F, 4, 4)
-``kinetic_energy(q, qd)``     ``1/2 qd^T M qd`` (J)                        float / (N,)
-``potential_energy(q)``       ``-sum m_i g . c_i`` (J)                     float / (N,)
-============================  ==========================================  ===============
+======================================  ====================================  ==============
 
 Conventions: SI units, radians, float64; world z up, gravity ``(0, 0, -9.81)`` by default
-(:attr:`Robot.gravity_vector`, settable); ``q``, ``qd``, ``qdd``, ``tau`` in the order of
-:attr:`Robot.joint_names`. Every argument is one configuration ``(n,)`` or a batch ``(N, n)``
-(a batch releases the GIL and runs in parallel; a companion argument of shape ``(n,)`` is
-shared by every row). External forces ``f_ext`` are ``(n_bodies, 6)`` (or ``(N, n_bodies, 6)``),
-one ``[moment; force]`` row per moving body in the order of :attr:`Robot.body_names`,
-**expressed in that body's frame**, moment about its origin (Pinocchio's ``fext``). Results
-can be written into a preallocated ``out=`` array of the right shape.
-
-Floating base: ``Robot.from_urdf(path, floating_base=True)`` returns a :class:`FloatingRobot`
-(the URDF root link, with every link fixed to it, becomes a free-flying base) with
-Pinocchio's free-flyer conventions: ``q = [p, quaternion x y z w, joints]`` (``nq = n + 7``),
-``v = [linear, angular base velocity in the base frame, joints]`` (``nv = n + 6``), ``tau``
-with the 6 base entries first. The same algorithms (``rnea``, ``gravity``,
-``nonlinear_effects``, ``coriolis_matrix``, ``mass_matrix``, ``forward_dynamics``,
-``forward_kinematics``, energies), the configuration manifold (``integrate``,
-``difference``, ``neutral``, ``random_configuration``) and centroidal quantities
-(``total_mass``, ``center_of_mass``, ``com_velocity``, ``com_acceleration``,
-``centroidal_momentum_matrix``, ``centroidal_momentum``, ``centroidal_momentum_rate``).
+(:attr:`Robot.gravity_vector`, settable); ``q`` (``nq``), ``v``, ``a``, ``tau`` (``nv``) in
+the order of :attr:`Robot.joint_names`. A floating base has Pinocchio's free-flyer
+conventions: the joint ``root_joint`` first, ``q = [p, quaternion x y z w, joints]``
+(``nq = n + 7``), ``v = [linear, angular base velocity in the base frame, joints]``
+(``nv = n + 6``), ``tau`` with the 6 base entries (the wrench on the base, base frame)
+first. Every argument is one configuration or a batch ``(N, len)`` (a batch releases the
+GIL and runs in parallel; a companion argument of one row is shared by every row).
+External forces ``f_ext`` are ``(n_bodies, 6)`` (or ``(N, n_bodies, 6)``), one
+``[moment; force]`` row per moving body in the order of :attr:`Robot.body_names` (the base
+first on a floating base), **expressed in that body's frame**, moment about its origin
+(Pinocchio's ``fext``). Every array method writes into a preallocated ``out=`` array of
+the result's shape when given. Continuous joints keep one coordinate (Pinocchio uses
+cos/sin).
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ from typing import Any
 
 from motioncore import _core
 
-__all__ = ["DHRow", "FloatingRobot", "Robot"]
+__all__ = ["DHRow", "Robot"]
 
 
 @dataclass(frozen=True)
@@ -95,59 +98,58 @@ def _row_dict(row: DHRow | Mapping[str, Any], k: int) -> dict[str, Any]:
 
 
 def _rebuild_robot(cls: type, source: Any, kind: str, base: Any, tool: Any,
-                   gravity: list[float]) -> Robot:
-    return cls(source, kind=kind, base=base, tool=tool, gravity=gravity)
+                   gravity: list[float], floating_base: bool = False) -> Robot:
+    return cls(source, kind=kind, base=base, tool=tool, gravity=gravity,
+               floating_base=floating_base)
 
 
 class Robot(_core.Robot):
     """A kinematic tree with its rigid-body dynamics; see the module docstring.
 
     Build with :meth:`from_urdf`, :meth:`from_urdf_string`, :meth:`from_dh` or
-    :meth:`from_mdh`. Attributes: ``name``, ``joint_names`` (order of ``q``), ``joint_types``,
-    ``body_names`` (rows of ``f_ext``), ``frame_names`` (order of ``forward_kinematics``),
-    ``nq``, ``nv``, ``n_joints``, ``n_frames``, ``total_mass``, ``lower_limits``,
-    ``upper_limits``, ``effort_limits``, ``gravity_vector`` (m/s^2, settable).
+    :meth:`from_mdh`. Attributes: ``name``, ``joint_names`` (order of ``q`` and ``v``),
+    ``joint_types``, ``body_names`` (rows of ``f_ext``), ``frame_names`` (order of
+    ``forward_kinematics``), ``floating_base``, ``base_name``, ``nq``, ``nv``, ``n_joints``,
+    ``n_frames``, ``total_mass``, ``lower_limits``, ``upper_limits`` (per coordinate of
+    ``q``), ``effort_limits`` (per velocity), ``gravity_vector`` (m/s^2, settable).
     """
 
-    _spec: tuple[Any, str, Any, Any]
+    _spec: tuple[Any, str, Any, Any, bool]
 
     def __new__(cls, source: Any, kind: str = "urdf", base: Any = None, tool: Any = None,
-                gravity: Sequence[float] | None = None) -> Robot:
-        obj = super().__new__(cls, source, kind, base, tool, gravity)
+                gravity: Sequence[float] | None = None, floating_base: bool = False) -> Robot:
+        obj = super().__new__(cls, source, kind, base, tool, gravity, floating_base)
         # What rebuilds it elsewhere (pickling, e.g. for motioncore.distributed): the URDF
         # text rather than a path, which may not exist on another machine.
         if kind == "urdf":
             with open(os.fspath(source), encoding="utf-8") as f:
                 source, kind = f.read(), "urdf_string"
-        obj._spec = (source, kind, base, tool)
+        obj._spec = (source, kind, base, tool, bool(floating_base))
         return obj
 
     def __reduce__(self) -> tuple[Any, ...]:
-        source, kind, base, tool = self._spec
+        source, kind, base, tool, floating = self._spec
         return (_rebuild_robot, (type(self), source, kind, base, tool,
-                                 list(self.gravity_vector)))
+                                 list(self.gravity_vector), floating))
 
     @classmethod
     def from_urdf(
         cls, path: str | os.PathLike[str], gravity: Sequence[float] | None = None,
         floating_base: bool = False,
-    ) -> Any:
+    ) -> Robot:
         """Load a URDF file (meshes and visuals ignored; fixed joints merged, their link
         frames kept). The root link is fixed to the world, or with ``floating_base=True``
-        a free-flying base: a :class:`FloatingRobot` (Pinocchio's free-flyer conventions)."""
-        if floating_base:
-            return FloatingRobot(os.fspath(path), kind="urdf", gravity=_g(gravity))
-        return cls(os.fspath(path), kind="urdf", gravity=_g(gravity))
+        carried by a free-flyer root joint (Pinocchio's conventions; the root link with
+        every link fixed to it is the base, which must have mass)."""
+        return cls(os.fspath(path), kind="urdf", gravity=_g(gravity),
+                   floating_base=floating_base)
 
     @classmethod
     def from_urdf_string(
         cls, text: str, gravity: Sequence[float] | None = None, floating_base: bool = False,
-    ) -> Any:
-        """Parse URDF text (as :meth:`from_urdf`; ``floating_base=True`` gives a
-        :class:`FloatingRobot`)."""
-        if floating_base:
-            return FloatingRobot(text, kind="urdf_string", gravity=_g(gravity))
-        return cls(text, kind="urdf_string", gravity=_g(gravity))
+    ) -> Robot:
+        """Parse URDF text (as :meth:`from_urdf`)."""
+        return cls(text, kind="urdf_string", gravity=_g(gravity), floating_base=floating_base)
 
     @classmethod
     def from_dh(
@@ -175,74 +177,43 @@ class Robot(_core.Robot):
         dicts = [_row_dict(r, k) for k, r in enumerate(rows)]
         return cls(dicts, kind="mdh", base=base, tool=tool, gravity=_g(gravity))
 
-
-def _g(gravity: Sequence[float] | None) -> list[float] | None:
-    if gravity is None:
-        return None
-    g = [float(x) for x in gravity]
-    if len(g) != 3:
-        raise ValueError(f"gravity: expected 3 values, got {len(g)}")
-    return g
-
-
-def _rebuild_floating(cls: type, text: str, gravity: list[float]) -> FloatingRobot:
-    return cls(text, kind="urdf_string", gravity=gravity)
-
-
-class FloatingRobot(_core.FloatingRobot):
-    """A kinematic tree on a free-flying base (``Robot.from_urdf(path, floating_base=True)``).
-
-    Pinocchio's ``JointModelFreeFlyer`` conventions: ``q = [p (3), quaternion x y z w (4),
-    joints]`` (``nq = n_joints + 7``), ``v = [linear, angular velocity of the base in the
-    base frame, joint velocities]`` (``nv = n_joints + 6``); ``a`` and ``tau`` follow ``v``
-    (the 6 base entries of ``tau`` are the wrench ``[force; moment]`` on the base, base
-    frame; zero for an unactuated base). ``joint_names`` are the movable joints after the
-    root; ``body_names`` (rows of ``f_ext``) start with the base; ``f_ext`` is ``(n_bodies, 6)``,
-    shared by a batch, or ``(N, n_bodies, 6)``, one set per configuration. Every method takes one
-    row or a batch ``(N, len)``, and every array-valued one writes into ``out=`` (a
-    C-contiguous float64 array of the result's shape) when given. The base is the URDF root
-    link with every link fixed to it; it must have mass. Continuous joints keep one
-    coordinate (Pinocchio uses cos/sin).
-    """
-
-    _text: str
-
-    def __new__(cls, source: Any, kind: str = "urdf",
-                gravity: Sequence[float] | None = None) -> FloatingRobot:
-        obj = super().__new__(cls, source, kind, gravity)
-        if kind == "urdf":
-            with open(os.fspath(source), encoding="utf-8") as f:
-                source = f.read()
-        obj._text = source
-        return obj
-
-    def __reduce__(self) -> tuple[Any, ...]:
-        return (_rebuild_floating, (type(self), self._text, list(self.gravity_vector)))
-
     def neutral(self) -> Any:
-        """The neutral configuration: base at the origin, identity quaternion, joints 0."""
+        """The neutral configuration: joints 0, a free flyer at the origin with the
+        identity quaternion."""
         import numpy as np
 
         q = np.zeros(self.nq)
-        q[6] = 1.0
+        k = 0
+        for t in self.joint_types:
+            if t == "free_flyer":
+                q[k + 6] = 1.0
+                k += 7
+            else:
+                k += 1
         return q
 
     def random_configuration(self, rng: Any = None) -> Any:
-        """A random configuration: base position uniform in ``[-1, 1]^3``, a uniformly
-        random unit quaternion, joints uniform within their limits (``[-pi, pi]`` where a
-        limit is infinite). ``rng``: a ``numpy.random.Generator`` or a seed."""
+        """A random configuration: joints uniform within their limits (``[-pi, pi]`` where
+        a limit is infinite); a free flyer at a position uniform in ``[-1, 1]^3`` with a
+        uniformly random unit quaternion. ``rng``: a ``numpy.random.Generator`` or a seed."""
         import numpy as np
 
         g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         q = np.empty(self.nq)
-        q[:3] = g.uniform(-1.0, 1.0, 3)
-        quat = g.normal(size=4)
-        q[3:7] = quat / np.linalg.norm(quat)
         lo = np.array(self.lower_limits, dtype=float)
         hi = np.array(self.upper_limits, dtype=float)
         lo = np.where(np.isfinite(lo), lo, -np.pi)
         hi = np.where(np.isfinite(hi), hi, np.pi)
-        q[7:] = g.uniform(lo, hi)
+        k = 0
+        for t in self.joint_types:
+            if t == "free_flyer":
+                q[k:k + 3] = g.uniform(-1.0, 1.0, 3)
+                quat = g.normal(size=4)
+                q[k + 3:k + 7] = quat / np.linalg.norm(quat)
+                k += 7
+            else:
+                q[k] = g.uniform(lo[k], hi[k])
+                k += 1
         return q
 
     def centroidal_momentum(self, q: Any, v: Any) -> Any:
@@ -253,6 +224,24 @@ class FloatingRobot(_core.FloatingRobot):
         ag = self.centroidal_momentum_matrix(q)
         return np.einsum("...ij,...j->...i", ag, np.asarray(v, dtype=float))
 
+    def rnea_derivatives(self, q: Any, v: Any, a: Any, out: Any = None) -> tuple[Any, Any, Any]:
+        """Exact derivatives of :meth:`rnea`: ``(dtau_dq, dtau_dv, dtau_da = M)``, each
+        ``(nv, nv)`` (or ``(N, nv, nv)``), the ``q`` derivative in the tangent space
+        (Pinocchio's ``computeRNEADerivatives``). ``out``: a float64 array ``(3, nv, nv)``
+        (or ``(N, 3, nv, nv)``) the three are views of."""
+        d = self._rnea_derivatives(q, v, a, out=out)
+        return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
+
+    def forward_dynamics_derivatives(
+        self, q: Any, v: Any, tau: Any, out: Any = None
+    ) -> tuple[Any, Any, Any]:
+        """Exact derivatives of :meth:`forward_dynamics`: ``(da_dq, da_dv, da_dtau =
+        M^-1)``, each ``(nv, nv)`` (or ``(N, nv, nv)``), the ``q`` derivative in the tangent
+        space (Pinocchio's ``computeABADerivatives``). ``out`` as in
+        :meth:`rnea_derivatives`."""
+        d = self._aba_derivatives(q, v, tau, out=out)
+        return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
+
     def com_velocity(self, q: Any, v: Any) -> Any:
         """Velocity of the centre of mass (world, m/s)."""
         return self.centroidal_momentum(q, v)[..., :3] / self.total_mass
@@ -261,3 +250,12 @@ class FloatingRobot(_core.FloatingRobot):
         """Acceleration of the centre of mass (world, m/s^2) for the generalized
         acceleration ``a``."""
         return self.centroidal_momentum_rate(q, v, a)[..., :3] / self.total_mass
+
+
+def _g(gravity: Sequence[float] | None) -> list[float] | None:
+    if gravity is None:
+        return None
+    g = [float(x) for x in gravity]
+    if len(g) != 3:
+        raise ValueError(f"gravity: expected 3 values, got {len(g)}")
+    return g

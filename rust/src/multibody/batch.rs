@@ -4,16 +4,28 @@
 //!
 //! Every input is either a full batch (`N * len` values) or a single row (`len` values)
 //! shared by every row of the batch.
+//!
+//! RNEA, gravity, nonlinear effects and ABA run 8 rows per vector: each group of
+//! [`LANES`] rows is transposed into structure-of-arrays form (one [`F64x8`] per scalar,
+//! lane `l` = row `k0 + l`) and runs the one generic implementation over `F64x8` on the
+//! model cast to lanes (see [`super::num`]: a lane equals its single row to rounding). A
+//! group whose lanes fail (a singular joint, a zero quaternion, NaN) is redone row by row
+//! over `f64`, which reports the error of a single call with the row named.
 
-use super::aba::aba;
+use super::aba::aba_flat;
 use super::coriolis::coriolis_matrix;
 use super::crba::crba;
 use super::data::Data;
+use super::derivatives::DerivativesData;
 use super::energy::{kinetic_energy, potential_energy};
 use super::kinematics::frame_poses;
 use super::model::Model;
+use super::rnea::{gravity, nonlinear_effects, rnea_flat};
 use crate::error::{Error, Result};
+use crate::lanes::{F64x8, LANES};
 use rayon::prelude::*;
+
+type L = F64x8;
 
 /// Rows below which a batch runs on the calling thread.
 const SERIAL_BELOW: usize = 32;
@@ -99,119 +111,289 @@ where
         .try_for_each(|(b, chunk)| run_block(b * block, chunk))
 }
 
-/// `tau` for `N` rows of `(q, qd, qdd)` and optional `f_ext` (`(N, nb, 6)` or `(nb, 6)`).
+/// Transpose rows `k0 .. k0 + cnt` of `src` (rows of `len`, or one shared row) into
+/// `dst` (`len` lanes); lanes past `cnt` repeat the last row.
+#[inline]
+fn gather(src: &[f64], len: usize, k0: usize, cnt: usize, dst: &mut Vec<L>) {
+    dst.clear();
+    dst.resize(len, L::splat(0.0));
+    if src.len() == len {
+        for (d, &s) in dst.iter_mut().zip(src) {
+            *d = L::splat(s);
+        }
+        return;
+    }
+    let mut rows: [&[f64]; LANES] = [&[]; LANES];
+    for (l, r) in rows.iter_mut().enumerate() {
+        let k = k0 + l.min(cnt - 1);
+        *r = &src[k * len..(k + 1) * len];
+    }
+    for (j, d) in dst.iter_mut().enumerate() {
+        let mut v = [0.0; LANES];
+        for l in 0..LANES {
+            v[l] = rows[l][j];
+        }
+        *d = F64x8(v);
+    }
+}
+
+/// Write the first `cnt` lanes of `src` as rows of `out` (rows of `src.len()`).
+#[inline]
+fn scatter(src: &[L], cnt: usize, out: &mut [f64]) {
+    let len = src.len();
+    for l in 0..cnt {
+        let row = &mut out[l * len..(l + 1) * len];
+        for (o, s) in row.iter_mut().zip(src) {
+            *o = s.0[l];
+        }
+    }
+}
+
+/// The single-row error `e` of row `k` of a batch, with the row named.
+pub(crate) fn at_row(e: Error, k: usize) -> Error {
+    match e {
+        Error::Singular(s) => Error::Singular(format!("row {k} of the batch: {s}")),
+        Error::Invalid { arg, msg } => Error::Invalid {
+            arg,
+            msg: format!("row {k} of the batch: {msg}"),
+        },
+        e => e,
+    }
+}
+
+/// A lane kernel: `(model, data, inputs, out)` over [`F64x8`].
+type LaneFn<'a> = dyn Fn(&Model<L>, &mut Data<L>, &[Vec<L>], &mut [L]) -> Result<()> + Sync + 'a;
+/// The same kernel over `f64` on rows: `(model, data, inputs, out)`.
+type RowFn<'a> =
+    dyn Fn(&Model<f64>, &mut Data<f64>, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
+
+struct LaneWs {
+    dl: Data<L>,
+    d: Data<f64>,
+    ins: Vec<Vec<L>>,
+    out: Vec<L>,
+}
+
+/// Run a kernel on `n` rows 8 per vector: `ins` are `(values, row length)` (each a batch
+/// or one shared row), `out` has rows of `out_len`. A failing group is redone by `row_fn`
+/// row by row (its error names the row).
+fn par_lanes(
+    model: &Model<f64>,
+    n: usize,
+    ins: &[(&[f64], usize)],
+    out: &mut [f64],
+    out_len: usize,
+    lane_fn: &LaneFn<'_>,
+    row_fn: &RowFn<'_>,
+) -> Result<()> {
+    let ml: Model<L> = model.cast();
+    let make = || LaneWs {
+        dl: Data::new(&ml),
+        d: Data::new(model),
+        ins: vec![vec![]; ins.len()],
+        out: vec![],
+    };
+    par_blocks(n, out, out_len, LANES, make, |w, k0, o| {
+        let cnt = o.len() / out_len;
+        for (j, (src, len)) in ins.iter().enumerate() {
+            gather(src, *len, k0, cnt, &mut w.ins[j]);
+        }
+        w.out.clear();
+        w.out.resize(out_len, L::splat(0.0));
+        if lane_fn(&ml, &mut w.dl, &w.ins, &mut w.out).is_ok() {
+            scatter(&w.out, cnt, o);
+            return Ok(());
+        }
+        for (j, r) in o.chunks_mut(out_len).enumerate() {
+            let k = k0 + j;
+            let mut rs: [&[f64]; 4] = [&[]; 4];
+            for (t, (src, len)) in ins.iter().enumerate() {
+                rs[t] = row(src, k, *len);
+            }
+            row_fn(model, &mut w.d, &rs[..ins.len()], r).map_err(|e| at_row(e, k))?;
+        }
+        Ok(())
+    })
+}
+
+/// `tau` for `N` rows of `(q, v, a)` and optional `f_ext` (`(N, nb, 6)` or `(nb, 6)`).
 pub fn rnea_batch(
     model: &Model<f64>,
     n: usize,
     q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
+    v: &[f64],
+    a: &[f64],
     f_ext: Option<&[f64]>,
     tau: &mut [f64],
 ) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    check_rows("qd", qd, n, nb)?;
-    check_rows("qdd", qdd, n, nb)?;
+    let (nq, nv, nb) = (model.nq(), model.nv(), model.nb());
+    check_rows("q", q, n, nq)?;
+    check_rows("v", v, n, nv)?;
+    check_rows("a", a, n, nv)?;
+    let mut ins = vec![(q, nq), (v, nv), (a, nv)];
     if let Some(fe) = f_ext {
         check_rows("f_ext", fe, n, 6 * nb)?;
+        ins.push((fe, 6 * nb));
     }
-    super::simd::rnea_batch(model, n, q, qd, qdd, f_ext, tau)
+    par_lanes(
+        model,
+        n,
+        &ins,
+        tau,
+        nv,
+        &|m, d, s, o| {
+            let fe = s.get(3).map(|x| &x[..]);
+            rnea_flat(m, d, &s[0], &s[1], &s[2], fe, o)
+        },
+        &|m, d, s, o| rnea_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o),
+    )
 }
 
 /// `g(q)` for `N` rows.
 pub fn gravity_batch(model: &Model<f64>, n: usize, q: &[f64], tau: &mut [f64]) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    let z = vec![0.0; nb];
-    super::simd::rnea_batch(model, n, q, &z, &z, None, tau)
+    check_rows("q", q, n, model.nq())?;
+    par_lanes(
+        model,
+        n,
+        &[(q, model.nq())],
+        tau,
+        model.nv(),
+        &|m, d, s, o| gravity(m, d, &s[0], o),
+        &|m, d, s, o| gravity(m, d, s[0], o),
+    )
 }
 
-/// `C(q, qd) qd + g(q)` for `N` rows.
+/// `C(q, v) v + g(q)` for `N` rows.
 pub fn nonlinear_effects_batch(
     model: &Model<f64>,
     n: usize,
     q: &[f64],
-    qd: &[f64],
+    v: &[f64],
     tau: &mut [f64],
 ) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    check_rows("qd", qd, n, nb)?;
-    let z = vec![0.0; nb];
-    super::simd::rnea_batch(model, n, q, qd, &z, None, tau)
+    let (nq, nv) = (model.nq(), model.nv());
+    check_rows("q", q, n, nq)?;
+    check_rows("v", v, n, nv)?;
+    par_lanes(
+        model,
+        n,
+        &[(q, nq), (v, nv)],
+        tau,
+        nv,
+        &|m, d, s, o| nonlinear_effects(m, d, &s[0], &s[1], o),
+        &|m, d, s, o| nonlinear_effects(m, d, s[0], s[1], o),
+    )
 }
 
-/// `M(q)` for `N` rows, out `(N, nb, nb)`.
-pub fn mass_matrix_batch(model: &Model<f64>, n: usize, q: &[f64], m: &mut [f64]) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    par_rows(model, n, m, nb * nb, |d, k, o| {
-        crba(model, d, row(q, k, nb), o)
-    })
-}
-
-/// `C(q, qd)` for `N` rows, out `(N, nb, nb)`.
-pub fn coriolis_matrix_batch(
-    model: &Model<f64>,
-    n: usize,
-    q: &[f64],
-    qd: &[f64],
-    c: &mut [f64],
-) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    check_rows("qd", qd, n, nb)?;
-    par_rows(model, n, c, nb * nb, |d, k, o| {
-        coriolis_matrix(model, d, row(q, k, nb), row(qd, k, nb), o)
-    })
-}
-
-/// `qdd` for `N` rows of `(q, qd, tau)` and optional `f_ext`.
+/// The acceleration for `N` rows of `(q, v, tau)` and optional `f_ext`.
 pub fn aba_batch(
     model: &Model<f64>,
     n: usize,
     q: &[f64],
-    qd: &[f64],
+    v: &[f64],
     tau: &[f64],
     f_ext: Option<&[f64]>,
-    qdd: &mut [f64],
+    a: &mut [f64],
 ) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    check_rows("qd", qd, n, nb)?;
-    check_rows("tau", tau, n, nb)?;
+    let (nq, nv, nb) = (model.nq(), model.nv(), model.nb());
+    check_rows("q", q, n, nq)?;
+    check_rows("v", v, n, nv)?;
+    check_rows("tau", tau, n, nv)?;
+    let mut ins = vec![(q, nq), (v, nv), (tau, nv)];
     if let Some(fe) = f_ext {
         check_rows("f_ext", fe, n, 6 * nb)?;
+        ins.push((fe, 6 * nb));
     }
-    // 8 rows per vector; a group that fails is redone row by row here (same errors)
-    let scalar = |d: &mut Data<f64>, k: usize, o: &mut [f64]| match f_ext {
-        None => aba(
-            model,
-            d,
-            row(q, k, nb),
-            row(qd, k, nb),
-            row(tau, k, nb),
-            None,
-            o,
-        ),
-        Some(fe) => {
-            let mut buf = std::mem::take(&mut d.fext);
-            super::rnea::unpack_fext(row(fe, k, 6 * nb), &mut buf);
-            let r = aba(
-                model,
-                d,
-                row(q, k, nb),
-                row(qd, k, nb),
-                row(tau, k, nb),
-                Some(&buf),
-                o,
-            );
-            d.fext = buf;
-            r
+    par_lanes(
+        model,
+        n,
+        &ins,
+        a,
+        nv,
+        &|m, d, s, o| {
+            let fe = s.get(3).map(|x| &x[..]);
+            aba_flat(m, d, &s[0], &s[1], &s[2], fe, o)
+        },
+        &|m, d, s, o| aba_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o),
+    )
+}
+
+/// The workspace of one thread: the algorithms' [`Data`] and, made on first use, the
+/// derivatives' [`DerivativesData`].
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    /// The algorithms' workspace.
+    pub data: Data<f64>,
+    deriv: Option<Box<DerivativesData>>,
+}
+
+impl Workspace {
+    /// A workspace for `model`.
+    pub fn new(model: &Model<f64>) -> Self {
+        Self {
+            data: Data::new(model),
+            deriv: None,
         }
-    };
-    super::simd::aba_batch(model, n, q, qd, tau, f_ext, qdd, scalar)
+    }
+    /// The derivatives' workspace (made on the first call).
+    pub fn derivatives(&mut self, model: &Model<f64>) -> &mut DerivativesData {
+        self.deriv
+            .get_or_insert_with(|| Box::new(DerivativesData::new(model)))
+    }
+}
+
+/// Run `f(workspace, rows, out_row)` for every row of a batch in parallel (one
+/// [`Workspace`] per block): `ins` are `(name, values, row length)` (each a batch of `n`
+/// rows or one shared row), `out` has rows of `out_len`. Errors name the row.
+pub fn map_rows<F>(
+    model: &Model<f64>,
+    n: usize,
+    ins: &[(&str, &[f64], usize)],
+    out: &mut [f64],
+    out_len: usize,
+    f: F,
+) -> Result<()>
+where
+    F: Fn(&mut Workspace, &[&[f64]], &mut [f64]) -> Result<()> + Sync + Send,
+{
+    for (name, src, len) in ins {
+        check_rows(name, src, n, *len)?;
+    }
+    let make = || Workspace::new(model);
+    par_blocks(n, out, out_len, 1, make, |w, k, o| {
+        let mut rs: [&[f64]; 4] = [&[]; 4];
+        for (t, (_, src, len)) in ins.iter().enumerate() {
+            rs[t] = row(src, k, *len);
+        }
+        f(w, &rs[..ins.len()], o).map_err(|e| at_row(e, k))
+    })
+}
+
+/// `M(q)` for `N` rows, out `(N, nv, nv)`.
+pub fn mass_matrix_batch(model: &Model<f64>, n: usize, q: &[f64], m: &mut [f64]) -> Result<()> {
+    let nv = model.nv();
+    map_rows(model, n, &[("q", q, model.nq())], m, nv * nv, |w, s, o| {
+        crba(model, &mut w.data, s[0], o)
+    })
+}
+
+/// `C(q, v)` for `N` rows, out `(N, nv, nv)`.
+pub fn coriolis_matrix_batch(
+    model: &Model<f64>,
+    n: usize,
+    q: &[f64],
+    v: &[f64],
+    c: &mut [f64],
+) -> Result<()> {
+    let nv = model.nv();
+    map_rows(
+        model,
+        n,
+        &[("q", q, model.nq()), ("v", v, nv)],
+        c,
+        nv * nv,
+        |w, s, o| coriolis_matrix(model, &mut w.data, s[0], s[1], o),
+    )
 }
 
 /// Frame poses for `N` rows, out `(N, n_frames, 4, 4)`.
@@ -221,12 +403,15 @@ pub fn forward_kinematics_batch(
     q: &[f64],
     out: &mut [f64],
 ) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
     let nf = model.frames().len();
-    par_rows(model, n, out, 16 * nf, |d, k, o| {
-        frame_poses(model, d, row(q, k, nb), o)
-    })
+    map_rows(
+        model,
+        n,
+        &[("q", q, model.nq())],
+        out,
+        16 * nf,
+        |w, s, o| frame_poses(model, &mut w.data, s[0], o),
+    )
 }
 
 /// Kinetic energy for `N` rows.
@@ -234,16 +419,20 @@ pub fn kinetic_energy_batch(
     model: &Model<f64>,
     n: usize,
     q: &[f64],
-    qd: &[f64],
+    v: &[f64],
     out: &mut [f64],
 ) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    check_rows("qd", qd, n, nb)?;
-    par_rows(model, n, out, 1, |d, k, o| {
-        o[0] = kinetic_energy(model, d, row(q, k, nb), row(qd, k, nb))?;
-        Ok(())
-    })
+    map_rows(
+        model,
+        n,
+        &[("q", q, model.nq()), ("v", v, model.nv())],
+        out,
+        1,
+        |w, s, o| {
+            o[0] = kinetic_energy(model, &mut w.data, s[0], s[1])?;
+            Ok(())
+        },
+    )
 }
 
 /// Potential energy for `N` rows.
@@ -253,10 +442,8 @@ pub fn potential_energy_batch(
     q: &[f64],
     out: &mut [f64],
 ) -> Result<()> {
-    let nb = model.nb();
-    check_rows("q", q, n, nb)?;
-    par_rows(model, n, out, 1, |d, k, o| {
-        o[0] = potential_energy(model, d, row(q, k, nb))?;
+    map_rows(model, n, &[("q", q, model.nq())], out, 1, |w, s, o| {
+        o[0] = potential_energy(model, &mut w.data, s[0])?;
         Ok(())
     })
 }

@@ -19,45 +19,42 @@
 use super::data::Data;
 use super::kinematics::body_poses;
 use super::model::Model;
+use super::num::Num;
 use super::spatial::{Force, Motion};
-use crate::error::{Error, Result};
-use crate::scalar::Real;
+use crate::error::Result;
 
 /// The Coriolis matrix into `c`, row-major `nv x nv`.
-pub fn coriolis_matrix<T: Real>(
+pub fn coriolis_matrix<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
-    qd: &[T],
+    v: &[T],
     c: &mut [T],
 ) -> Result<()> {
     data.check(model)?;
-    model.check_len("q", q)?;
-    model.check_len("qd", qd)?;
-    let nb = model.nb();
-    if c.len() != nb * nb {
-        return Err(Error::shape(
-            "C",
-            format!("length {}", nb * nb),
-            format!("length {}", c.len()),
-        ));
-    }
+    model.check_config("q", q)?;
+    model.check_v("v", v)?;
+    let (nb, nv) = (model.nb(), model.nv());
+    model.check_rows_nv("C", nv, c)?;
     body_poses(model, data, q);
     let half = T::c(0.5);
-    // Forward pass: body velocities, world-frame S, Sdot, I, B.
+    // Forward pass: body velocities, world-frame S, Sdot (per velocity), I, B (per body).
     for i in 0..nb {
         let x = &data.li_m_i[i];
-        let vj = model.motion_subspace(i).scale(qd[i]);
-        let v = match model.parent[i] {
+        let vj = model.joint_motion(i, v);
+        let vi = match model.parent[i] {
             Some(p) => x.act_inv_motion(&data.v[p]) + vj,
             None => vj,
         };
-        data.v[i] = v;
+        data.v[i] = vi;
         let o = &data.o_m_i[i];
-        let vw: Motion<T> = o.act_motion(&v);
-        let sw = o.act_motion(model.motion_subspace(i));
-        data.s_w[i] = sw.to_vector();
-        data.sd_w[i] = vw.cross_motion(&sw).to_vector();
+        let vw: Motion<T> = o.act_motion(&vi);
+        let iv = model.idx_v[i];
+        for k in iv..iv + model.nv_joint(i) {
+            let sw = o.act_motion(model.motion_subspace(k));
+            data.s_w[k] = sw.to_vector();
+            data.sd_w[k] = vw.cross_motion(&sw).to_vector();
+        }
         let iw = model.inertia[i].transformed(o);
         let im = iw.to_matrix();
         let hv: Force<T> = iw.mul_motion(&vw);
@@ -77,15 +74,24 @@ pub fn coriolis_matrix<T: Real>(
     c.iter_mut().for_each(|x| *x = T::zero());
     for j in 0..nb {
         let (ic, bc) = (&data.ic_w[j], &data.bc_w[j]);
-        let sj = &data.s_w[j];
-        let col = bc * sj + ic * data.sd_w[j];
-        c[j * nb + j] = sj.dot(&col);
-        let mut k = j;
-        while let Some(p) = model.parent[k] {
-            k = p;
-            let sk = &data.s_w[k];
-            c[k * nb + j] = sk.dot(&col);
-            c[j * nb + k] = sj.dot(&(bc * sk + ic * data.sd_w[k]));
+        let jv = model.idx_v[j];
+        let nj = model.nv_joint(j);
+        for a in jv..jv + nj {
+            let sa = &data.s_w[a];
+            let col = bc * sa + ic * data.sd_w[a];
+            for b in jv..jv + nj {
+                c[b * nv + a] = data.s_w[b].dot(&col);
+            }
+            let mut k = j;
+            while let Some(p) = model.parent[k] {
+                k = p;
+                let kv = model.idx_v[k];
+                for b in kv..kv + model.nv_joint(k) {
+                    let sb = &data.s_w[b];
+                    c[b * nv + a] = sb.dot(&col);
+                    c[a * nv + b] = sa.dot(&(bc * sb + ic * data.sd_w[b]));
+                }
+            }
         }
     }
     Ok(())

@@ -6,13 +6,13 @@
 //! (placements, velocities, forces), which later calls may read.
 
 use super::model::Model;
+use super::num::Num;
 use super::spatial::{ArtInertia, Force, Inertia, Motion, Se3};
-use crate::scalar::Real;
 use nalgebra::{Matrix6, Vector6};
 
 /// Workspace for one model; see the module docs.
 #[derive(Clone, Debug)]
-pub struct Data<T: Real = f64> {
+pub struct Data<T: Num = f64> {
     /// `parent_M_i` at the last `q` (the joint placement of each body in its parent).
     pub li_m_i: Vec<Se3<T>>,
     /// `world_M_i`: the pose of each body (filled by kinematics, energy and Coriolis).
@@ -32,19 +32,24 @@ pub struct Data<T: Real = f64> {
     pub ia: Vec<ArtInertia<T>>,
     /// Articulated bias forces (ABA).
     pub pa: Vec<Force<T>>,
-    /// `U_i = I^A_i S_i` (ABA).
+    /// `U_i = I^A_i S_i` (ABA), one column per velocity.
     pub u: Vec<Force<T>>,
-    /// `1 / D_i = 1 / (S_i^T U_i)` (ABA).
+    /// `1 / D_i = 1 / (S_i^T U_i)` (ABA), per velocity of the one-velocity joints.
     pub dinv: Vec<T>,
-    /// `u_i = tau_i - S_i^T p^A_i` (ABA).
+    /// `D_i^{-1}` of the joints with several velocities (ABA), one per body.
+    pub dinv6: Vec<Matrix6<T>>,
+    /// `u_i = tau_i - S_i^T p^A_i` (ABA), per velocity.
     pub uu: Vec<T>,
     /// Velocity-product accelerations `c_i = v_i x S_i qd_i` (ABA).
     pub c: Vec<Motion<T>>,
-    /// A zero joint vector (for `gravity` and `nonlinear_effects`).
+    /// A zero velocity-like vector (for `gravity` and `nonlinear_effects`).
     pub zeros: Vec<T>,
+    /// A velocity-like scratch vector.
+    pub tau: Vec<T>,
     /// External forces unpacked from a flat `(nb, 6)` array ([`super::rnea::rnea_flat`]).
     pub fext: Vec<Force<T>>,
-    /// World-frame motion subspaces, their time derivatives (Coriolis).
+    /// World-frame motion subspaces, their time derivatives (Coriolis, frame Jacobians),
+    /// one per velocity.
     pub(crate) s_w: Vec<Vector6<T>>,
     pub(crate) sd_w: Vec<Vector6<T>>,
     /// World-frame composite inertias and Coriolis factors `B` (Coriolis).
@@ -52,10 +57,11 @@ pub struct Data<T: Real = f64> {
     pub(crate) bc_w: Vec<Matrix6<T>>,
 }
 
-impl<T: Real> Data<T> {
+impl<T: Num> Data<T> {
     /// A workspace sized for `model`.
     pub fn new(model: &Model<T>) -> Self {
         let nb = model.nb();
+        let nv = model.nv();
         let nf = model.frames().len();
         Self {
             li_m_i: vec![Se3::identity(); nb],
@@ -67,14 +73,16 @@ impl<T: Real> Data<T> {
             ycrb: vec![Inertia::zero(); nb],
             ia: vec![ArtInertia::from_rigid(&Inertia::zero()); nb],
             pa: vec![Force::zero(); nb],
-            u: vec![Force::zero(); nb],
-            dinv: vec![T::zero(); nb],
-            uu: vec![T::zero(); nb],
+            u: vec![Force::zero(); nv],
+            dinv: vec![T::zero(); nv],
+            dinv6: vec![Matrix6::zeros(); nb],
+            uu: vec![T::zero(); nv],
             c: vec![Motion::zero(); nb],
-            zeros: vec![T::zero(); nb],
+            zeros: vec![T::zero(); nv],
+            tau: vec![T::zero(); nv],
             fext: vec![Force::zero(); nb],
-            s_w: vec![Vector6::zeros(); nb],
-            sd_w: vec![Vector6::zeros(); nb],
+            s_w: vec![Vector6::zeros(); nv],
+            sd_w: vec![Vector6::zeros(); nv],
             ic_w: vec![Matrix6::zeros(); nb],
             bc_w: vec![Matrix6::zeros(); nb],
         }
@@ -82,7 +90,9 @@ impl<T: Real> Data<T> {
 
     /// Whether this workspace fits `model`.
     pub fn fits(&self, model: &Model<T>) -> bool {
-        self.v.len() == model.nb() && self.o_m_f.len() == model.frames().len()
+        self.v.len() == model.nb()
+            && self.u.len() == model.nv()
+            && self.o_m_f.len() == model.frames().len()
     }
 
     /// Error if this workspace was made for another model.
@@ -92,10 +102,12 @@ impl<T: Real> Data<T> {
             return Err(crate::error::Error::invalid(
                 "data",
                 format!(
-                    "workspace made for {} bodies / {} frames, model has {} / {}",
+                    "workspace made for {} bodies / {} velocities / {} frames, model has {} / {} / {}",
                     self.v.len(),
+                    self.u.len(),
                     self.o_m_f.len(),
                     model.nb(),
+                    model.nv(),
                     model.frames().len()
                 ),
             ));

@@ -6,46 +6,35 @@
 //! `d/dt (T + V) = qd . tau` for the motion produced by `tau` (a test).
 
 use super::data::Data;
-use super::kinematics::body_poses;
+use super::kinematics::{body_poses, mass_moment};
 use super::model::Model;
+use super::num::Num;
 use crate::error::Result;
-use crate::scalar::Real;
 
-/// Kinetic energy `T(q, qd)` (J).
-pub fn kinetic_energy<T: Real>(
-    model: &Model<T>,
-    data: &mut Data<T>,
-    q: &[T],
-    qd: &[T],
-) -> Result<T> {
+/// Kinetic energy `T(q, v)` (J).
+pub fn kinetic_energy<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T], v: &[T]) -> Result<T> {
     data.check(model)?;
-    model.check_len("q", q)?;
-    model.check_len("qd", qd)?;
+    model.check_config("q", q)?;
+    model.check_v("v", v)?;
     let mut e = T::zero();
     for i in 0..model.nb() {
-        let x = model.joint_placement(i, q[i]);
+        let x = model.joint_placement(i, q);
         data.li_m_i[i] = x;
-        let vj = model.motion_subspace(i).scale(qd[i]);
-        let v = match model.parent[i] {
+        let vj = model.joint_motion(i, v);
+        let vi = match model.parent[i] {
             Some(p) => x.act_inv_motion(&data.v[p]) + vj,
             None => vj,
         };
-        data.v[i] = v;
-        e += v.dot(&model.inertia[i].mul_motion(&v));
+        data.v[i] = vi;
+        e += vi.dot(&model.inertia[i].mul_motion(&vi));
     }
     Ok(e * T::c(0.5))
 }
 
 /// Potential energy `V(q) = - sum_i m_i g . c_i` (J).
-pub fn potential_energy<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T]) -> Result<T> {
+pub fn potential_energy<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T]) -> Result<T> {
     data.check(model)?;
-    model.check_len("q", q)?;
+    model.check_config("q", q)?;
     body_poses(model, data, q);
-    let mut mc = nalgebra::Vector3::zeros();
-    for i in 0..model.nb() {
-        let x = &data.o_m_i[i];
-        let inertia = &model.inertia[i];
-        mc += x.rot * inertia.h + x.pos * inertia.mass;
-    }
-    Ok(-model.gravity.dot(&mc))
+    Ok(-model.gravity.dot(&mass_moment(model, data)))
 }

@@ -6,15 +6,15 @@
 
 use super::data::Data;
 use super::model::Model;
+use super::num::Num;
 use super::spatial::Se3;
 use crate::error::{Error, Result};
-use crate::scalar::Real;
 
 /// Body poses `world_M_i` into `data.o_m_i` (and `data.li_m_i`).
 #[inline]
-pub(crate) fn body_poses<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T]) {
+pub(crate) fn body_poses<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T]) {
     for i in 0..model.nb() {
-        let x = model.joint_placement(i, q[i]);
+        let x = model.joint_placement(i, q);
         data.li_m_i[i] = x;
         data.o_m_i[i] = match model.parent[i] {
             Some(p) => data.o_m_i[p].mul(&x),
@@ -23,10 +23,22 @@ pub(crate) fn body_poses<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T])
     }
 }
 
+/// `sum_i m_i c_i` (world) over the bodies, from the poses of [`body_poses`].
+#[inline]
+pub(crate) fn mass_moment<T: Num>(model: &Model<T>, data: &Data<T>) -> nalgebra::Vector3<T> {
+    let mut mc = nalgebra::Vector3::zeros();
+    for i in 0..model.nb() {
+        let x = &data.o_m_i[i];
+        let inertia = &model.inertia[i];
+        mc += x.rot * inertia.h + x.pos * inertia.mass;
+    }
+    mc
+}
+
 /// Forward kinematics: fills `data.o_m_i` (bodies) and `data.o_m_f` (frames).
-pub fn forward_kinematics<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T]) -> Result<()> {
+pub fn forward_kinematics<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T]) -> Result<()> {
     data.check(model)?;
-    model.check_len("q", q)?;
+    model.check_config("q", q)?;
     body_poses(model, data, q);
     for (k, f) in model.frames.iter().enumerate() {
         data.o_m_f[k] = match f.body {
@@ -40,7 +52,7 @@ pub fn forward_kinematics<T: Real>(model: &Model<T>, data: &mut Data<T>, q: &[T]
 /// Forward kinematics written as `n_frames` homogeneous 4x4 matrices (row-major,
 /// world-from-frame) into `out` (length `16 n_frames`), in the order of
 /// [`Model::frame_names`].
-pub fn frame_poses<T: Real>(
+pub fn frame_poses<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
@@ -62,7 +74,7 @@ pub fn frame_poses<T: Real>(
 }
 
 /// The world pose of one frame (allocates nothing; runs the full body pass).
-pub fn frame_pose<T: Real>(
+pub fn frame_pose<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
@@ -75,7 +87,7 @@ pub fn frame_pose<T: Real>(
         ));
     }
     data.check(model)?;
-    model.check_len("q", q)?;
+    model.check_config("q", q)?;
     body_poses(model, data, q);
     let f = &model.frames[frame];
     Ok(match f.body {

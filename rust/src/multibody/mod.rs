@@ -1,17 +1,23 @@
 //! Rigid-body dynamics of kinematic trees (SPEC section 5, note 002), Featherstone style.
 //!
+//! - [`num`]: the one scalar trait ([`num::Num`]) every algorithm is written over: `f64`,
+//!   dual numbers (exact derivatives) and the 8-lane `F64x8` (8 configurations at once).
 //! - [`spatial`]: 6-D motion/force vectors `[angular; linear]`, spatial inertias,
 //!   rigid transforms acting as Plücker transforms; generic over the scalar.
 //! - [`model`]: the immutable tree ([`Model`], built by [`ModelBuilder`], [`dh`] or
-//!   [`urdf`]); [`data`]: the reusable workspace ([`Data`]).
-//! - Algorithms, each a forward and a backward pass after Featherstone's *Rigid Body
-//!   Dynamics Algorithms* (2008): [`rnea`] (inverse dynamics, gravity, nonlinear effects),
-//!   [`crba`] (mass matrix), [`aba`] (forward dynamics), [`kinematics`], [`energy`],
-//!   [`coriolis`]; [`batch`] runs them over `(N, n)` arrays in parallel.
+//!   [`urdf`]) of joint models ([`JointType`]: revolute, continuous, prismatic, free
+//!   flyer), fixed or floating base alike; [`data`]: the reusable workspace ([`Data`]).
+//! - Algorithms, each in its own file, each a forward and a backward pass after
+//!   Featherstone's *Rigid Body Dynamics Algorithms* (2008): [`rnea`] (inverse dynamics,
+//!   gravity, nonlinear effects), [`crba`] (mass matrix), [`aba`] (forward dynamics),
+//!   [`kinematics`], [`energy`], [`coriolis`], [`centroidal`], [`configuration`]
+//!   (integrate / difference); [`batch`] runs them over `(N, n)` arrays in parallel, 8
+//!   rows per vector where it pays.
 //!
 //! Conventions: SI units, radians; world z up, gravity `(0, 0, -9.81)` by default
-//! ([`Model::gravity`]); `q`, `qd`, `qdd`, `tau` in the order of [`Model::joint_names`];
-//! matrices row-major.
+//! ([`Model::gravity`]); `q` (length `nq`), `v`, `a`, `tau` (length `nv`) in the order of
+//! [`Model::joint_names`], a free flyer as Pinocchio's (`[p; quaternion x y z w]`,
+//! `[linear; angular]` velocity in the body frame); matrices row-major.
 //!
 //! ```
 //! use motioncore::multibody::{urdf, Data, rnea::rnea};
@@ -32,22 +38,28 @@
 
 pub mod aba;
 pub mod batch;
+pub mod centroidal;
+pub mod configuration;
 pub mod coriolis;
 pub mod crba;
 pub mod data;
+pub mod derivatives;
 pub mod dh;
 pub mod energy;
-pub mod floating;
+pub mod frames;
 pub mod kinematics;
 pub mod model;
+pub mod num;
 pub mod rnea;
-mod simd;
 pub mod spatial;
 pub mod urdf;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_floating;
 
 pub use data::Data;
 pub use model::{Frame, JointType, Limits, Model, ModelBuilder};
+pub use num::Num;
 pub use spatial::{Force, Inertia, Motion, Se3};

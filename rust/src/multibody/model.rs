@@ -1,44 +1,66 @@
 //! The kinematic-tree model: immutable after construction (Pinocchio's `Model`).
 //!
 //! Bodies are numbered `0..nb` in topological order (a parent always has a smaller index
-//! than its children); body `i` is moved by joint `i`, so `q[i]`, `qd[i]`, `tau[i]`
-//! belong to joint `i` and [`Model::joint_names`] gives that order. Every moving joint has
-//! one degree of freedom (revolute, continuous or prismatic), so `nq == nv == nb`.
+//! than its children); body `i` is moved by joint `i`. Each joint is one of the joint
+//! models of [`JointType`] (Pinocchio's `JointModel*`): revolute, continuous and
+//! prismatic joints have one coordinate, a free-flyer joint (a free-floating base, or a
+//! URDF `floating` joint) has `nq = 7` coordinates (position, quaternion `x y z w`) and
+//! `nv = 6` velocities (linear, angular, both in the child body frame). Joint `i` owns
+//! `q[idx_q(i) .. idx_q(i) + nq_i]` and `v[idx_v(i) .. idx_v(i) + nv_i]` (likewise `a`,
+//! `tau`), in the order of [`Model::joint_names`].
 //!
 //! Fixed joints are merged into their parent body (their inertia is added to the parent's,
 //! expressed in the parent body frame), and their frames stay queryable as [`Frame`]s.
-//! The root of the tree is fixed to the world; bodies rigidly attached to the world do not
-//! enter the dynamics.
+//! Bodies rigidly attached to the world do not enter the dynamics.
 //!
 //! Joint `i` places body `i` in its parent by `parent_M_i(q) = origin_i * joint_i(q)`,
 //! with `joint_i(q)` a rotation about (revolute) or translation along (prismatic) the unit
-//! axis `axis_i`, given in body `i` coordinates (as the URDF `<axis>`). Featherstone's
-//! `^iX_λ(i) = X_J(q) X_T` (RBDA 2008, eq. 4.x, Table 4.1) is the Plücker form of the
-//! inverse of this transform.
+//! axis `axis_i`, given in body `i` coordinates (as the URDF `<axis>`), or the pose
+//! `(R(quaternion), p)` of a free flyer. Featherstone's `^iX_λ(i) = X_J(q) X_T` (RBDA
+//! 2008, Table 4.1) is the Plücker form of the inverse of this transform; the motion
+//! subspace `S_i` (Table 4.1) has one column per velocity of the joint.
 
+use super::num::Num;
 use super::spatial::{axis_rotation, Force, Inertia, Motion, Se3};
 use crate::error::{Error, Result};
-use crate::scalar::Real;
 use nalgebra::{Matrix3, Vector3};
 
-/// The type of a moving joint.
+/// The type of a joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointType {
     /// Rotation about the axis, with position limits.
     Revolute,
-    /// Rotation about the axis, unlimited.
+    /// Rotation about the axis, unlimited (one coordinate: the angle).
     Continuous,
     /// Translation along the axis.
     Prismatic,
+    /// Six degrees of freedom: `q = [p; quaternion x y z w]`, `v = [linear; angular]` in
+    /// the child frame (Pinocchio's `JointModelFreeFlyer`).
+    FreeFlyer,
 }
 
 impl JointType {
-    /// `"revolute"`, `"continuous"` or `"prismatic"`.
+    /// `"revolute"`, `"continuous"`, `"prismatic"` or `"free_flyer"`.
     pub fn name(&self) -> &'static str {
         match self {
             JointType::Revolute => "revolute",
             JointType::Continuous => "continuous",
             JointType::Prismatic => "prismatic",
+            JointType::FreeFlyer => "free_flyer",
+        }
+    }
+    /// Number of configuration coordinates.
+    pub fn nq(&self) -> usize {
+        match self {
+            JointType::FreeFlyer => 7,
+            _ => 1,
+        }
+    }
+    /// Number of velocities.
+    pub fn nv(&self) -> usize {
+        match self {
+            JointType::FreeFlyer => 6,
+            _ => 1,
         }
     }
 }
@@ -78,10 +100,10 @@ impl Default for Limits {
 
 /// A named frame rigidly attached to a body (or to the world when `body` is `None`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Frame<T: Real = f64> {
+pub struct Frame<T: Num = f64> {
     /// Name (URDF link name, DH `link{i}`, `base`, `tool`).
     pub name: String,
-    /// The body it is attached to; `None` for the world (fixed base).
+    /// The body it is attached to; `None` for the world.
     pub body: Option<usize>,
     /// Its pose in the body frame (`body_M_frame`).
     pub placement: Se3<T>,
@@ -89,15 +111,21 @@ pub struct Frame<T: Real = f64> {
 
 /// An immutable kinematic tree with its inertial parameters.
 #[derive(Clone, Debug)]
-pub struct Model<T: Real = f64> {
+pub struct Model<T: Num = f64> {
     /// Model name (URDF robot name or `"dh"`).
     pub name: String,
     pub(crate) parent: Vec<Option<usize>>,
     pub(crate) kind: Vec<JointType>,
     pub(crate) axis_kind: Vec<AxisKind>,
     pub(crate) axis: Vec<Vector3<T>>,
-    /// Motion subspace `S_i` of each joint in body coordinates (Featherstone Table 4.1).
+    /// Columns of the motion subspaces in body coordinates, one per velocity (index `v`).
     pub(crate) s: Vec<Motion<T>>,
+    /// The joint owning each velocity.
+    pub(crate) dof_joint: Vec<usize>,
+    pub(crate) idx_q: Vec<usize>,
+    pub(crate) idx_v: Vec<usize>,
+    pub(crate) nq: usize,
+    pub(crate) nv: usize,
     pub(crate) origin: Vec<Se3<T>>,
     pub(crate) inertia: Vec<Inertia<T>>,
     pub(crate) joint_names: Vec<String>,
@@ -111,8 +139,8 @@ pub struct Model<T: Real = f64> {
 /// Default gravity (world z up).
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
-impl<T: Real> Model<T> {
-    /// Number of moving bodies (= joints = `nq` = `nv`).
+impl<T: Num> Model<T> {
+    /// Number of moving bodies (= joints).
     #[inline]
     pub fn nb(&self) -> usize {
         self.parent.len()
@@ -120,18 +148,37 @@ impl<T: Real> Model<T> {
     /// Dimension of `q`.
     #[inline]
     pub fn nq(&self) -> usize {
-        self.nb()
+        self.nq
     }
-    /// Dimension of `qd`, `qdd`, `tau`.
+    /// Dimension of `v`, `a`, `tau`.
     #[inline]
     pub fn nv(&self) -> usize {
-        self.nb()
+        self.nv
     }
     /// Parent body of body `i` (`None`: the world).
     pub fn parent(&self, i: usize) -> Option<usize> {
         self.parent[i]
     }
-    /// Joint names, in the order of `q`, `qd`, `tau`.
+    /// First coordinate of joint `i` in `q`.
+    #[inline]
+    pub fn idx_q(&self, i: usize) -> usize {
+        self.idx_q[i]
+    }
+    /// First velocity of joint `i` in `v`.
+    #[inline]
+    pub fn idx_v(&self, i: usize) -> usize {
+        self.idx_v[i]
+    }
+    /// Number of velocities of joint `i`.
+    #[inline(always)]
+    pub fn nv_joint(&self, i: usize) -> usize {
+        self.kind[i].nv()
+    }
+    /// Whether the root joint is a free flyer (a floating base).
+    pub fn is_floating(&self) -> bool {
+        self.kind.first() == Some(&JointType::FreeFlyer)
+    }
+    /// Joint names, in the order of `q` and `v`.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
     }
@@ -143,7 +190,7 @@ impl<T: Real> Model<T> {
     pub fn joint_types(&self) -> &[JointType] {
         &self.kind
     }
-    /// Joint limits, in the order of `q`.
+    /// Joint limits, one per joint.
     pub fn limits(&self) -> &[Limits] {
         &self.limits
     }
@@ -163,7 +210,7 @@ impl<T: Real> Model<T> {
     pub fn inertia(&self, i: usize) -> &Inertia<T> {
         &self.inertia[i]
     }
-    /// Joint axis of joint `i` (unit, body coordinates).
+    /// Joint axis of joint `i` (unit, body coordinates; zero for a free flyer).
     pub fn axis(&self, i: usize) -> &Vector3<T> {
         &self.axis[i]
     }
@@ -176,14 +223,17 @@ impl<T: Real> Model<T> {
         self.inertia.iter().fold(T::zero(), |acc, i| acc + i.mass)
     }
 
-    /// `parent_M_i(q_i)`: the placement of body `i` in its parent at joint position `qi`.
+    /// `parent_M_i(q)`: the placement of body `i` in its parent, reading joint `i`'s
+    /// coordinates of the full configuration `q` (a free flyer's quaternion is normalized).
     #[inline(always)]
-    pub fn joint_placement(&self, i: usize, qi: T) -> Se3<T> {
+    pub fn joint_placement(&self, i: usize, q: &[T]) -> Se3<T> {
         let o = &self.origin[i];
+        let iq = self.idx_q[i];
         match self.kind[i] {
-            JointType::Prismatic => Se3::new(o.rot, o.pos + o.rot * (self.axis[i] * qi)),
+            JointType::Prismatic => Se3::new(o.rot, o.pos + o.rot * (self.axis[i] * q[iq])),
+            JointType::FreeFlyer => o.mul(&free_flyer_pose(&q[iq..iq + 7])),
             _ => {
-                let (s, c) = qi.sin_cos();
+                let (s, c) = q[iq].joint_sin_cos();
                 let r = &o.rot;
                 let rot = match self.axis_kind[i] {
                     AxisKind::Z => {
@@ -217,34 +267,124 @@ impl<T: Real> Model<T> {
         }
     }
 
-    /// The motion subspace `S_i` (a unit twist in body coordinates).
+    /// Column `k` (a velocity index) of the motion subspaces (a unit twist in the body
+    /// coordinates of the joint owning it).
     #[inline(always)]
-    pub fn motion_subspace(&self, i: usize) -> &Motion<T> {
-        &self.s[i]
+    pub fn motion_subspace(&self, k: usize) -> &Motion<T> {
+        &self.s[k]
     }
 
-    /// `S_i^T f`: the joint-space projection of a body force.
+    /// `S_i x_i`: the joint motion of joint `i` for the velocity-like vector `x` (all
+    /// velocities; joint `i`'s entries are read).
     #[inline(always)]
-    pub(crate) fn project(&self, i: usize, f: &Force<T>) -> T {
+    pub fn joint_motion(&self, i: usize, x: &[T]) -> Motion<T> {
+        let iv = self.idx_v[i];
+        match self.kind[i] {
+            JointType::FreeFlyer => Motion::new(
+                Vector3::new(x[iv + 3], x[iv + 4], x[iv + 5]),
+                Vector3::new(x[iv], x[iv + 1], x[iv + 2]),
+            ),
+            _ => self.s[iv].scale(x[iv]),
+        }
+    }
+
+    /// `S_k^T f` for the velocity `k`: the joint-space projection of a body force.
+    #[inline(always)]
+    pub(crate) fn dof_project(&self, k: usize, f: &Force<T>) -> T {
+        let i = self.dof_joint[k];
         match self.kind[i] {
             JointType::Prismatic => self.axis[i].dot(&f.f),
+            JointType::FreeFlyer => {
+                let j = k - self.idx_v[i];
+                if j < 3 {
+                    f.f[j]
+                } else {
+                    f.n[j - 3]
+                }
+            }
             _ => self.axis[i].dot(&f.n),
         }
     }
 
-    /// Check that `v` has length `nv` (argument `name`).
+    /// `S_i^T f` into `out[idx_v(i) ..]` (the joint's entries of a `tau`-like vector).
+    #[inline(always)]
+    pub(crate) fn project(&self, i: usize, f: &Force<T>, out: &mut [T]) {
+        let iv = self.idx_v[i];
+        match self.kind[i] {
+            JointType::Prismatic => out[iv] = self.axis[i].dot(&f.f),
+            JointType::FreeFlyer => {
+                out[iv..iv + 3].copy_from_slice(f.f.as_slice());
+                out[iv + 3..iv + 6].copy_from_slice(f.n.as_slice());
+            }
+            _ => out[iv] = self.axis[i].dot(&f.n),
+        }
+    }
+
+    /// Check that `q` has length `nq` (argument `name`).
     #[inline]
-    pub(crate) fn check_len<U>(&self, name: &str, v: &[U]) -> Result<()> {
-        if v.len() != self.nb() {
+    pub(crate) fn check_q<U>(&self, name: &str, q: &[U]) -> Result<()> {
+        if q.len() != self.nq {
             return Err(Error::shape(
                 name,
-                format!(
-                    "length {} (one per joint: {:?})",
-                    self.nb(),
-                    self.joint_names
-                ),
+                self.layout("nq", self.nq),
+                format!("length {}", q.len()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Check that `v` has length `nv` (argument `name`).
+    #[inline]
+    pub(crate) fn check_v<U>(&self, name: &str, v: &[U]) -> Result<()> {
+        if v.len() != self.nv {
+            return Err(Error::shape(
+                name,
+                self.layout("nv", self.nv),
                 format!("length {}", v.len()),
             ));
+        }
+        Ok(())
+    }
+
+    /// Check that the row-major matrix `m` (argument `name`) has `rows x nv` values.
+    #[inline]
+    pub(crate) fn check_rows_nv<U>(&self, name: &str, rows: usize, m: &[U]) -> Result<()> {
+        if m.len() != rows * self.nv {
+            return Err(Error::shape(
+                name,
+                format!("length {} ({rows} x nv = {})", rows * self.nv, self.nv),
+                format!("length {}", m.len()),
+            ));
+        }
+        Ok(())
+    }
+
+    /// What a vector of length `n` holds: the joints with their sizes.
+    fn layout(&self, what: &str, n: usize) -> String {
+        if self.is_floating() {
+            let (b, rest) = if what == "nq" {
+                ("7 base coordinates [x y z qx qy qz qw]", self.nq - 7)
+            } else {
+                ("6 base velocities [v; w]", self.nv - 6)
+            };
+            format!("length {n} ({what} = {b} + {rest} joints)")
+        } else if self.kind.iter().all(|k| k.nv() == 1) {
+            format!("length {n} (one per joint: {:?})", self.joint_names)
+        } else {
+            format!("length {n} ({what} of the joints {:?})", self.joint_names)
+        }
+    }
+
+    /// Check the configuration `q` (argument `name`): length `nq`, and every free flyer's
+    /// quaternion a unit one ([`check_quaternion`]).
+    #[inline]
+    pub(crate) fn check_config(&self, name: &str, q: &[T]) -> Result<()> {
+        self.check_q(name, q)?;
+        for i in 0..self.nb() {
+            if self.kind[i] == JointType::FreeFlyer {
+                let iq = self.idx_q[i];
+                check_quaternion(self, i, name, &q[iq + 3..iq + 7])?;
+            }
         }
         Ok(())
     }
@@ -253,10 +393,82 @@ impl<T: Real> Model<T> {
     pub fn set_gravity(&mut self, g: Vector3<T>) {
         self.gravity = g;
     }
+}
 
-    /// The same model over another scalar (e.g. dual numbers).
-    pub fn cast<U: Real>(&self) -> Model<U> {
-        let c = |v: &Vector3<T>| v.map(|x| U::c(x.re()));
+/// Largest `|x^2 + y^2 + z^2 + w^2 - 1|` of a quaternion taken as a unit one.
+pub const QUATERNION_TOLERANCE: f64 = 1e-6;
+
+/// The quaternion `x` (`x y z w`) of free-flyer joint `i`, in the argument `name`, is a unit
+/// one: `|x|^2` within [`QUATERNION_TOLERANCE`] of 1 (every lane); the error names the
+/// argument and shows the values.
+pub(crate) fn check_quaternion<T: Num>(
+    model: &Model<T>,
+    i: usize,
+    name: &str,
+    x: &[T],
+) -> Result<()> {
+    let n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3];
+    let e = n2 - T::one();
+    if (T::c(QUATERNION_TOLERANCE * QUATERNION_TOLERANCE) - e * e).positive() {
+        return Ok(());
+    }
+    let iq = model.idx_q[i] + 3;
+    let what = if i == 0 && model.is_floating() {
+        format!("the base quaternion {name}[3:7]")
+    } else {
+        format!(
+            "the quaternion {name}[{iq}:{}] of joint {:?}",
+            iq + 4,
+            model.joint_names[i]
+        )
+    };
+    let zero = !(n2 - T::c(1e-24)).positive() || !n2.finite();
+    Err(Error::invalid(
+        name,
+        if zero {
+            format!("{what} (x y z w) must have a non-zero norm, got {x:?} (norm^2 {n2:?})")
+        } else {
+            format!(
+                "{what} (x y z w) must be a unit quaternion (|q|^2 within {QUATERNION_TOLERANCE:e} of 1), got {x:?} (norm^2 {n2:?})"
+            )
+        },
+    ))
+}
+
+/// The pose `(R(quaternion), p)` of free-flyer coordinates `[p; x y z w]` (the quaternion
+/// normalized; nalgebra's `UnitQuaternion::to_rotation_matrix` formula).
+#[inline(always)]
+pub(crate) fn free_flyer_pose<T: Num>(q: &[T]) -> Se3<T> {
+    let n = (q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]).sqrt();
+    let (i, j, k, w) = (q[3] / n, q[4] / n, q[5] / n, q[6] / n);
+    let two = T::c(2.0);
+    let (ww, ii, jj, kk) = (w * w, i * i, j * j, k * k);
+    let (ij, wk, wj, ik, jk, wi) = (
+        i * j * two,
+        w * k * two,
+        w * j * two,
+        i * k * two,
+        j * k * two,
+        w * i * two,
+    );
+    let rot = Matrix3::new(
+        ww + ii - jj - kk,
+        ij - wk,
+        wj + ik,
+        wk + ij,
+        ww - ii + jj - kk,
+        jk - wi,
+        ik - wj,
+        wi + jk,
+        ww - ii - jj + kk,
+    );
+    Se3::new(rot, Vector3::new(q[0], q[1], q[2]))
+}
+
+impl Model<f64> {
+    /// The same model over another scalar (dual numbers, lanes).
+    pub fn cast<U: Num>(&self) -> Model<U> {
+        let c = |v: &Vector3<f64>| v.map(U::c);
         Model {
             name: self.name.clone(),
             parent: self.parent.clone(),
@@ -268,6 +480,11 @@ impl<T: Real> Model<T> {
                 .iter()
                 .map(|m| Motion::new(c(&m.w), c(&m.v)))
                 .collect(),
+            dof_joint: self.dof_joint.clone(),
+            idx_q: self.idx_q.clone(),
+            idx_v: self.idx_v.clone(),
+            nq: self.nq,
+            nv: self.nv,
             origin: self.origin.iter().map(|o| o.cast()).collect(),
             inertia: self.inertia.iter().map(|i| i.cast()).collect(),
             joint_names: self.joint_names.clone(),
@@ -284,6 +501,56 @@ impl<T: Real> Model<T> {
                 .collect(),
             gravity: c(&self.gravity),
         }
+    }
+
+    /// This tree on a free-flying base: a free-flyer root joint `root_joint` moving a new
+    /// body 0 called `base_name` of inertia `base_inertia` (the root link with every link
+    /// fixed to it); the bodies and frames fixed to the world are carried by the base.
+    /// Error if the base is massless.
+    pub fn with_free_flyer(
+        &self,
+        base_inertia: Inertia<f64>,
+        base_name: &str,
+    ) -> Result<Model<f64>> {
+        if base_inertia.mass.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Err(Error::invalid(
+                format!("link {base_name:?}"),
+                format!(
+                    "a floating base needs a root link with inertia (mass > 0), got mass {}",
+                    base_inertia.mass
+                ),
+            ));
+        }
+        let mut b = ModelBuilder::new(&self.name);
+        b.gravity(self.gravity);
+        b.add_free_flyer("root_joint", base_name, None, Se3::identity(), base_inertia)?;
+        for i in 0..self.nb() {
+            let p = Some(self.parent[i].map_or(0, |p| p + 1));
+            if self.kind[i] == JointType::FreeFlyer {
+                b.add_free_flyer(
+                    &self.joint_names[i],
+                    &self.body_names[i],
+                    p,
+                    self.origin[i],
+                    self.inertia[i],
+                )?;
+            } else {
+                b.add_joint(
+                    &self.joint_names[i],
+                    &self.body_names[i],
+                    self.kind[i],
+                    p,
+                    self.origin[i],
+                    self.axis[i],
+                    self.inertia[i],
+                    self.limits[i],
+                )?;
+            }
+        }
+        for f in &self.frames {
+            b.add_frame(&f.name, Some(f.body.map_or(0, |x| x + 1)), f.placement);
+        }
+        Ok(b.build())
     }
 }
 
@@ -349,6 +616,11 @@ impl ModelBuilder {
                 axis_kind: vec![],
                 axis: vec![],
                 s: vec![],
+                dof_joint: vec![],
+                idx_q: vec![],
+                idx_v: vec![],
+                nq: 0,
+                nv: 0,
                 origin: vec![],
                 inertia: vec![],
                 joint_names: vec![],
@@ -365,12 +637,21 @@ impl ModelBuilder {
         self.m.nb()
     }
 
-    fn check_name(&self, what: &str, name: &str) -> Result<()> {
+    /// A new joint's name is unique and its parent exists.
+    fn check_new(&self, what: &str, name: &str, parent: Option<usize>) -> Result<()> {
         if self.m.joint_names.iter().any(|n| n == name) {
             return Err(Error::invalid(
                 what,
                 format!("duplicate joint name {name:?}"),
             ));
+        }
+        if let Some(p) = parent {
+            if p >= self.nb() {
+                return Err(Error::invalid(
+                    what,
+                    format!("parent body {p} does not exist yet"),
+                ));
+            }
         }
         Ok(())
     }
@@ -392,15 +673,7 @@ impl ModelBuilder {
         limits: Limits,
     ) -> Result<usize> {
         let what = format!("joint {joint_name:?}");
-        self.check_name(&what, joint_name)?;
-        if let Some(p) = parent {
-            if p >= self.nb() {
-                return Err(Error::invalid(
-                    &what,
-                    format!("parent body {p} does not exist yet"),
-                ));
-            }
-        }
+        self.check_new(&what, joint_name, parent)?;
         let n = axis.norm();
         if !n.is_finite() || n < 1e-12 {
             return Err(Error::invalid(
@@ -431,20 +704,99 @@ impl ModelBuilder {
         };
         let s = match kind {
             JointType::Prismatic => Motion::new(Vector3::zeros(), axis),
+            JointType::FreeFlyer => {
+                return Err(Error::invalid(
+                    &what,
+                    "a free flyer is added by add_free_flyer",
+                ))
+            }
             _ => Motion::new(axis, Vector3::zeros()),
         };
+        self.push(
+            joint_name,
+            body_name,
+            kind,
+            ak,
+            parent,
+            origin,
+            axis,
+            &[s],
+            inertia,
+            limits,
+        )
+    }
+
+    /// Add a moving body `body_name` with a free-flyer joint `joint_name` (7 coordinates
+    /// `[p; quaternion x y z w]`, 6 velocities `[linear; angular]` in the body frame)
+    /// under `parent` (`None`: the world), placed by `origin`. Returns the body index.
+    pub fn add_free_flyer(
+        &mut self,
+        joint_name: &str,
+        body_name: &str,
+        parent: Option<usize>,
+        origin: Se3<f64>,
+        inertia: Inertia<f64>,
+    ) -> Result<usize> {
+        let what = format!("joint {joint_name:?}");
+        self.check_new(&what, joint_name, parent)?;
+        let e = |k: usize| {
+            let mut x = Vector3::zeros();
+            x[k % 3] = 1.0;
+            if k < 3 {
+                Motion::new(Vector3::zeros(), x)
+            } else {
+                Motion::new(x, Vector3::zeros())
+            }
+        };
+        let s: Vec<Motion<f64>> = (0..6).map(e).collect();
+        self.push(
+            joint_name,
+            body_name,
+            JointType::FreeFlyer,
+            AxisKind::General,
+            parent,
+            origin,
+            Vector3::zeros(),
+            &s,
+            inertia,
+            Limits::default(),
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        joint_name: &str,
+        body_name: &str,
+        kind: JointType,
+        ak: AxisKind,
+        parent: Option<usize>,
+        origin: Se3<f64>,
+        axis: Vector3<f64>,
+        s: &[Motion<f64>],
+        inertia: Inertia<f64>,
+        limits: Limits,
+    ) -> Result<usize> {
         let m = &mut self.m;
+        let i = m.nb();
         m.parent.push(parent);
         m.kind.push(kind);
         m.axis_kind.push(ak);
         m.axis.push(axis);
-        m.s.push(s);
+        m.idx_q.push(m.nq);
+        m.idx_v.push(m.nv);
+        m.nq += kind.nq();
+        m.nv += kind.nv();
+        for c in s {
+            m.s.push(*c);
+            m.dof_joint.push(i);
+        }
         m.origin.push(origin);
         m.inertia.push(inertia);
         m.joint_names.push(joint_name.to_string());
         m.body_names.push(body_name.to_string());
         m.limits.push(limits);
-        Ok(m.nb() - 1)
+        Ok(i)
     }
 
     /// Rigidly attach `inertia` (given in a frame placed at `placement` in `body`) to

@@ -17,75 +17,96 @@
 
 use super::data::Data;
 use super::model::Model;
+use super::num::Num;
 use super::spatial::{Force, Motion};
 use crate::error::Result;
-use crate::scalar::Real;
 
-/// Inverse dynamics: joint forces `tau` (N m or N) that produce `qdd` at `(q, qd)` under
-/// gravity and the optional external body forces `f_ext` (one per body, body coordinates).
+/// Inverse dynamics: joint forces `tau` (N m or N) that produce the accelerations `a` at
+/// `(q, v)` under gravity and the optional external body forces `f_ext` (one per body,
+/// body coordinates). Fixed or floating base: `q` has `nq` entries, `v`, `a`, `tau` `nv`.
 ///
-/// Allocates nothing. Errors only on wrong lengths or a workspace of another model.
-pub fn rnea<T: Real>(
+/// Allocates nothing. Errors only on wrong lengths, a free flyer's zero quaternion or a
+/// workspace of another model.
+pub fn rnea<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
-    qd: &[T],
-    qdd: &[T],
+    v: &[T],
+    a: &[T],
     f_ext: Option<&[Force<T>]>,
     tau: &mut [T],
 ) -> Result<()> {
     data.check(model)?;
-    model.check_len("q", q)?;
-    model.check_len("qd", qd)?;
-    model.check_len("qdd", qdd)?;
-    model.check_len("tau", tau)?;
+    model.check_config("q", q)?;
+    model.check_v("v", v)?;
+    model.check_v("a", a)?;
+    model.check_v("tau", tau)?;
     if let Some(fe) = f_ext {
-        model.check_len("f_ext", fe)?;
+        check_fext(model, fe.len())?;
     }
-    rnea_unchecked(model, data, q, qd, qdd, f_ext, tau);
+    rnea_unchecked(model, data, q, v, a, f_ext, true, tau);
     Ok(())
 }
 
-/// [`rnea`] without the length checks (all slices of length `nb`).
+/// `f_ext` has one force per body.
+pub(crate) fn check_fext<T: Num>(model: &Model<T>, n: usize) -> Result<()> {
+    if n != model.nb() {
+        return Err(crate::error::Error::shape(
+            "f_ext",
+            format!("{} bodies {:?}", model.nb(), model.body_names()),
+            format!("{n}"),
+        ));
+    }
+    Ok(())
+}
+
+/// [`rnea`] without the checks; `gravity: false` leaves gravity out.
 #[inline]
-pub(crate) fn rnea_unchecked<T: Real>(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rnea_unchecked<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
-    qd: &[T],
-    qdd: &[T],
+    v: &[T],
+    a: &[T],
     f_ext: Option<&[Force<T>]>,
+    gravity: bool,
     tau: &mut [T],
 ) {
     let nb = model.nb();
-    let a0 = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
+    let g = if gravity {
+        -model.gravity
+    } else {
+        nalgebra::Vector3::zeros()
+    };
+    let a0 = Motion::new(nalgebra::Vector3::zeros(), g);
     // Forward pass (Table 5.1, lines 3-9): X_i, v_i = X_i v_λ + S_i qd_i,
     // a_i = X_i a_λ + S_i qdd_i + v_i x S_i qd_i, f_i = I_i a_i + v_i x* I_i v_i - f_ext_i.
     for i in 0..nb {
-        let x = model.joint_placement(i, q[i]);
+        let x = model.joint_placement(i, q);
         data.li_m_i[i] = x;
-        let s = model.motion_subspace(i);
-        let vj = s.scale(qd[i]);
-        let (v, a) = match model.parent[i] {
+        let vj = model.joint_motion(i, v);
+        let aj = model.joint_motion(i, a);
+        let (vi, ai) = match model.parent[i] {
             Some(p) => {
-                let v = x.act_inv_motion(&data.v[p]) + vj;
-                let a = x.act_inv_motion(&data.a[p]) + s.scale(qdd[i]) + v.cross_motion(&vj);
-                (v, a)
+                let vi = x.act_inv_motion(&data.v[p]) + vj;
+                let ai = x.act_inv_motion(&data.a[p]) + aj + vi.cross_motion(&vj);
+                (vi, ai)
             }
-            None => (vj, x.act_inv_motion(&a0) + s.scale(qdd[i])),
+            None => (vj, x.act_inv_motion(&a0) + aj),
         };
         let inertia = &model.inertia[i];
-        let mut f = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
+        let mut f = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
         if let Some(fe) = f_ext {
             f -= fe[i];
         }
-        data.v[i] = v;
-        data.a[i] = a;
+        data.v[i] = vi;
+        data.a[i] = ai;
         data.f[i] = f;
     }
     // Backward pass (Table 5.1, lines 10-14): tau_i = S_i^T f_i, f_λ += X_i^T f_i.
     for i in (0..nb).rev() {
-        tau[i] = model.project(i, &data.f[i]);
+        model.project(i, &data.f[i], tau);
         if let Some(p) = model.parent[i] {
             let fp = data.li_m_i[i].act_force(&data.f[i]);
             data.f[p] += fp;
@@ -94,52 +115,59 @@ pub(crate) fn rnea_unchecked<T: Real>(
 }
 
 /// Generalized gravity `g(q)` = `rnea(q, 0, 0)` (N m or N).
-pub fn gravity<T: Real>(
-    model: &Model<T>,
-    data: &mut Data<T>,
-    q: &[T],
-    tau: &mut [T],
-) -> Result<()> {
+pub fn gravity<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T], tau: &mut [T]) -> Result<()> {
     data.check(model)?;
-    model.check_len("q", q)?;
-    model.check_len("tau", tau)?;
+    model.check_config("q", q)?;
+    model.check_v("tau", tau)?;
     let z = std::mem::take(&mut data.zeros);
-    rnea_unchecked(model, data, q, &z, &z, None, tau);
+    rnea_unchecked(model, data, q, &z, &z, None, true, tau);
     data.zeros = z;
     Ok(())
 }
 
-/// Nonlinear effects `C(q, qd) qd + g(q)` = `rnea(q, qd, 0)` (N m or N).
-pub fn nonlinear_effects<T: Real>(
+/// Nonlinear effects `C(q, v) v + g(q)` = `rnea(q, v, 0)` (N m or N).
+pub fn nonlinear_effects<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
-    qd: &[T],
+    v: &[T],
     tau: &mut [T],
 ) -> Result<()> {
     data.check(model)?;
-    model.check_len("q", q)?;
-    model.check_len("qd", qd)?;
-    model.check_len("tau", tau)?;
+    model.check_config("q", q)?;
+    model.check_v("v", v)?;
+    model.check_v("tau", tau)?;
     let z = std::mem::take(&mut data.zeros);
-    rnea_unchecked(model, data, q, qd, &z, None, tau);
+    rnea_unchecked(model, data, q, v, &z, None, true, tau);
     data.zeros = z;
     Ok(())
 }
 
 /// [`rnea`] with the external forces as a flat row-major `(nb, 6)` slice `[n; f]` per body
 /// (body coordinates), or `None`. Allocates nothing.
-pub fn rnea_flat<T: Real>(
+pub fn rnea_flat<T: Num>(
     model: &Model<T>,
     data: &mut Data<T>,
     q: &[T],
-    qd: &[T],
-    qdd: &[T],
+    v: &[T],
+    a: &[T],
     f_ext: Option<&[T]>,
     tau: &mut [T],
 ) -> Result<()> {
+    with_fext(model, data, f_ext, |data, fe| {
+        rnea(model, data, q, v, a, fe, tau)
+    })
+}
+
+/// Run `f(data, f_ext)` with a flat `(nb, 6)` `f_ext` unpacked into the workspace.
+pub(crate) fn with_fext<T: Num, R>(
+    model: &Model<T>,
+    data: &mut Data<T>,
+    f_ext: Option<&[T]>,
+    f: impl FnOnce(&mut Data<T>, Option<&[Force<T>]>) -> Result<R>,
+) -> Result<R> {
     let Some(fe) = f_ext else {
-        return rnea(model, data, q, qd, qdd, None, tau);
+        return f(data, None);
     };
     data.check(model)?;
     if fe.len() != 6 * model.nb() {
@@ -151,13 +179,13 @@ pub fn rnea_flat<T: Real>(
     }
     let mut buf = std::mem::take(&mut data.fext);
     unpack_fext(fe, &mut buf);
-    let res = rnea(model, data, q, qd, qdd, Some(&buf), tau);
+    let res = f(data, Some(&buf));
     data.fext = buf;
     res
 }
 
 /// Unpack a flat `(nb, 6)` slice of `[n; f]` rows into forces.
-pub fn unpack_fext<T: Real>(flat: &[T], out: &mut [Force<T>]) {
+pub fn unpack_fext<T: Num>(flat: &[T], out: &mut [Force<T>]) {
     for (k, f) in out.iter_mut().enumerate() {
         let r = &flat[6 * k..6 * k + 6];
         *f = Force::new(

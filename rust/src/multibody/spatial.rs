@@ -17,19 +17,19 @@
 //! All operations work on 3-vectors and 3x3 blocks (static nalgebra types), never on
 //! dense 6x6 matrices in the hot path.
 
-use crate::scalar::Real;
+use super::num::Num;
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// The skew-symmetric matrix `[a]x` with `[a]x b = a x b`.
 #[inline(always)]
-pub fn skew<T: Real>(a: &Vector3<T>) -> Matrix3<T> {
+pub fn skew<T: Num>(a: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
     Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
 }
 
 /// A spatial motion vector `[w; v]` (angular; linear at the frame origin).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion<T: Real> {
+pub struct Motion<T: Num> {
     /// Angular part `w` (rad/s or rad/s^2).
     pub w: Vector3<T>,
     /// Linear part `v` at the frame origin (m/s or m/s^2).
@@ -38,14 +38,14 @@ pub struct Motion<T: Real> {
 
 /// A spatial force vector `[n; f]` (moment about the frame origin; force).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Force<T: Real> {
+pub struct Force<T: Num> {
     /// Moment `n` about the frame origin (N m).
     pub n: Vector3<T>,
     /// Linear force `f` (N).
     pub f: Vector3<T>,
 }
 
-impl<T: Real> Motion<T> {
+impl<T: Num> Motion<T> {
     /// The zero motion.
     #[inline(always)]
     pub fn zero() -> Self {
@@ -105,21 +105,21 @@ impl<T: Real> Motion<T> {
     }
 }
 
-impl<T: Real> std::ops::Add for Motion<T> {
+impl<T: Num> std::ops::Add for Motion<T> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self::new(self.w + o.w, self.v + o.v)
     }
 }
-impl<T: Real> std::ops::Sub for Motion<T> {
+impl<T: Num> std::ops::Sub for Motion<T> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self::new(self.w - o.w, self.v - o.v)
     }
 }
-impl<T: Real> std::ops::Neg for Motion<T> {
+impl<T: Num> std::ops::Neg for Motion<T> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
@@ -127,7 +127,7 @@ impl<T: Real> std::ops::Neg for Motion<T> {
     }
 }
 
-impl<T: Real> Force<T> {
+impl<T: Num> Force<T> {
     /// The zero force.
     #[inline(always)]
     pub fn zero() -> Self {
@@ -172,28 +172,28 @@ impl<T: Real> Force<T> {
     }
 }
 
-impl<T: Real> std::ops::Add for Force<T> {
+impl<T: Num> std::ops::Add for Force<T> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self::new(self.n + o.n, self.f + o.f)
     }
 }
-impl<T: Real> std::ops::Sub for Force<T> {
+impl<T: Num> std::ops::Sub for Force<T> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self::new(self.n - o.n, self.f - o.f)
     }
 }
-impl<T: Real> std::ops::AddAssign for Force<T> {
+impl<T: Num> std::ops::AddAssign for Force<T> {
     #[inline(always)]
     fn add_assign(&mut self, o: Self) {
         self.n += o.n;
         self.f += o.f;
     }
 }
-impl<T: Real> std::ops::SubAssign for Force<T> {
+impl<T: Num> std::ops::SubAssign for Force<T> {
     #[inline(always)]
     fn sub_assign(&mut self, o: Self) {
         self.n -= o.n;
@@ -203,14 +203,14 @@ impl<T: Real> std::ops::SubAssign for Force<T> {
 
 /// A rigid transform `parent_M_child`: `p_parent = rot p_child + pos`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Se3<T: Real> {
+pub struct Se3<T: Num> {
     /// Rotation from child to parent coordinates (columns: child axes in the parent).
     pub rot: Matrix3<T>,
     /// Child origin in parent coordinates (m).
     pub pos: Vector3<T>,
 }
 
-impl<T: Real> Se3<T> {
+impl<T: Num> Se3<T> {
     /// The identity transform.
     #[inline]
     pub fn identity() -> Self {
@@ -299,18 +299,18 @@ impl<T: Real> Se3<T> {
             .copy_from(&(skew(&self.pos) * self.rot));
         x
     }
+}
+
+impl Se3<f64> {
     /// Cast to another scalar.
-    pub fn cast<U: Real>(&self) -> Se3<U> {
-        Se3::new(
-            self.rot.map(|x| U::c(x.re())),
-            self.pos.map(|x| U::c(x.re())),
-        )
+    pub fn cast<U: Num>(&self) -> Se3<U> {
+        Se3::new(self.rot.map(U::c), self.pos.map(U::c))
     }
 }
 
 /// Rotation about the unit axis `k` by the angle with sine `s` and cosine `c` (Rodrigues).
 #[inline(always)]
-pub fn axis_rotation<T: Real>(k: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
+pub fn axis_rotation<T: Num>(k: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
     let t = T::one() - c;
     let (x, y, z) = (k.x, k.y, k.z);
     let (tx, ty, tz) = (t * x, t * y, t * z);
@@ -329,7 +329,7 @@ pub fn axis_rotation<T: Real>(k: &Vector3<T>, s: T, c: T) -> Matrix3<T> {
 }
 
 /// Rotation matrix from URDF roll-pitch-yaw: `Rz(yaw) Ry(pitch) Rx(roll)`.
-pub fn rpy<T: Real>(roll: T, pitch: T, yaw: T) -> Matrix3<T> {
+pub fn rpy(roll: f64, pitch: f64, yaw: f64) -> Matrix3<f64> {
     let (sr, cr) = roll.sin_cos();
     let (sp, cp) = pitch.sin_cos();
     let (sy, cy) = yaw.sin_cos();
@@ -348,7 +348,7 @@ pub fn rpy<T: Real>(roll: T, pitch: T, yaw: T) -> Matrix3<T> {
 
 /// A rigid-body spatial inertia about the frame origin, compact form (eq. 2.63).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Inertia<T: Real> {
+pub struct Inertia<T: Num> {
     /// Mass `m` (kg).
     pub mass: T,
     /// First moment `h = m c` (kg m), `c` the centre of mass.
@@ -357,7 +357,7 @@ pub struct Inertia<T: Real> {
     pub ibar: Matrix3<T>,
 }
 
-impl<T: Real> Inertia<T> {
+impl<T: Num> Inertia<T> {
     /// The zero inertia (a massless body).
     pub fn zero() -> Self {
         Self {
@@ -374,14 +374,6 @@ impl<T: Real> Inertia<T> {
             mass,
             h: com * mass,
             ibar: i_com - sc * sc * mass,
-        }
-    }
-    /// Centre of mass (the origin for a massless body).
-    pub fn com(&self) -> Vector3<T> {
-        if self.mass > T::zero() {
-            self.h / self.mass
-        } else {
-            Vector3::zeros()
         }
     }
     /// `I m`, the momentum of a motion.
@@ -426,19 +418,30 @@ impl<T: Real> Inertia<T> {
             .copy_from(&(Matrix3::identity() * self.mass));
         m
     }
+}
+
+impl Inertia<f64> {
     /// Cast to another scalar.
-    pub fn cast<U: Real>(&self) -> Inertia<U> {
+    pub fn cast<U: Num>(&self) -> Inertia<U> {
         Inertia {
-            mass: U::c(self.mass.re()),
-            h: self.h.map(|x| U::c(x.re())),
-            ibar: self.ibar.map(|x| U::c(x.re())),
+            mass: U::c(self.mass),
+            h: self.h.map(U::c),
+            ibar: self.ibar.map(U::c),
+        }
+    }
+    /// Centre of mass (the origin for a massless body).
+    pub fn com(&self) -> Vector3<f64> {
+        if self.mass > 0.0 {
+            self.h / self.mass
+        } else {
+            Vector3::zeros()
         }
     }
 }
 
 /// `R S R^T` for a symmetric `S` (only the upper triangle is computed).
 #[inline(always)]
-fn rot_sym<T: Real>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
+fn rot_sym<T: Num>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
     let t = r * s;
     let e =
         |i: usize, j: usize| t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
@@ -448,7 +451,7 @@ fn rot_sym<T: Real>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
 
 /// `[p]x M`, column by column.
 #[inline(always)]
-fn cross_cols<T: Real>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
+fn cross_cols<T: Num>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
     Matrix3::from_columns(&[
         p.cross(&m.column(0)),
         p.cross(&m.column(1)),
@@ -458,7 +461,7 @@ fn cross_cols<T: Real>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
 
 /// A symmetric 6x6 articulated-body inertia `[A B; B^T D]` in 3x3 blocks (ABA, ch. 7).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ArtInertia<T: Real> {
+pub struct ArtInertia<T: Num> {
     /// Angular-angular block (symmetric).
     pub a: Matrix3<T>,
     /// Angular-linear block.
@@ -467,7 +470,7 @@ pub struct ArtInertia<T: Real> {
     pub d: Matrix3<T>,
 }
 
-impl<T: Real> ArtInertia<T> {
+impl<T: Num> ArtInertia<T> {
     /// A rigid-body inertia as an articulated inertia.
     #[inline]
     pub fn from_rigid(i: &Inertia<T>) -> Self {
@@ -495,6 +498,16 @@ impl<T: Real> ArtInertia<T> {
             a: self.a - un * u.n.transpose(),
             b: self.b - un * u.f.transpose(),
             d: self.d - uf * u.f.transpose(),
+        }
+    }
+    /// `self - u w^T` for force-like 6-vectors `u`, `w` (one term of the symmetric
+    /// `U D^-1 U^T` of a joint with several velocities).
+    #[inline]
+    pub fn sub_outer(&self, u: &Force<T>, w: &Force<T>) -> Self {
+        Self {
+            a: self.a - u.n * w.n.transpose(),
+            b: self.b - u.n * w.f.transpose(),
+            d: self.d - u.f * w.f.transpose(),
         }
     }
     /// This inertia, in child coordinates, in parent coordinates by `a = parent_M_child`:

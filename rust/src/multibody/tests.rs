@@ -502,7 +502,7 @@ fn batch_matches_single() {
 
 #[test]
 fn lane_batches_match_the_single_rows() {
-    // 8 rows per vector (multibody/simd.rs): full groups, a remainder, the serial and the
+    // 8 rows per vector (multibody/batch.rs): full groups, a remainder, the serial and the
     // parallel paths, shared rows, external forces; equal to the single rows up to the
     // rounding of the lanes' sin_cos (1e-12 relative).
     let eq = |a: &[f64], b: &[f64], what: &str| assert!(close(a, b, 1e-12), "{what}: {a:?} {b:?}");

@@ -234,10 +234,10 @@ pub fn from_urdf_robot(robot: &urdf_rs::Robot) -> Result<Model<f64>> {
     Ok(b.build())
 }
 
-/// A floating-base model from URDF text: the root link becomes a free-flying base (see
-/// [`super::floating`]); every link fixed to the root is merged into the base. Error if
-/// the merged base has no mass.
-pub fn from_urdf_str_floating(text: &str) -> Result<super::floating::FloatingModel> {
+/// A floating-base model from URDF text: the root link becomes a free-flying base (a
+/// free-flyer root joint `root_joint`, see [`Model::with_free_flyer`]); every link fixed
+/// to the root is merged into the base. Error if the merged base has no mass.
+pub fn from_urdf_str_floating(text: &str) -> Result<Model<f64>> {
     let robot = urdf_rs::read_from_string(text)
         .map_err(|e| Error::invalid("urdf", format!("malformed URDF: {e}")))?;
     let tree = from_urdf_robot(&robot)?;
@@ -261,5 +261,5 @@ pub fn from_urdf_str_floating(text: &str) -> Result<super::floating::FloatingMod
             base = base.add(&li.transformed(&f.placement));
         }
     }
-    super::floating::FloatingModel::new(tree, base, &base_name)
+    tree.with_free_flyer(base, &base_name)
 }

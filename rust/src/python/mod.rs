@@ -3,7 +3,6 @@
 //! The module is `motioncore._core`; the public Python API lives in `python/motioncore`.
 
 mod convert;
-mod floating;
 mod linear;
 mod models;
 mod multibody;
@@ -20,7 +19,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     models::register(m)?;
     multibody::register(m)?;
-    floating::register(m)?;
     noise::register(m)?;
     linear::register(m)?;
     probabilistic::register(m)?;

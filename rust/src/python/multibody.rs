@@ -1,19 +1,25 @@
-//! `_core.Robot`: a kinematic tree (URDF, DH, modified DH) with its dynamics algorithms.
+//! `_core.Robot`: a kinematic tree (URDF, DH, modified DH), fixed or on a free-flying
+//! base, with its dynamics algorithms.
 //!
 //! Thin layer: arrays in, errors out. The model sits behind an `RwLock` (only `gravity`
 //! ever changes) and a preallocated workspace behind a `Mutex`, so that a single
 //! configuration runs without allocating in Rust and without releasing the GIL (both
-//! would cost more than the algorithm); batches `(N, n)` release the GIL and run in
-//! parallel with one workspace per worker thread.
+//! would cost more than the algorithm); batches `(N, len)` release the GIL and run in
+//! parallel with one workspace per worker thread (`multibody::batch`). Arguments are one
+//! row `(len,)` or a batch `(N, len)` (`len` = `nq` for configurations, `nv` for
+//! velocities, accelerations and torques); a `(len,)` companion is shared by the batch.
 
 use super::convert::{detached, f64_array, fext_arg, output, shape_err, to_py, write, RowArgs};
 use crate::error::check_finite;
+use crate::error::Result;
+use crate::multibody::batch::Workspace;
 use crate::multibody::dh::{from_dh, DhConvention, DhRow};
 use crate::multibody::{
-    aba, batch, coriolis, crba, energy, kinematics, rnea, urdf, Data, JointType, Model, Se3,
+    aba, batch, centroidal, configuration, coriolis, crba, derivatives, energy, frames, kinematics,
+    rnea, urdf, JointType, Model, Se3,
 };
 use nalgebra::{Matrix3, Matrix4, Vector3};
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
@@ -23,17 +29,17 @@ use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard};
 #[pyclass(name = "Robot", module = "motioncore._core", subclass, frozen)]
 pub struct PyRobot {
     model: RwLock<Model>,
-    data: Mutex<Data>,
+    data: Mutex<Workspace>,
 }
 
 /// The workspace: the shared one if free, else a fresh one (another thread holds it).
 enum Ws<'a> {
-    Shared(MutexGuard<'a, Data>),
-    Own(Box<Data>),
+    Shared(MutexGuard<'a, Workspace>),
+    Own(Box<Workspace>),
 }
 impl std::ops::Deref for Ws<'_> {
-    type Target = Data;
-    fn deref(&self) -> &Data {
+    type Target = Workspace;
+    fn deref(&self) -> &Workspace {
         match self {
             Ws::Shared(g) => g,
             Ws::Own(d) => d,
@@ -41,7 +47,7 @@ impl std::ops::Deref for Ws<'_> {
     }
 }
 impl std::ops::DerefMut for Ws<'_> {
-    fn deref_mut(&mut self) -> &mut Data {
+    fn deref_mut(&mut self) -> &mut Workspace {
         match self {
             Ws::Shared(g) => &mut *g,
             Ws::Own(d) => &mut *d,
@@ -188,7 +194,7 @@ fn gravity_arg(g: Option<[f64; 3]>) -> PyResult<Option<Vector3<f64>>> {
 
 impl PyRobot {
     fn from_model(model: Model) -> Self {
-        let data = Data::new(&model);
+        let data = Workspace::new(&model);
         Self {
             model: RwLock::new(model),
             data: Mutex::new(data),
@@ -201,46 +207,105 @@ impl PyRobot {
         match self.data.try_lock() {
             Ok(g) => Ws::Shared(g),
             Err(std::sync::TryLockError::Poisoned(p)) => Ws::Shared(p.into_inner()),
-            Err(_) => Ws::Own(Box::new(Data::new(model))),
+            Err(_) => Ws::Own(Box::new(Workspace::new(model))),
         }
     }
+    fn dims(&self) -> (usize, usize) {
+        let m = self.model();
+        (m.nq(), m.nv())
+    }
 
-    /// Shared driver of the `(q, [a, [b]]) -> array` methods: `per_row` is the length
-    /// of one output row (`shape_tail` its shape); `single` runs one configuration on the
-    /// shared workspace; `batched` runs `N` rows.
-    #[allow(clippy::too_many_arguments)]
+    /// The one driver of every array method: `args` are `(name, object, row length)`;
+    /// `tail` is the shape of one result row. One row runs `single` on the shared
+    /// workspace with the GIL held; a batch releases the GIL and runs `batched`, or
+    /// `single` on every row in parallel ([`batch::map_rows`]) when `batched` is `None`.
     fn run<'py>(
         &self,
         py: Python<'py>,
-        args: &[(&str, &Bound<'py, PyAny>)],
-        shape_tail: &[usize],
+        args: &[(&str, &Bound<'py, PyAny>, usize)],
+        tail: &[usize],
         out: Option<&Bound<'py, PyAny>>,
-        single: impl FnOnce(&Model, &mut Data, &[&[f64]], &mut [f64]) -> crate::error::Result<()>,
-        batched: impl FnOnce(&Model, usize, &[&[f64]], &mut [f64]) -> crate::error::Result<()> + Send,
+        single: &Single<'_>,
+        batched: Option<&Batched<'_>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        // The model's shape never changes (only gravity does), so a short read suffices
-        // here; the algorithm takes its own read below (inside the GIL-free region for
-        // a batch, so that a waiting gravity setter cannot deadlock with the GIL).
-        let n = self.model().nb();
-        let mut spec: [(&str, &Bound<'py, PyAny>, usize); 3] = [("", args[0].1, 0); 3];
-        for (k, &(name, obj)) in args.iter().enumerate() {
-            spec[k] = (name, obj, n);
-        }
-        let parsed = RowArgs::parse(py, &spec[..args.len()])?;
+        let parsed = RowArgs::parse(py, args)?;
         let (sl, k) = parsed.slices()?;
         let slices = &sl[..k];
         let rows = parsed.rows;
-        let (shape, dims) = parsed.out_shape(shape_tail);
+        let per: usize = tail.iter().product();
+        let mut spec: [(&str, usize); 4] = [("", 0); 4];
+        for (j, a) in args.iter().enumerate() {
+            spec[j] = (a.0, a.2);
+        }
+        let (shape, dims) = parsed.out_shape(tail);
         let (arr, given) = output(py, out, &shape[..dims])?;
-        write(&arr, given, |o| match rows {
-            None => {
+        write(&arr, given, |o| match (rows, batched) {
+            (None, _) => {
                 let m = self.model();
                 let mut ws = self.ws(&m);
                 single(&m, &mut ws, slices, o).map_err(to_py)
             }
-            Some(r) => detached(py, || batched(&self.model(), r, slices, o)),
+            (Some(n), Some(b)) => detached(py, || b(&self.model(), n, slices, o)),
+            (Some(n), None) => detached(py, || {
+                let m = self.model();
+                let mut ins: [(&str, &[f64], usize); 4] = [("", &[], 0); 4];
+                for (j, s) in slices.iter().enumerate() {
+                    ins[j] = (spec[j].0, s, spec[j].1);
+                }
+                batch::map_rows(&m, n, &ins[..slices.len()], o, per.max(1), |d, rs, oo| {
+                    single(&m, d, rs, oo)
+                })
+            }),
         })?;
         Ok(arr)
+    }
+
+    /// `f_ext` checked against `q`: `(n_bodies, 6)` or `(N, n_bodies, 6)`.
+    fn fext<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Option<PyReadonlyArrayDyn<'py, f64>>> {
+        let m = self.model();
+        let what = if m.is_floating() {
+            "body_names, base first"
+        } else {
+            "body_names"
+        };
+        fext_arg(py, f_ext, q, m.nq(), m.nb(), what)
+    }
+}
+
+/// One configuration: `(model, workspace, argument rows, result row)`.
+type Single<'a> = dyn Fn(&Model, &mut Workspace, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
+/// A batch: `(model, N, arguments, results)`.
+type Batched<'a> = dyn Fn(&Model, usize, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
+
+fn scalar_or_array(py: Python<'_>, a: Bound<'_, PyArrayDyn<f64>>) -> PyResult<Py<PyAny>> {
+    if a.ndim() == 0 {
+        let v: f64 = a.readonly().as_slice()?[0];
+        Ok(v.into_pyobject(py)?.into_any().unbind())
+    } else {
+        Ok(a.into_any().unbind())
+    }
+}
+
+fn read_urdf(source: &Bound<'_, PyAny>, kind: &str) -> PyResult<String> {
+    if kind == "urdf" {
+        let path: std::path::PathBuf = source.extract().map_err(|_| {
+            PyTypeError::new_err("source: expected a path (str or os.PathLike) to a URDF file")
+        })?;
+        std::fs::read_to_string(&path).map_err(|e| {
+            PyValueError::new_err(format!(
+                "path: cannot read URDF file {}: {e}",
+                path.display()
+            ))
+        })
+    } else {
+        source
+            .extract()
+            .map_err(|_| PyTypeError::new_err("source: expected the URDF text as a str"))
     }
 }
 
@@ -248,15 +313,17 @@ impl PyRobot {
 impl PyRobot {
     /// Build from `source` of kind `"urdf"` (a path), `"urdf_string"` (URDF text), `"dh"`
     /// or `"mdh"` (a list of row dicts). `base` and `tool` (4x4) apply to DH tables;
-    /// `gravity` (3,) overrides the default `(0, 0, -9.81)`.
+    /// `gravity` (3,) overrides the default `(0, 0, -9.81)`; `floating_base` puts a URDF
+    /// tree on a free-flyer root joint.
     #[new]
-    #[pyo3(signature = (source, kind="urdf", base=None, tool=None, gravity=None))]
+    #[pyo3(signature = (source, kind="urdf", base=None, tool=None, gravity=None, floating_base=false))]
     fn new(
         source: &Bound<'_, PyAny>,
         kind: &str,
         base: Option<&Bound<'_, PyAny>>,
         tool: Option<&Bound<'_, PyAny>>,
         gravity: Option<[f64; 3]>,
+        floating_base: bool,
     ) -> PyResult<Self> {
         let g = gravity_arg(gravity)?;
         let py = source.py();
@@ -265,26 +332,18 @@ impl PyRobot {
                 if base.is_some_and(|b| !b.is_none()) || tool.is_some_and(|t| !t.is_none()) {
                     return Err(PyValueError::new_err("base/tool: only for DH tables"));
                 }
-                let text: String = if kind == "urdf" {
-                    let path: std::path::PathBuf = source.extract().map_err(|_| {
-                        PyTypeError::new_err(
-                            "source: expected a path (str or os.PathLike) to a URDF file",
-                        )
-                    })?;
-                    std::fs::read_to_string(&path).map_err(|e| {
-                        PyValueError::new_err(format!(
-                            "path: cannot read URDF file {}: {e}",
-                            path.display()
-                        ))
-                    })?
+                let text = read_urdf(source, kind)?;
+                if floating_base {
+                    py.detach(|| urdf::from_urdf_str_floating(&text))
                 } else {
-                    source.extract().map_err(|_| {
-                        PyTypeError::new_err("source: expected the URDF text as a str")
-                    })?
-                };
-                py.detach(|| urdf::from_urdf_str(&text)).map_err(to_py)?
+                    py.detach(|| urdf::from_urdf_str(&text))
+                }
+                .map_err(to_py)?
             }
             "dh" | "mdh" => {
+                if floating_base {
+                    return Err(PyValueError::new_err("floating_base: only for URDF models"));
+                }
                 let list: Vec<Bound<'_, PyAny>> = source
                     .extract()
                     .map_err(|_| PyTypeError::new_err("rows: expected a list of dicts"))?;
@@ -322,29 +381,33 @@ impl PyRobot {
 
     /// Load a URDF file.
     #[classmethod]
-    #[pyo3(signature = (path, gravity=None))]
+    #[pyo3(signature = (path, gravity=None, floating_base=false))]
     fn from_urdf<'py>(
         cls: &Bound<'py, PyType>,
         path: &Bound<'py, PyAny>,
         gravity: Option<[f64; 3]>,
+        floating_base: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let kw = PyDict::new(cls.py());
         kw.set_item("kind", "urdf")?;
         kw.set_item("gravity", gravity)?;
+        kw.set_item("floating_base", floating_base)?;
         cls.call((path,), Some(&kw))
     }
 
     /// Parse URDF text.
     #[classmethod]
-    #[pyo3(signature = (text, gravity=None))]
+    #[pyo3(signature = (text, gravity=None, floating_base=false))]
     fn from_urdf_string<'py>(
         cls: &Bound<'py, PyType>,
         text: &Bound<'py, PyAny>,
         gravity: Option<[f64; 3]>,
+        floating_base: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let kw = PyDict::new(cls.py());
         kw.set_item("kind", "urdf_string")?;
         kw.set_item("gravity", gravity)?;
+        kw.set_item("floating_base", floating_base)?;
         cls.call((text,), Some(&kw))
     }
 
@@ -353,41 +416,53 @@ impl PyRobot {
     fn name(&self) -> String {
         self.model().name.clone()
     }
-    /// Joint names: the order of `q`, `qd`, `qdd`, `tau`.
+    /// Joint names, in the order of `q` and `v` (`root_joint` first on a floating base).
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.model().joint_names().to_vec()
     }
-    /// Joint types (`"revolute"`, `"continuous"`, `"prismatic"`).
+    /// `"revolute"`, `"continuous"`, `"prismatic"` or `"free_flyer"` per joint.
     #[getter]
     fn joint_types(&self) -> Vec<&'static str> {
         self.model()
             .joint_types()
             .iter()
-            .map(|t| t.name())
+            .map(|k| k.name())
             .collect()
     }
-    /// Names of the moving bodies (the child link of each joint), the rows of `f_ext`.
+    /// Moving bodies (the child link of each joint; the base first on a floating base):
+    /// the rows of `f_ext`.
     #[getter]
     fn body_names(&self) -> Vec<String> {
         self.model().body_names().to_vec()
     }
-    /// Names of the frames, the order of `forward_kinematics`.
+    /// Frames, in the order of `forward_kinematics`.
     #[getter]
     fn frame_names(&self) -> Vec<String> {
         self.model().frame_names()
+    }
+    /// Whether the root joint is a free flyer.
+    #[getter]
+    fn floating_base(&self) -> bool {
+        self.model().is_floating()
+    }
+    /// Name of the base link (the free-flyer body), or `None` on a fixed base.
+    #[getter]
+    fn base_name(&self) -> Option<String> {
+        let m = self.model();
+        m.is_floating().then(|| m.body_names()[0].clone())
     }
     /// Dimension of `q`.
     #[getter]
     fn nq(&self) -> usize {
         self.model().nq()
     }
-    /// Dimension of `qd`, `qdd`, `tau`.
+    /// Dimension of `v`, `a`, `tau`.
     #[getter]
     fn nv(&self) -> usize {
         self.model().nv()
     }
-    /// Number of moving joints.
+    /// Number of joints (the free-flyer root included).
     #[getter]
     fn n_joints(&self) -> usize {
         self.model().nb()
@@ -402,71 +477,81 @@ impl PyRobot {
     fn total_mass(&self) -> f64 {
         self.model().total_mass()
     }
-    /// Lower joint limits (rad or m; -inf when absent).
+    /// Lower position limits, one per coordinate of `q` (`-inf` where unlimited).
     #[getter]
     fn lower_limits(&self) -> Vec<f64> {
-        self.model().limits().iter().map(|l| l.lower).collect()
+        self.per_q(|l| l.lower)
     }
-    /// Upper joint limits (rad or m; inf when absent).
+    /// Upper position limits, one per coordinate of `q` (`inf` where unlimited).
     #[getter]
     fn upper_limits(&self) -> Vec<f64> {
-        self.model().limits().iter().map(|l| l.upper).collect()
+        self.per_q(|l| l.upper)
     }
-    /// Effort limits (N m or N; inf when absent).
+    /// Effort limits, one per velocity (`inf` where unlimited).
     #[getter]
     fn effort_limits(&self) -> Vec<f64> {
-        self.model().limits().iter().map(|l| l.effort).collect()
+        let m = self.model();
+        let mut v = vec![f64::INFINITY; m.nv()];
+        for (i, l) in m.limits().iter().enumerate() {
+            if m.nv_joint(i) == 1 {
+                v[m.idx_v(i)] = l.effort;
+            }
+        }
+        v
     }
-    /// Gravity acceleration in world coordinates (m/s^2), default `(0, 0, -9.81)`.
+    /// Gravity (world, m/s^2).
     #[getter]
     fn gravity_vector(&self) -> [f64; 3] {
-        let g = self.model().gravity;
-        [g.x, g.y, g.z]
+        self.model().gravity.into()
     }
     #[setter]
     fn set_gravity_vector(&self, py: Python<'_>, g: [f64; 3]) -> PyResult<()> {
-        let g = gravity_arg(Some(g))?.expect("given");
-        // Wait for running batches (which hold the read lock and need the GIL to return)
-        // with the GIL released.
+        if g.iter().any(|x| !x.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "gravity_vector: expected 3 finite values, got {g:?}"
+            )));
+        }
+        // A running batch holds the read lock: wait for it (the write lock) with the GIL
+        // released.
         py.detach(|| {
             self.model
                 .write()
                 .unwrap_or_else(|e| e.into_inner())
-                .set_gravity(g)
+                .set_gravity(Vector3::from(g))
         });
         Ok(())
     }
 
-    /// Inverse dynamics (RNEA): `tau = M(q) qdd + C(q, qd) qd + g(q) - sum_i J_i^T f_ext_i`.
+    /// Inverse dynamics (RNEA): `tau = M(q) a + C(q, v) v + g(q) - sum_i J_i^T f_ext_i`.
     ///
-    /// `q` (rad or m), `qd`, `qdd`: `(n,)` or `(N, n)` (an `(n,)` companion is shared by
-    /// the batch). `f_ext`: `(n_bodies, 6)` or `(N, n_bodies, 6)`, rows `[moment; force]`
-    /// (N m; N) per body of `body_names`, in that body's frame. Returns `tau` (N m or N),
-    /// `(n,)` or `(N, n)`, written into `out` if given.
-    #[pyo3(signature = (q, qd, qdd, f_ext=None, out=None))]
+    /// `q` `(nq,)` or `(N, nq)`, `v`, `a` `(nv,)` or `(N, nv)` (a single-row companion is
+    /// shared by the batch). `f_ext`: `(n_bodies, 6)` or `(N, n_bodies, 6)`, rows
+    /// `[moment; force]` (N m; N) per body of `body_names`, in that body's frame. Returns
+    /// `tau` `(nv,)` or `(N, nv)`, written into `out` if given.
+    #[pyo3(signature = (q, v, a, f_ext=None, out=None))]
     fn rnea<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        a: &Bound<'py, PyAny>,
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.model().nb();
-        let fe = fext_arg(py, f_ext, q, n, n, "body_names")?;
+        let fe = self.fext(py, q, f_ext)?;
         let fs = fe.as_ref().map(|a| a.as_slice()).transpose()?;
+        let (nq, nv) = self.dims();
         self.run(
             py,
-            &[("q", q), ("qd", qd), ("qdd", qdd)],
-            &[n],
+            &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
+            &[nv],
             out,
-            |m, d, s, o| rnea::rnea_flat(m, d, s[0], s[1], s[2], fs, o),
-            |m, r, s, o| batch::rnea_batch(m, r, s[0], s[1], s[2], fs, o),
+            &|m, d, s, o| rnea::rnea_flat(m, &mut d.data, s[0], s[1], s[2], fs, o),
+            Some(&|m, r, s, o| batch::rnea_batch(m, r, s[0], s[1], s[2], fs, o)),
         )
     }
 
-    /// Generalized gravity `g(q)` = `rnea(q, 0, 0)` (N m or N): `(n,)` or `(N, n)`.
+    /// Generalized gravity `g(q)` = `rnea(q, 0, 0)`: `(nv,)` or `(N, nv)`.
     #[pyo3(signature = (q, out=None))]
     fn gravity<'py>(
         &self,
@@ -474,59 +559,60 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.model().nb();
+        let (nq, nv) = self.dims();
         self.run(
             py,
-            &[("q", q)],
-            &[n],
+            &[("q", q, nq)],
+            &[nv],
             out,
-            |m, d, s, o| rnea::gravity(m, d, s[0], o),
-            |m, r, s, o| batch::gravity_batch(m, r, s[0], o),
+            &|m, d, s, o| rnea::gravity(m, &mut d.data, s[0], o),
+            Some(&|m, r, s, o| batch::gravity_batch(m, r, s[0], o)),
         )
     }
 
-    /// Nonlinear effects `C(q, qd) qd + g(q)` = `rnea(q, qd, 0)` (N m or N): `(n,)` or `(N, n)`.
-    #[pyo3(signature = (q, qd, out=None))]
+    /// Nonlinear effects `C(q, v) v + g(q)` = `rnea(q, v, 0)`: `(nv,)` or `(N, nv)`.
+    #[pyo3(signature = (q, v, out=None))]
     fn nonlinear_effects<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.model().nb();
+        let (nq, nv) = self.dims();
         self.run(
             py,
-            &[("q", q), ("qd", qd)],
-            &[n],
+            &[("q", q, nq), ("v", v, nv)],
+            &[nv],
             out,
-            |m, d, s, o| rnea::nonlinear_effects(m, d, s[0], s[1], o),
-            |m, r, s, o| batch::nonlinear_effects_batch(m, r, s[0], s[1], o),
+            &|m, d, s, o| rnea::nonlinear_effects(m, &mut d.data, s[0], s[1], o),
+            Some(&|m, r, s, o| batch::nonlinear_effects_batch(m, r, s[0], s[1], o)),
         )
     }
 
-    /// The Coriolis matrix `C(q, qd)` with `Mdot - 2C` skew-symmetric: `(n, n)` or `(N, n, n)`.
-    #[pyo3(signature = (q, qd, out=None))]
+    /// The Coriolis matrix `C(q, v)` with `Mdot - 2C` skew-symmetric: `(nv, nv)` or
+    /// `(N, nv, nv)`.
+    #[pyo3(signature = (q, v, out=None))]
     fn coriolis_matrix<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.model().nb();
+        let (nq, nv) = self.dims();
         self.run(
             py,
-            &[("q", q), ("qd", qd)],
-            &[n, n],
+            &[("q", q, nq), ("v", v, nv)],
+            &[nv, nv],
             out,
-            |m, d, s, o| coriolis::coriolis_matrix(m, d, s[0], s[1], o),
-            |m, r, s, o| batch::coriolis_matrix_batch(m, r, s[0], s[1], o),
+            &|m, d, s, o| coriolis::coriolis_matrix(m, &mut d.data, s[0], s[1], o),
+            None,
         )
     }
 
-    /// The joint-space mass matrix `M(q)` by CRBA, both triangles filled (kg m^2, kg m,
-    /// kg): `(n, n)` or `(N, n, n)`.
+    /// The joint-space mass matrix `M(q)` by CRBA, both triangles filled: `(nv, nv)` or
+    /// `(N, nv, nv)`.
     #[pyo3(signature = (q, out=None))]
     fn mass_matrix<'py>(
         &self,
@@ -534,48 +620,39 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.model().nb();
+        let (nq, nv) = self.dims();
         self.run(
             py,
-            &[("q", q)],
-            &[n, n],
+            &[("q", q, nq)],
+            &[nv, nv],
             out,
-            |m, d, s, o| crba::crba(m, d, s[0], o),
-            |m, r, s, o| batch::mass_matrix_batch(m, r, s[0], o),
+            &|m, d, s, o| crba::crba(m, &mut d.data, s[0], o),
+            None,
         )
     }
 
-    /// Forward dynamics (ABA): `qdd = M^-1 (tau - C qd - g + sum J^T f_ext)` (rad/s^2 or
-    /// m/s^2), `(n,)` or `(N, n)`; arguments as in `rnea`, `tau` in N m or N.
-    #[pyo3(signature = (q, qd, tau, f_ext=None, out=None))]
+    /// Forward dynamics (ABA): `a = M^-1 (tau - C v - g + sum J^T f_ext)`, `(nv,)` or
+    /// `(N, nv)`; arguments as in `rnea`.
+    #[pyo3(signature = (q, v, tau, f_ext=None, out=None))]
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.model().nb();
-        let fe = fext_arg(py, f_ext, q, n, n, "body_names")?;
+        let fe = self.fext(py, q, f_ext)?;
         let fs = fe.as_ref().map(|a| a.as_slice()).transpose()?;
+        let (nq, nv) = self.dims();
         self.run(
             py,
-            &[("q", q), ("qd", qd), ("tau", tau)],
-            &[n],
+            &[("q", q, nq), ("v", v, nv), ("tau", tau, nv)],
+            &[nv],
             out,
-            |m, d, s, o| match fs {
-                None => aba::aba(m, d, s[0], s[1], s[2], None, o),
-                Some(fe) => {
-                    let mut buf = std::mem::take(&mut d.fext);
-                    rnea::unpack_fext(fe, &mut buf);
-                    let r = aba::aba(m, d, s[0], s[1], s[2], Some(&buf), o);
-                    d.fext = buf;
-                    r
-                }
-            },
-            |m, r, s, o| batch::aba_batch(m, r, s[0], s[1], s[2], fs, o),
+            &|m, d, s, o| aba::aba_flat(m, &mut d.data, s[0], s[1], s[2], fs, o),
+            Some(&|m, r, s, o| batch::aba_batch(m, r, s[0], s[1], s[2], fs, o)),
         )
     }
 
@@ -588,71 +665,388 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let nq = self.dims().0;
         let nf = self.model().frames().len();
         self.run(
             py,
-            &[("q", q)],
+            &[("q", q, nq)],
             &[nf, 4, 4],
             out,
-            |m, d, s, o| kinematics::frame_poses(m, d, s[0], o),
-            |m, r, s, o| batch::forward_kinematics_batch(m, r, s[0], o),
+            &|m, d, s, o| kinematics::frame_poses(m, &mut d.data, s[0], o),
+            None,
         )
     }
 
-    /// Kinetic energy (J): a float, or `(N,)` for a batch.
+    /// Kinetic energy `1/2 v^T M v` (J): a float, or `(N,)` for a batch.
+    #[pyo3(signature = (q, v, out=None))]
     fn kinetic_energy<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Py<PyAny>> {
+        let (nq, nv) = self.dims();
         let a = self.run(
             py,
-            &[("q", q), ("qd", qd)],
+            &[("q", q, nq), ("v", v, nv)],
             &[],
-            None,
-            |m, d, s, o| {
-                o[0] = energy::kinetic_energy(m, d, s[0], s[1])?;
+            out,
+            &|m, d, s, o| {
+                o[0] = energy::kinetic_energy(m, &mut d.data, s[0], s[1])?;
                 Ok(())
             },
-            |m, r, s, o| batch::kinetic_energy_batch(m, r, s[0], s[1], o),
+            None,
         )?;
         scalar_or_array(py, a)
     }
 
     /// Potential energy `-sum m g . c` (J): a float, or `(N,)` for a batch.
-    fn potential_energy<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+    #[pyo3(signature = (q, out=None))]
+    fn potential_energy<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Py<PyAny>> {
+        let nq = self.dims().0;
         let a = self.run(
             py,
-            &[("q", q)],
+            &[("q", q, nq)],
             &[],
-            None,
-            |m, d, s, o| {
-                o[0] = energy::potential_energy(m, d, s[0])?;
+            out,
+            &|m, d, s, o| {
+                o[0] = energy::potential_energy(m, &mut d.data, s[0])?;
                 Ok(())
             },
-            |m, r, s, o| batch::potential_energy_batch(m, r, s[0], o),
+            None,
         )?;
         scalar_or_array(py, a)
+    }
+
+    /// `q (+) v dt` `(nq,)`: joint by joint, the exponential map on a free flyer
+    /// (quaternion kept unit).
+    #[pyo3(signature = (q, v, dt=1.0, out=None))]
+    fn integrate<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        dt: f64,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        if !dt.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "dt: expected a finite float, got {dt}"
+            )));
+        }
+        let (nq, nv) = self.dims();
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv)],
+            &[nq],
+            out,
+            &|m, _d, s, o| configuration::integrate(m, s[0], s[1], dt, o),
+            None,
+        )
+    }
+
+    /// `q1 (-) q0` `(nv,)`: the `v` with `integrate(q0, v, 1) == q1`.
+    #[pyo3(signature = (q0, q1, out=None))]
+    fn difference<'py>(
+        &self,
+        py: Python<'py>,
+        q0: &Bound<'py, PyAny>,
+        q1: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        self.run(
+            py,
+            &[("q0", q0, nq), ("q1", q1, nq)],
+            &[nv],
+            out,
+            &|m, _d, s, o| configuration::difference(m, s[0], s[1], o),
+            None,
+        )
+    }
+
+    /// Centre of mass of the moving bodies (world, m), `(3,)` or `(N, 3)`.
+    #[pyo3(signature = (q, out=None))]
+    fn center_of_mass<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let nq = self.dims().0;
+        self.run(
+            py,
+            &[("q", q, nq)],
+            &[3],
+            out,
+            &|m, d, s, o| {
+                let c = centroidal::center_of_mass(m, &mut d.data, s[0])?;
+                o.copy_from_slice(c.as_slice());
+                Ok(())
+            },
+            None,
+        )
+    }
+
+    /// Centroidal momentum matrix `A_G` `(6, nv)`: `h_G = A_G v`, rows `[linear; angular]`
+    /// about the centre of mass, world axes (Pinocchio's `ccrba`).
+    #[pyo3(signature = (q, out=None))]
+    fn centroidal_momentum_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        self.run(
+            py,
+            &[("q", q, nq)],
+            &[6, nv],
+            out,
+            &|m, d, s, o| {
+                centroidal::centroidal_momentum_matrix(m, &mut d.data, s[0], o).map(|_| ())
+            },
+            None,
+        )
+    }
+
+    /// Rate of change of the centroidal momentum `[dl/dt; dk/dt]` `(6,)` at `(q, v, a)`
+    /// (world axes, about the centre of mass).
+    #[pyo3(signature = (q, v, a, out=None))]
+    fn centroidal_momentum_rate<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        a: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
+            &[6],
+            out,
+            &|m, d, s, o| {
+                let h = centroidal::centroidal_momentum_rate(m, &mut d.data, s[0], s[1], s[2])?;
+                o.copy_from_slice(h.as_slice());
+                Ok(())
+            },
+            None,
+        )
+    }
+
+    /// `[dtau/dq, dtau/dv, M]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, a)`: exact
+    /// derivatives of `rnea`, `q` in the tangent space (Pinocchio's
+    /// `computeRNEADerivatives`). `Robot.rnea_derivatives` splits it.
+    #[pyo3(signature = (q, v, a, out=None))]
+    fn _rnea_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        a: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
+            &[3, nv, nv],
+            out,
+            &|m, w, s, o| {
+                let (d0, rest) = o.split_at_mut(nv * nv);
+                let (d1, d2) = rest.split_at_mut(nv * nv);
+                derivatives::rnea_derivatives(m, w.derivatives(m), s[0], s[1], s[2], d0, d1, d2)
+            },
+            None,
+        )
+    }
+
+    /// `[da/dq, da/dv, M^-1]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, tau)`: exact
+    /// derivatives of `forward_dynamics`, `q` in the tangent space (Pinocchio's
+    /// `computeABADerivatives`). `Robot.forward_dynamics_derivatives` splits it.
+    #[pyo3(signature = (q, v, tau, out=None))]
+    fn _aba_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv), ("tau", tau, nv)],
+            &[3, nv, nv],
+            out,
+            &|m, w, s, o| {
+                let (d0, rest) = o.split_at_mut(nv * nv);
+                let (d1, d2) = rest.split_at_mut(nv * nv);
+                derivatives::aba_derivatives(m, w.derivatives(m), s[0], s[1], s[2], d0, d1, d2)
+            },
+            None,
+        )
+    }
+
+    /// The Jacobian `(6, nv)` (or `(N, 6, nv)`) of frame `frame` (a name of
+    /// `frame_names` or an index) at `q`, rows `[linear; angular]` (Pinocchio's order), in
+    /// `reference` `"local"`, `"world"` or `"local_world_aligned"` (Pinocchio's
+    /// `computeFrameJacobian`).
+    #[pyo3(signature = (q, frame, reference="local", out=None))]
+    fn frame_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        reference: &str,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        let f = self.frame_arg(frame)?;
+        let r = frames::Reference::parse(reference).map_err(to_py)?;
+        self.run(
+            py,
+            &[("q", q, nq)],
+            &[6, nv],
+            out,
+            &|m, w, s, o| frames::frame_jacobian(m, &mut w.data, s[0], f, r, o),
+            None,
+        )
+    }
+
+    /// The spatial velocity `[linear; angular]` `(6,)` (or `(N, 6)`) of frame `frame` at
+    /// `(q, v)` in `reference` (`J v`; Pinocchio's `getFrameVelocity`).
+    #[pyo3(signature = (q, v, frame, reference="local", out=None))]
+    fn frame_velocity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        reference: &str,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        let f = self.frame_arg(frame)?;
+        let r = frames::Reference::parse(reference).map_err(to_py)?;
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv)],
+            &[6],
+            out,
+            &|m, w, s, o| frames::frame_velocity(m, &mut w.data, s[0], s[1], f, r, o),
+            None,
+        )
+    }
+
+    /// The acceleration `[linear; angular]` `(6,)` (or `(N, 6)`) of frame `frame` at
+    /// `(q, v, a)` in `reference`: spatial (Pinocchio's `getFrameAcceleration`) or, with
+    /// `classical`, the classical acceleration (`getFrameClassicalAcceleration`). At
+    /// `a = 0` it is the `dJ/dt v` term.
+    #[pyo3(signature = (q, v, a, frame, reference="local", classical=false, out=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn frame_acceleration<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        a: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        reference: &str,
+        classical: bool,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (nq, nv) = self.dims();
+        let f = self.frame_arg(frame)?;
+        let r = frames::Reference::parse(reference).map_err(to_py)?;
+        self.run(
+            py,
+            &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
+            &[6],
+            out,
+            &|m, w, s, o| {
+                frames::frame_acceleration(
+                    m,
+                    &mut w.data,
+                    s[0],
+                    s[1],
+                    Some(s[2]),
+                    f,
+                    r,
+                    classical,
+                    o,
+                    false,
+                )
+            },
+            None,
+        )
     }
 
     fn __repr__(&self) -> String {
         let m = self.model();
         format!(
-            "Robot({:?}, {} joints, {} frames)",
+            "Robot({:?}, {} joints, nq {}, nv {}, {} frames{})",
             m.name,
             m.nb(),
-            m.frames().len()
+            m.nq(),
+            m.nv(),
+            m.frames().len(),
+            if m.is_floating() {
+                ", floating base"
+            } else {
+                ""
+            }
         )
     }
 }
 
-fn scalar_or_array(py: Python<'_>, a: Bound<'_, PyArrayDyn<f64>>) -> PyResult<Py<PyAny>> {
-    if a.ndim() == 0 {
-        let v: f64 = a.readonly().as_slice()?[0];
-        Ok(v.into_pyobject(py)?.into_any().unbind())
-    } else {
-        Ok(a.into_any().unbind())
+impl PyRobot {
+    /// A frame argument: a name of `frame_names` or an index.
+    fn frame_arg(&self, frame: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let m = self.model();
+        let nf = m.frames().len();
+        if let Ok(name) = frame.extract::<String>() {
+            return m.frame_index(&name).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "frame: unknown frame name {name:?}; expected one of frame_names {:?}",
+                    m.frame_names()
+                ))
+            });
+        }
+        match frame.extract::<i64>() {
+            Ok(k) if k >= 0 && (k as usize) < nf => Ok(k as usize),
+            Ok(k) => Err(PyValueError::new_err(format!(
+                "frame: index {k} out of range ({nf} frames)"
+            ))),
+            Err(_) => Err(PyTypeError::new_err(
+                "frame: expected a frame name (str) or an index (int)",
+            )),
+        }
+    }
+
+    /// A per-joint limit spread over the coordinates of `q` (infinite on a free flyer).
+    fn per_q(&self, f: impl Fn(&crate::multibody::Limits) -> f64) -> Vec<f64> {
+        let m = self.model();
+        let mut v = vec![0.0; m.nq()];
+        for (i, l) in m.limits().iter().enumerate() {
+            let iq = m.idx_q(i);
+            match m.joint_types()[i] {
+                JointType::FreeFlyer => {
+                    let x = f(l);
+                    v[iq..iq + 7].iter_mut().for_each(|y| *y = x)
+                }
+                _ => v[iq] = f(l),
+            }
+        }
+        v
     }
 }
 
