@@ -1,11 +1,13 @@
-//! Criterion benchmarks of the pure-Rust RNEA, ABA and CRBA on the Panda (9 joints with
-//! the fingers).
+//! Criterion benchmarks of the pure-Rust RNEA, ABA, CRBA, RNEA derivatives and a frame
+//! Jacobian on the Panda (9 joints with the fingers).
 //!
 //! The URDF comes from `MOTIONCORE_PANDA_URDF`, else `tests/data/panda.urdf`, else the
 //! installed `example-robot-data` (found through the `python3` on `PATH`); without one the bench is
 //! skipped. Run: `cargo bench --bench multibody`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use motioncore::multibody::derivatives::{rnea_derivatives, DerivativesData};
+use motioncore::multibody::frames::{frame_jacobian, Reference};
 use motioncore::multibody::{aba::aba, crba::crba, rnea::rnea, urdf, Data};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -75,6 +77,38 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function(&format!("crba panda ({n} joints)"), |b| {
         b.iter(|| crba(&model, &mut data, black_box(&q), &mut m).unwrap())
+    });
+    let mut ws = DerivativesData::new(&model);
+    let (mut d1, mut d2) = (vec![0.0; n * n], vec![0.0; n * n]);
+    c.bench_function(&format!("rnea_derivatives panda ({n} joints)"), |b| {
+        b.iter(|| {
+            rnea_derivatives(
+                &model,
+                &mut ws,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                &mut d1,
+                &mut d2,
+                &mut m,
+            )
+            .unwrap()
+        })
+    });
+    let frame = model.frame_index("panda_hand").unwrap_or(0);
+    let mut j = vec![0.0; 6 * n];
+    c.bench_function(&format!("frame_jacobian panda ({n} joints)"), |b| {
+        b.iter(|| {
+            frame_jacobian(
+                &model,
+                &mut data,
+                black_box(&q),
+                frame,
+                Reference::Local,
+                &mut j,
+            )
+            .unwrap()
+        })
     });
 }
 

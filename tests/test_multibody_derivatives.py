@@ -96,14 +96,15 @@ def test_derivatives_are_finite_differences_on_the_manifold(pair):
     dq, dv, _ = r.rnea_derivatives(q, v, a)
     fq, fv, _ = r.forward_dynamics_derivatives(q, v, tau)
     eye = np.eye(r.nv) * h
-    qp = r.integrate(np.tile(q, (r.nv, 1)), eye)
-    qm = r.integrate(np.tile(q, (r.nv, 1)), -eye)
+    qs = np.tile(q, (r.nv, 1))  # one row per direction
+    qp, qm = r.integrate(qs, eye), r.integrate(qs, -eye)
     num_q = (r.rnea(qp, v, a) - r.rnea(qm, v, a)).T / (2 * h)
-    num_v = (r.rnea(q, v + eye, a) - r.rnea(q, v - eye, a)).T / (2 * h)
+    num_v = (r.rnea(qs, v + eye, a) - r.rnea(qs, v - eye, a)).T / (2 * h)
     assert rel_err(dq, num_q) < 1e-6
     assert rel_err(dv, num_v) < 1e-6
     num_q = (r.forward_dynamics(qp, v, tau) - r.forward_dynamics(qm, v, tau)).T / (2 * h)
-    num_v = (r.forward_dynamics(q, v + eye, tau) - r.forward_dynamics(q, v - eye, tau)).T / (2 * h)
+    num_v = (r.forward_dynamics(qs, v + eye, tau) - r.forward_dynamics(qs, v - eye, tau)).T / (
+        2 * h)
     assert rel_err(fq, num_q) < 1e-6
     assert rel_err(fv, num_v) < 1e-6
 
@@ -183,7 +184,7 @@ def test_frame_batches_and_bad_input():
     for i in (0, 8):
         assert np.array_equal(j[i], r.frame_jacobian(q[i], k, "world"))
         assert np.array_equal(r.frame_velocity(q, v, name)[i], r.frame_velocity(q[i], v, name))
-    with pytest.raises(ValueError, match="frame: unknown frame name 'nope'"):
+    with pytest.raises(ValueError, match='frame: unknown frame name "nope"; expected one of'):
         r.frame_jacobian(q[0], "nope")
     with pytest.raises(ValueError, match="frame: index 999"):
         r.frame_jacobian(q[0], 999)
