@@ -8,7 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use motioncore::multibody::derivatives::{rnea_derivatives, DerivativesData};
 use motioncore::multibody::frames::{frame_jacobian, Reference};
-use motioncore::multibody::{aba::aba, crba::crba, rnea::rnea, urdf, Data};
+use motioncore::multibody::{aba::aba, batch, crba::crba, rnea::rnea, urdf, Data};
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -92,6 +92,33 @@ fn bench(c: &mut Criterion) {
                 &mut d2,
                 &mut m,
             )
+            .unwrap()
+        })
+    });
+    let rows = 256;
+    let qb: Vec<f64> = (0..rows * n).map(|i| (i as f64 * 0.37).sin()).collect();
+    let mut tb = vec![0.0; rows * n];
+    c.bench_function(&format!("rnea batch of {rows}, 8 lanes, panda"), |b| {
+        b.iter(|| {
+            batch::rnea_batch(&model, rows, black_box(&qb), &qd, &qdd, None, &mut tb).unwrap()
+        })
+    });
+    c.bench_function(&format!("rnea batch of {rows}, row by row, panda"), |b| {
+        b.iter(|| {
+            batch::map_rows(&model, rows, &[("q", &qb, n)], &mut tb, n, |w, s, o| {
+                rnea(&model, &mut w.data, s[0], &qd, &qdd, None, o)
+            })
+            .unwrap()
+        })
+    });
+    c.bench_function(&format!("aba batch of {rows}, 8 lanes, panda"), |b| {
+        b.iter(|| batch::aba_batch(&model, rows, black_box(&qb), &qd, &qdd, None, &mut tb).unwrap())
+    });
+    c.bench_function(&format!("aba batch of {rows}, row by row, panda"), |b| {
+        b.iter(|| {
+            batch::map_rows(&model, rows, &[("q", &qb, n)], &mut tb, n, |w, s, o| {
+                aba(&model, &mut w.data, s[0], &qd, &qdd, None, o)
+            })
             .unwrap()
         })
     });

@@ -115,7 +115,8 @@ fn every_algorithm_allocates_nothing() {
         let mut deriv = DerivativesData::new(&model);
         let mut q = vec![0.3; model.nq()];
         if model.is_floating() {
-            q[3..7].copy_from_slice(&[0.1, -0.2, 0.3, 0.9]);
+            let n = (0.01f64 + 0.04 + 0.09 + 0.81).sqrt();
+            q[3..7].copy_from_slice(&[0.1 / n, -0.2 / n, 0.3 / n, 0.9 / n]);
         }
         let mut bufs = Bufs::new(&model);
         let before = ALLOCS.load(Ordering::SeqCst);

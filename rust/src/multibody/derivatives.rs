@@ -8,19 +8,26 @@
 //! of the configuration manifold (on a free flyer, a motion in the base frame).
 //!
 //! `dtau/dq` and `dtau/dv` come from the one generic RNEA run on forward-mode dual numbers
-//! ([`crate::scalar::Dual8`], 8 directions per pass), so they are exact to rounding. The
+//! ([`DualLanes`]: 8 directions per pass, held in one [`crate::lanes::F64x8`]), so they are
+//! exact to rounding. The configuration is moved along the tangent directions to first
+//! order (all a first derivative sees): `q + dq` on a one-coordinate joint, `p + R dv`
+//! and `quat (x) [dw / 2; 1]` on a free flyer, the differential of `integrate`. The
 //! forward-dynamics derivatives follow from the identity `tau(q, v, aba(q, v, tau)) = tau`
 //! (Carpentier & Mansard 2018, "Analytical derivatives of rigid body dynamics
 //! algorithms", §IV): `da/dq = -M^-1 dtau/dq`, `da/dv = -M^-1 dtau/dv` at `a = aba(q, v,
 //! tau)`, `da/dtau = M^-1`.
 
-use super::configuration::integrate;
 use super::crba::crba_unchecked;
 use super::data::Data;
-use super::model::Model;
+use super::model::{free_flyer_pose, JointType, Model};
+use super::num::{DualLanes, Num};
 use super::rnea::rnea_unchecked;
 use crate::error::{Error, Result};
-use crate::scalar::{Dual8, Real, CHUNK};
+use crate::lanes::LANES as CHUNK;
+use crate::scalar::Arith;
+use nalgebra::Vector3;
+
+type Dual8 = DualLanes;
 
 /// The prepared workspace of the derivatives (allocated once per model).
 #[derive(Clone, Debug)]
@@ -74,20 +81,34 @@ impl DerivativesData {
 }
 
 fn seeded(re: f64, k: Option<usize>) -> Dual8 {
-    let mut x = Dual8::from_re(re);
-    if let Some(k) = k {
-        x.eps = num_dual::Derivative::derivative_generic(
-            nalgebra::Const::<CHUNK>,
-            nalgebra::Const::<1>,
-            k,
-        );
-    }
-    x
+    DualLanes::seeded(re, k)
 }
 
 fn eps_of(x: &Dual8, k: usize) -> f64 {
-    x.eps
-        .unwrap_generic(nalgebra::Const::<CHUNK>, nalgebra::Const::<1>)[k]
+    x.eps.0[k]
+}
+
+/// `q (+) dx` to first order in `dx` (see the module docs): `out` has `nq` entries.
+fn perturb<T: Num>(model: &Model<T>, q: &[T], dx: &[T], out: &mut [T]) {
+    for i in 0..model.nb() {
+        let (iq, iv) = (model.idx_q(i), model.idx_v(i));
+        match model.joint_types()[i] {
+            JointType::FreeFlyer => {
+                let pose = free_flyer_pose(&q[iq..iq + 7]);
+                let p = pose.pos + pose.rot * Vector3::new(dx[iv], dx[iv + 1], dx[iv + 2]);
+                out[iq..iq + 3].copy_from_slice(p.as_slice());
+                let h = T::c(0.5);
+                let (bx, by, bz) = (dx[iv + 3] * h, dx[iv + 4] * h, dx[iv + 5] * h);
+                let (ax, ay, az, aw) = (q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]);
+                // [a] (x) [b; 1]
+                out[iq + 3] = aw * bx + ax + ay * bz - az * by;
+                out[iq + 4] = aw * by - ax * bz + ay + az * bx;
+                out[iq + 5] = aw * bz + ax * by - ay * bx + az;
+                out[iq + 6] = aw - ax * bx - ay * by - az * bz;
+            }
+            _ => out[iq] = q[iq] + dx[iv],
+        }
+    }
 }
 
 /// `dtau/dq`, `dtau/dv` (row-major `nv x nv`, the tangent space for `q`) and the mass
@@ -143,8 +164,7 @@ fn rnea_derivatives_unchecked(
             ws.v[j] = seeded(v[j], kv);
         }
         if c0 < nv {
-            integrate(&ws.md, &ws.qc, &ws.dx, Dual8::c(1.0), &mut ws.q)
-                .expect("checked configuration");
+            perturb(&ws.md, &ws.qc, &ws.dx, &mut ws.q);
         } else {
             ws.q.copy_from_slice(&ws.qc);
         }

@@ -89,3 +89,189 @@ impl Num for F64x8 {
         (0..LANES).all(|l| self.0[l].is_finite())
     }
 }
+
+/// A forward-mode dual number with [`LANES`] derivative directions held in one [`F64x8`]:
+/// `re + eps . e`. The multibody derivatives run the generic algorithms on it (8 columns
+/// of a Jacobian per pass); the derivative part of every operation is one lane
+/// operation. The value part is computed as the `f64` path computes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DualLanes {
+    /// The value.
+    pub re: f64,
+    /// The 8 directional derivatives.
+    pub eps: F64x8,
+}
+
+impl DualLanes {
+    /// The value `re` with derivative `1` in direction `k` (`None`: a constant).
+    #[inline]
+    pub fn seeded(re: f64, k: Option<usize>) -> Self {
+        let mut eps = F64x8::splat(0.0);
+        if let Some(k) = k {
+            eps.0[k] = 1.0;
+        }
+        Self { re, eps }
+    }
+    #[inline(always)]
+    fn chain(self, re: f64, d: f64) -> Self {
+        Self {
+            re,
+            eps: self.eps * F64x8::splat(d),
+        }
+    }
+}
+
+mod dual_ops {
+    use super::DualLanes;
+    use crate::lanes::F64x8;
+    use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+
+    impl Add for DualLanes {
+        type Output = Self;
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            Self {
+                re: self.re + o.re,
+                eps: self.eps + o.eps,
+            }
+        }
+    }
+    impl Sub for DualLanes {
+        type Output = Self;
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            Self {
+                re: self.re - o.re,
+                eps: self.eps - o.eps,
+            }
+        }
+    }
+    impl Mul for DualLanes {
+        type Output = Self;
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            Self {
+                re: self.re * o.re,
+                eps: self.eps * F64x8::splat(o.re) + o.eps * F64x8::splat(self.re),
+            }
+        }
+    }
+    impl Div for DualLanes {
+        type Output = Self;
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            let re = self.re / o.re;
+            Self {
+                re,
+                eps: (self.eps - o.eps * F64x8::splat(re)) * F64x8::splat(1.0 / o.re),
+            }
+        }
+    }
+    impl Neg for DualLanes {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            Self {
+                re: -self.re,
+                eps: -self.eps,
+            }
+        }
+    }
+    impl AddAssign for DualLanes {
+        #[inline(always)]
+        fn add_assign(&mut self, o: Self) {
+            *self = *self + o;
+        }
+    }
+    impl SubAssign for DualLanes {
+        #[inline(always)]
+        fn sub_assign(&mut self, o: Self) {
+            *self = *self - o;
+        }
+    }
+    impl MulAssign for DualLanes {
+        #[inline(always)]
+        fn mul_assign(&mut self, o: Self) {
+            *self = *self * o;
+        }
+    }
+    impl DivAssign for DualLanes {
+        #[inline(always)]
+        fn div_assign(&mut self, o: Self) {
+            *self = *self / o;
+        }
+    }
+}
+
+impl Zero for DualLanes {
+    #[inline(always)]
+    fn zero() -> Self {
+        Self::seeded(0.0, None)
+    }
+    #[inline(always)]
+    fn is_zero(&self) -> bool {
+        self.re == 0.0 && self.eps.is_zero()
+    }
+}
+
+impl One for DualLanes {
+    #[inline(always)]
+    fn one() -> Self {
+        Self::seeded(1.0, None)
+    }
+}
+
+impl Arith for DualLanes {
+    #[inline(always)]
+    fn c(v: f64) -> Self {
+        Self::seeded(v, None)
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        self.joint_sin_cos()
+    }
+    #[inline(always)]
+    fn tan(self) -> Self {
+        let t = self.re.tan();
+        self.chain(t, 1.0 + t * t)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        let r = self.re.sqrt();
+        self.chain(r, 0.5 / r)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        let e = self.re.exp();
+        self.chain(e, e)
+    }
+    #[inline(always)]
+    fn atan2(self, x: Self) -> Self {
+        let d = x.re * x.re + self.re * self.re;
+        Self {
+            re: self.re.atan2(x.re),
+            eps: (self.eps * F64x8::splat(x.re) - x.eps * F64x8::splat(self.re))
+                * F64x8::splat(1.0 / d),
+        }
+    }
+    #[inline(always)]
+    fn atan(self) -> Self {
+        self.chain(self.re.atan(), 1.0 / (1.0 + self.re * self.re))
+    }
+}
+
+impl Num for DualLanes {
+    #[inline(always)]
+    fn joint_sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.re.sin_cos();
+        (self.chain(s, c), self.chain(c, -s))
+    }
+    #[inline(always)]
+    fn positive(self) -> bool {
+        self.re > 0.0
+    }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        self.re.is_finite()
+    }
+}
