@@ -1,12 +1,14 @@
-//! Criterion benchmarks of the pure-Rust RNEA, ABA and CRBA on the Panda (9 joints with
-//! the fingers).
+//! Criterion benchmarks of the pure-Rust RNEA, ABA, CRBA, RNEA derivatives and a frame
+//! Jacobian on the Panda (9 joints with the fingers).
 //!
 //! The URDF comes from `MOTIONCORE_PANDA_URDF`, else `tests/data/panda.urdf`, else the
 //! installed `example-robot-data` (found through the `python3` on `PATH`); without one the bench is
 //! skipped. Run: `cargo bench --bench multibody`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use motioncore::multibody::{aba::aba, crba::crba, rnea::rnea, urdf, Data};
+use motioncore::multibody::derivatives::{rnea_derivatives, DerivativesData};
+use motioncore::multibody::frames::{frame_jacobian, Reference};
+use motioncore::multibody::{aba::aba, batch, crba::crba, rnea::rnea, urdf, Data};
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -75,6 +77,65 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function(&format!("crba panda ({n} joints)"), |b| {
         b.iter(|| crba(&model, &mut data, black_box(&q), &mut m).unwrap())
+    });
+    let mut ws = DerivativesData::new(&model);
+    let (mut d1, mut d2) = (vec![0.0; n * n], vec![0.0; n * n]);
+    c.bench_function(&format!("rnea_derivatives panda ({n} joints)"), |b| {
+        b.iter(|| {
+            rnea_derivatives(
+                &model,
+                &mut ws,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                &mut d1,
+                &mut d2,
+                &mut m,
+            )
+            .unwrap()
+        })
+    });
+    let rows = 256;
+    let qb: Vec<f64> = (0..rows * n).map(|i| (i as f64 * 0.37).sin()).collect();
+    let mut tb = vec![0.0; rows * n];
+    c.bench_function(&format!("rnea batch of {rows}, 8 lanes, panda"), |b| {
+        b.iter(|| {
+            batch::rnea_batch(&model, rows, black_box(&qb), &qd, &qdd, None, &mut tb).unwrap()
+        })
+    });
+    c.bench_function(&format!("rnea batch of {rows}, row by row, panda"), |b| {
+        b.iter(|| {
+            batch::map_rows(&model, rows, &[("q", &qb, n)], &mut tb, n, |w, s, o| {
+                rnea(&model, &mut w.data, s[0], &qd, &qdd, None, o)
+            })
+            .unwrap()
+        })
+    });
+    c.bench_function(&format!("aba batch of {rows}, 8 lanes, panda"), |b| {
+        b.iter(|| batch::aba_batch(&model, rows, black_box(&qb), &qd, &qdd, None, &mut tb).unwrap())
+    });
+    c.bench_function(&format!("aba batch of {rows}, row by row, panda"), |b| {
+        b.iter(|| {
+            batch::map_rows(&model, rows, &[("q", &qb, n)], &mut tb, n, |w, s, o| {
+                aba(&model, &mut w.data, s[0], &qd, &qdd, None, o)
+            })
+            .unwrap()
+        })
+    });
+    let frame = model.frame_index("panda_hand").unwrap_or(0);
+    let mut j = vec![0.0; 6 * n];
+    c.bench_function(&format!("frame_jacobian panda ({n} joints)"), |b| {
+        b.iter(|| {
+            frame_jacobian(
+                &model,
+                &mut data,
+                black_box(&q),
+                frame,
+                Reference::Local,
+                &mut j,
+            )
+            .unwrap()
+        })
     });
 }
 

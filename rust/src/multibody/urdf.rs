@@ -278,17 +278,15 @@ pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f6
 }
 
 /// A floating-base model from URDF text (default [`UrdfOptions`]): the root link becomes
-/// a free-flying base (see [`super::floating`]); every link fixed to the root is merged
-/// into the base. Error if the merged base has no mass.
-pub fn from_urdf_str_floating(text: &str) -> Result<super::floating::FloatingModel> {
+/// a free-flying base (a free-flyer root joint `root_joint`, see
+/// [`Model::with_free_flyer`]); every link fixed to the root is merged into the base.
+/// Error if the merged base has no mass.
+pub fn from_urdf_str_floating(text: &str) -> Result<Model<f64>> {
     from_urdf_str_floating_with(text, &UrdfOptions::DEFAULT)
 }
 
 /// A floating-base model from URDF text, as [`from_urdf_str_floating`].
-pub fn from_urdf_str_floating_with(
-    text: &str,
-    opts: &UrdfOptions,
-) -> Result<super::floating::FloatingModel> {
+pub fn from_urdf_str_floating_with(text: &str, opts: &UrdfOptions) -> Result<Model<f64>> {
     let robot = parse_urdf(text, &opts.limits)?;
     let tree = from_urdf_robot(&robot, opts)?;
     let link_idx: HashMap<&str, &UrdfLink> =
@@ -306,5 +304,5 @@ pub fn from_urdf_str_floating_with(
             base = base.add(&link_inertia(l).transformed(&f.placement));
         }
     }
-    super::floating::FloatingModel::new(tree, base, &base_name)
+    tree.with_free_flyer(base, &base_name)
 }
