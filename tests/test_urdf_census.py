@@ -31,12 +31,16 @@ def load(path: Path, floating: bool, **options):
 
 
 def _pin_maps(pin, pm, r, floating: bool):
-    """For each of Pinocchio's joints: (index in our joint order, idx_q, nq, idx_v)."""
+    """(our q index, our v index, Pinocchio's idx_q, nq, idx_v) of every movable joint."""
     first = 2 if floating else 1  # universe (and the free flyer)
+    ours, iq, iv = {}, 0, 0
+    for name, kind in zip(r.joint_names, r.joint_types, strict=True):
+        ours[name] = (iq, iv)
+        iq, iv = iq + (7 if kind == "free_flyer" else 1), iv + (6 if kind == "free_flyer" else 1)
     maps = []
     for jid in range(first, pm.njoints):
         j = pm.joints[jid]
-        maps.append((r.joint_names.index(pm.names[jid]), j.idx_q, j.nq, j.idx_v))
+        maps.append((*ours[pm.names[jid]], j.idx_q, j.nq, j.idx_v))
     return maps
 
 
@@ -45,12 +49,10 @@ def _sample(r, floating: bool, rng):
     hi = np.array(r.upper_limits, dtype=float)
     lo = np.where(np.isfinite(lo), np.maximum(lo, -np.pi), -np.pi)
     hi = np.where(np.isfinite(hi), np.minimum(hi, np.pi), np.pi)
-    joints = rng.uniform(lo, hi)
-    if not floating:
-        q = joints
-    else:
+    q = rng.uniform(lo, hi)
+    if floating:  # the free-flyer root first: a position and a unit quaternion
         quat = rng.normal(size=4)
-        q = np.r_[rng.normal(size=3), quat / np.linalg.norm(quat), joints]
+        q[:7] = np.r_[rng.normal(size=3), quat / np.linalg.norm(quat)]
     v, a, tau = (rng.normal(size=r.nv) for _ in range(3))
     return q, v, a, tau
 
@@ -59,17 +61,16 @@ def _to_pin(pm, maps, q, floating: bool):
     """Pinocchio's configuration for ours, and iv with ours[iv] in Pinocchio's v order."""
     qp = np.empty(pm.nq)
     iv = np.empty(pm.nv, dtype=int)
-    oq, ov = (7, 6) if floating else (0, 0)
     if floating:
         qp[:7] = q[:7]
         iv[:6] = np.arange(6)
-    for k, idx_q, nq, idx_v in maps:
-        th = q[oq + k]
+    for oq, ov, idx_q, nq, idx_v in maps:
+        th = q[oq]
         if nq == 2:
             qp[idx_q:idx_q + 2] = np.cos(th), np.sin(th)
         else:
             qp[idx_q] = th
-        iv[idx_v] = ov + k
+        iv[idx_v] = ov
     return qp, iv
 
 
@@ -77,7 +78,7 @@ def _compare(pin, pm, r, floating: bool, seed: int) -> str:
     """'agreed' or 'fd singular' (asserting agreement where both compute)."""
     pd = pm.createData()
     maps = _pin_maps(pin, pm, r, floating)
-    assert (len(maps), r.nv) == (r.n_joints, pm.nv)
+    assert (len(maps) + floating, r.nv) == (r.n_joints, pm.nv)
     if pm.nv == 0:  # a single rigid body on a fixed base: nothing moves
         q = np.zeros(0)
         assert r.rnea(q, q, q).shape == r.mass_matrix(q).shape[:1] == (0,)

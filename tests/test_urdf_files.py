@@ -17,7 +17,7 @@ import time
 import numpy as np
 import pytest
 from conftest import erd_path
-from motioncore import FloatingRobot, Robot
+from motioncore import Robot
 
 
 def _child(code: str, timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
@@ -118,7 +118,7 @@ def test_visual_only_and_unknown_elements_are_ignored():
              '<material name="skin"><texture /></material></visual><sensor type="?"/>')
     text = _one_joint('ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="0.5"', extra)
     assert Robot.from_urdf_string(text).mass_matrix([0.2]).tolist() == [[0.5]]
-    assert FloatingRobot(text, kind="urdf_string").nv == 7
+    assert Robot.from_urdf_string(text, floating_base=True).nv == 7
 
 
 @pytest.mark.parametrize("name", ["icub_description/robots/icub.urdf",

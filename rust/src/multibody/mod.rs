@@ -58,8 +58,9 @@ pub mod urdf_reader;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
-mod urdf_tests;
 mod tests_floating;
+#[cfg(test)]
+mod urdf_tests;
 
 pub use data::Data;
 pub use model::{Frame, JointType, Limits, Model, ModelBuilder};
