@@ -40,6 +40,15 @@ pub trait Model: Send + Sync {
     /// Continuous right-hand side `xdot = f(x, u, e)`.
     fn rhs<T: Real>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T]);
 
+    /// The derivatives of the states that are not [`Model::velocity_states`] (the other
+    /// entries of `xdot` may be left as they are): what semi-implicit Euler's second
+    /// evaluation needs. Default: the whole [`Model::rhs`]; a model whose velocity
+    /// derivatives are costly (a robot's forward dynamics) computes only the rest.
+    #[inline(always)]
+    fn rhs_positions<T: Real>(&self, x: &[T], u: &[T], e: &[T], xdot: &mut [T]) {
+        self.rhs(x, u, e, xdot)
+    }
+
     /// Disturbance applied to copies of the state and input before the step is
     /// integrated (default: none).
     #[inline(always)]

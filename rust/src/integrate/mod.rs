@@ -21,6 +21,12 @@ use crate::scalar::{Arith, Real};
 pub trait Rhs<T> {
     /// Write `f(x)` into `xdot`.
     fn eval(&mut self, x: &[T], xdot: &mut [T]);
+    /// Write at least the entries of `f(x)` that are not velocity states into `xdot`
+    /// (semi-implicit Euler's second evaluation); default: all of [`Rhs::eval`].
+    #[inline(always)]
+    fn eval_positions(&mut self, x: &[T], xdot: &mut [T]) {
+        self.eval(x, xdot)
+    }
 }
 
 impl<T, F: FnMut(&[T], &mut [T])> Rhs<T> for F {
@@ -44,6 +50,10 @@ impl<M: Model + ?Sized, T: Real> Rhs<T> for ModelRhs<'_, M, T> {
     #[inline(always)]
     fn eval(&mut self, x: &[T], xdot: &mut [T]) {
         self.model.rhs(x, self.u, self.e, xdot)
+    }
+    #[inline(always)]
+    fn eval_positions(&mut self, x: &[T], xdot: &mut [T]) {
+        self.model.rhs_positions(x, self.u, self.e, xdot)
     }
 }
 

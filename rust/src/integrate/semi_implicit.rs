@@ -32,7 +32,7 @@ pub fn step<T: Arith, F: Rhs<T>>(
     for &i in vel {
         x1[i] = x[i] + k[i] * dt;
     }
-    f.eval(x1, k);
+    f.eval_positions(x1, k);
     for i in 0..n {
         out[i] = if vel.contains(&i) {
             x1[i]

@@ -49,6 +49,7 @@ pub mod energy;
 pub mod frames;
 pub mod kinematics;
 pub mod model;
+pub mod motion_model;
 pub mod num;
 pub mod rnea;
 pub mod spatial;
