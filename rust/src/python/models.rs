@@ -9,6 +9,7 @@ use crate::model::Model;
 use crate::models::ground::{LongitudinalLimits, SteeringLimits};
 use crate::models::*;
 use crate::noise::Gaussian;
+use crate::multibody::motion_model::{Controller, RobotDynamics};
 use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
 use crate::rollout::{
     jacobians_batch, rhs_batch, rollout_given, step_batch, GivenNoise, RolloutArgs, Rows,
@@ -42,6 +43,7 @@ pub enum AnyModel {
     // Nonholonomic reduced dynamics (11.33-11.34), issue 6.
     UnicycleDynamic(Reduced<UnicycleDyn>),
     BicycleDynamic(Reduced<BicycleDyn>),
+    Robot(RobotDynamics),
 }
 
 /// `with_model!(model, m => expr)` runs `expr` with `m` bound to the concrete model.
@@ -67,6 +69,7 @@ macro_rules! with_model {
             AnyModel::SingleTrackPacejka($m) => $body,
             AnyModel::UnicycleDynamic($m) => $body,
             AnyModel::BicycleDynamic($m) => $body,
+            AnyModel::Robot($m) => $body,
         }
     };
 }
@@ -175,6 +178,7 @@ pub const KINDS: &[&str] = &[
     "single_track_pacejka",
     "unicycle_dynamic",
     "bicycle_dynamic",
+    "robot",
 ];
 
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
@@ -184,6 +188,7 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
         used: BTreeSet::new(),
     };
     let m = match kind {
+        "robot" => AnyModel::Robot(robot_dynamics(&mut p)?),
         "unicycle" => AnyModel::Unicycle(Unicycle),
         "diff_drive" => {
             let r = p.f64_or("wheel_radius", 0.1)?;
@@ -371,6 +376,23 @@ fn vec_n(p: &mut Params<'_, '_>, name: &str, n: usize, default: &[f64]) -> PyRes
 }
 
 const EYE3: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+
+/// `robot`: a `motioncore.Robot` (copied), `damping`, `controller`, `kp`, `kd`.
+fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
+    let robot = p.get("robot")?.ok_or_else(|| {
+        PyValueError::new_err("robot: parameter robot: expected a motioncore.Robot, got None")
+    })?;
+    let robot = robot.cast::<super::multibody::PyRobot>().map_err(|_| {
+        PyTypeError::new_err("robot: parameter robot: expected a motioncore.Robot")
+    })?;
+    let tree = robot.get().tree();
+    let damping = p.vec_opt("damping")?.unwrap_or_default();
+    let name = p.string_or("controller", "torque")?;
+    let kp = p.vec_opt("kp")?.unwrap_or_default();
+    let kd = p.vec_opt("kd")?.unwrap_or_default();
+    let controller = Controller::from_name(&name, kp, kd).map_err(to_py)?;
+    RobotDynamics::new(std::sync::Arc::new(tree), damping, controller).map_err(to_py)
+}
 
 fn aerial_rigid_body(p: &mut Params<'_, '_>) -> PyResult<RigidBody> {
     use crate::models::aerial::{Attitude, Form};

@@ -203,6 +203,10 @@ impl PyRobot {
     fn model(&self) -> RwLockReadGuard<'_, Model> {
         self.model.read().unwrap_or_else(|e| e.into_inner())
     }
+    /// A copy of the tree (for `motioncore.models.RobotDynamics`).
+    pub(super) fn tree(&self) -> Model {
+        self.model().clone()
+    }
     fn ws(&self, model: &Model) -> Ws<'_> {
         match self.data.try_lock() {
             Ok(g) => Ws::Shared(g),
