@@ -41,6 +41,9 @@ def _models(args: argparse.Namespace) -> int:
     from motioncore.models import MODELS
 
     for kind, cls in MODELS.items():
+        if getattr(cls, "needs_arguments", False):
+            print(f"{kind:18s} {cls.__name__} (built from a Robot; see its docstring)")
+            continue
         m = cls()
         print(f"{kind:18s} {cls.__name__}")
         print(f"  state       {m.state_names}")

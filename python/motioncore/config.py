@@ -16,6 +16,7 @@ Unknown keys are errors, never silently ignored.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -61,6 +62,10 @@ class ModelConfig:
                 continue
             out[f.name] = list(v) if isinstance(v, tuple) else v
         return out
+
+    def toml_params(self) -> dict[str, Any]:
+        """The parameters as written to a model file (default: :meth:`params`)."""
+        return self.params()
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> ModelConfig:
@@ -706,6 +711,77 @@ _NONHOLONOMIC_CONFIGS = (UnicycleDynamicConfig, BicycleDynamicConfig)
 # --- end nonholonomic --------------------------------------------------------------------
 
 
+_ROBOT_SOURCES = ("urdf", "urdf_string", "dh", "mdh")
+
+
+@dataclass(frozen=True)
+class RobotDynamicsConfig(ModelConfig):
+    """A robot as a motion model (:class:`motioncore.models.RobotDynamics`): ``robot`` (a
+    :class:`motioncore.Robot`), joint viscous ``damping`` (one value >= 0 per velocity;
+    none by default), ``controller`` (``"torque"``: the inputs are the joint torques;
+    ``"pd_gravity"``: PD with gravity compensation, inputs ``[q_ref, v_ref]``;
+    ``"computed_torque"``: inputs ``[q_ref, v_ref, a_ref]``) and its gains ``kp``, ``kd``
+    (one per velocity). The lengths and ranges are checked by the core.
+
+    In a model file the robot is given by one of ``urdf`` (a path, relative to the working
+    folder), ``urdf_string``, ``dh`` or ``mdh`` (tables of DH rows, keys as
+    :class:`motioncore.DHRow`), with optional ``floating_base`` (URDF only), ``base``,
+    ``tool`` (4x4, DH only) and ``gravity``.
+    """
+
+    kind: ClassVar[str] = "robot"
+    robot: Any = None
+    damping: tuple[float, ...] | None = None
+    controller: str = "torque"
+    kp: tuple[float, ...] | None = None
+    kd: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        from motioncore.dynamics import Robot
+
+        if not isinstance(self.robot, Robot):
+            raise TypeError(f"RobotDynamicsConfig.robot: expected a motioncore.Robot, got "
+                            f"{type(self.robot).__name__}")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> ModelConfig:
+        """Build from a dict of fields, the robot either as ``robot`` or as its source
+        (see the class docstring)."""
+        d = dict(d)
+        given = [k for k in _ROBOT_SOURCES if k in d]
+        spec = {k: d.pop(k) for k in ("floating_base", "base", "tool", "gravity") if k in d}
+        if given:
+            if "robot" in d or len(given) > 1:
+                got = sorted(given + ["robot"] * ("robot" in d))
+                raise ValueError("RobotDynamicsConfig: give the robot once: robot or one of "
+                                 f"{list(_ROBOT_SOURCES)}, got {got}")
+            from motioncore.dynamics import Robot
+
+            k = given[0]
+            src = d.pop(k)
+            d["robot"] = Robot(src, kind=k, base=spec.get("base"), tool=spec.get("tool"),
+                               gravity=spec.get("gravity"),
+                               floating_base=bool(spec.get("floating_base", False)))
+        elif spec:
+            raise ValueError(f"RobotDynamicsConfig: {sorted(spec)} need a robot source, one of "
+                             f"{list(_ROBOT_SOURCES)}")
+        return super().from_dict(d)
+
+    def toml_params(self) -> dict[str, Any]:
+        """The robot as its source (``urdf_string`` or ``dh`` / ``mdh`` rows)."""
+        out = self.params()
+        robot = out.pop("robot")
+        source, kind, base, tool, floating = robot._spec
+        out[kind] = source
+        if floating:
+            out["floating_base"] = True
+        for k, v in (("base", base), ("tool", tool)):
+            if v is not None:
+                out[k] = [list(map(float, r)) for r in v]
+        out["gravity"] = [float(g) for g in robot.gravity_vector]
+        return out
+
+
 CONFIGS: dict[str, type[ModelConfig]] = {
     c.kind: c
     for c in (
@@ -723,6 +799,7 @@ CONFIGS: dict[str, type[ModelConfig]] = {
         FixedWingConfig,
         *_GROUND_CONFIGS,
         *_NONHOLONOMIC_CONFIGS,
+        RobotDynamicsConfig,
     )
 }
 
@@ -778,10 +855,13 @@ def _toml_value(v: Any) -> str:
         if isinstance(v, float) and not math.isfinite(v):
             raise ValueError(f"cannot write non-finite value {v} to TOML")
         return repr(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, str):  # a TOML basic string: JSON's escapes are TOML's
+        return json.dumps(v, ensure_ascii=False)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()
+                               if x is not None) + "}"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 
@@ -792,7 +872,7 @@ def dump_toml(mf: ModelFile) -> str:
         lines.append(f"source = {_toml_value(mf.source)}")
     lines.append("")
     lines.append("[params]")
-    for k, v in mf.config.params().items():
+    for k, v in mf.config.toml_params().items():
         lines.append(f"{k} = {_toml_value(v)}")
     return "\n".join(lines) + "\n"
 

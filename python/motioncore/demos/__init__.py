@@ -6,4 +6,4 @@ them in the order ``motioncore demo`` runs them; to add one, write the module an
 name here.
 """
 
-DEMOS: list[str] = ["two_wheeled", "auv", "quadrotor", "gait", "parking"]
+DEMOS: list[str] = ["two_wheeled", "auv", "quadrotor", "gait", "parking", "puma"]
