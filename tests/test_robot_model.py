@@ -310,3 +310,28 @@ def test_mujoco_agrees_on_the_panda():
         mujoco.mj_step(mj, d)
         Xm[k + 1] = np.concatenate([d.qpos, d.qvel])
     assert np.abs(X - Xm).max() < 1e-8, np.abs(X - Xm).max()
+
+
+def test_puma560_preset_matches_the_robotics_toolbox():
+    rtb = pytest.importorskip("roboticstoolbox")
+    m = RobotDynamics.preset("puma560")
+    assert m.integrator == "rk4" and (m.nq, m.nv) == (6, 6)
+    puma = rtb.models.DH.Puma560().nofriction(coulomb=True, viscous=True)
+    for link in puma.links:
+        link.Jm = 0.0  # motor inertia is not in the preset
+    rng = np.random.default_rng(560)
+    for _ in range(5):
+        q, v, a = rng.uniform(-1, 1, (3, 6))
+        tau = puma.rne(q, v, a, gravity=[0, 0, -9.81])  # the gravity vector
+        np.testing.assert_allclose(m.robot.rnea(q, v, a), tau, rtol=1e-10, atol=1e-10)
+
+
+def test_puma_demo_writes_its_figure(tmp_path):
+    from motioncore.demos import puma
+
+    files = puma.run(tmp_path, quick=True)
+    assert [f.name for f in files] == list(puma.FILES)
+    d = np.load(tmp_path / "puma.npz")
+    assert d["error"].shape == (200, 1001) and d["end_effector"].shape == (200, 4, 3)
+    # computed torque keeps the median joint error within a few tens of mrad
+    assert np.median(d["error"][:, -1]) < 0.1

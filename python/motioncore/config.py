@@ -758,10 +758,13 @@ class RobotDynamicsConfig(ModelConfig):
             from motioncore.dynamics import Robot
 
             k = given[0]
-            src = d.pop(k)
-            d["robot"] = Robot(src, kind=k, base=spec.get("base"), tool=spec.get("tool"),
-                               gravity=spec.get("gravity"),
-                               floating_base=bool(spec.get("floating_base", False)))
+            src, g = d.pop(k), spec.get("gravity")
+            if k in ("dh", "mdh"):
+                build = Robot.from_dh if k == "dh" else Robot.from_mdh
+                d["robot"] = build(src, base=spec.get("base"), tool=spec.get("tool"), gravity=g)
+            else:
+                d["robot"] = Robot(src, kind=k, gravity=g,
+                                   floating_base=bool(spec.get("floating_base", False)))
         elif spec:
             raise ValueError(f"RobotDynamicsConfig: {sorted(spec)} need a robot source, one of "
                              f"{list(_ROBOT_SOURCES)}")

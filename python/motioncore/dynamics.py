@@ -90,10 +90,12 @@ def _row_dict(row: DHRow | Mapping[str, Any], k: int) -> dict[str, Any]:
         d = dict(row)
     else:
         raise TypeError(f"rows[{k}]: expected a DHRow or a dict, got {type(row).__name__}")
-    for key in ("com", "inertia"):
+    for key in ("com", "inertia", "qlim"):
         v = d.get(key)
         if v is not None and hasattr(v, "tolist"):
             d[key] = v.tolist()
+    if isinstance(d.get("qlim"), list):
+        d["qlim"] = tuple(d["qlim"])
     return d
 
 

@@ -1,6 +1,6 @@
 """A Puma 560 (``RobotDynamics.preset("puma560")``: standard DH kinematics and the link
 dynamics of Armstrong, Khatib & Burdick 1986) tracks a joint trajectory by computed torque
-(``kp = 100``, ``kd = 20``, critically damped) under joint-torque noise, 1,000 particles in
+(``kp = 25``, ``kd = 10``, critically damped, with a 0.15 m tool) under joint-torque noise, 1,000 particles in
 one rollout (RK4, dt = 2 ms, 2 s). Writes ``puma.png`` (the end-effector cloud at four
 instants over the reference path, and the joint tracking error over time: median and 5-95 %
 band) and ``puma.npz``.
@@ -17,12 +17,13 @@ FILES: tuple[str, ...] = ("puma.png", "puma.npz")
 
 
 def reference(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A smooth joint trajectory ``(q, v, a)`` of shape ``(len(t), 6)``."""
-    amp = np.array([0.8, 0.5, -0.6, 1.0, 0.7, 1.2])
+    """A smooth joint trajectory ``(q, v, a)`` of shape ``(len(t), 6)``: from rest to rest
+    over 2 s (``q0 + amp (1 - cos(w t))``, ``w = pi / 2``)."""
+    amp = np.array([0.5, 0.3, -0.4, 0.6, 0.4, 0.8])
     q0 = np.array([0.0, 0.6, -2.4, 0.0, 0.4, 0.0])
-    w = np.pi / 2.0  # a quarter period per second
+    w = np.pi / 2.0
     s, c = np.sin(w * t)[:, None], np.cos(w * t)[:, None]
-    return q0 + amp * s, amp * w * c, -amp * w * w * s
+    return q0 + amp * (1 - c), amp * w * s, amp * w * w * c
 
 
 def run(outdir: Path, quick: bool = False) -> list[Path]:
@@ -31,23 +32,28 @@ def run(outdir: Path, quick: bool = False) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from motioncore import Robot
+    from motioncore import config as cfg
     from motioncore.models import RobotDynamics
     from motioncore.noise import Disturbance
 
     outdir = Path(outdir)
-    base = RobotDynamics.preset("puma560")
-    model = RobotDynamics(base.robot, integrator="rk4", controller="computed_torque",
-                          kp=[100.0] * 6, kd=[20.0] * 6)
+    preset = cfg.load_toml(RobotDynamics.presets()["puma560"]).config.toml_params()
+    # a 0.15 m tool along the last joint axis, so that the wrist's motion shows
+    tool = np.eye(4)
+    tool[2, 3] = 0.15
+    robot = Robot.from_dh(preset["dh"], tool=tool)
+    model = RobotDynamics(robot, integrator="rk4", controller="computed_torque",
+                          kp=[25.0] * 6, kd=[10.0] * 6)
     n = 200 if quick else 1000
     dt, steps = 2e-3, 1000
     t = np.arange(steps + 1) * dt
     qr, vr, ar = reference(t)
     U = model.reference(qr[:-1], vr[:-1], ar[:-1])
-    # torque noise (N m): the shoulder and elbow carry most of the load
-    noise = Disturbance.diag(np.array([2.0, 2.0, 1.0, 0.1, 0.1, 0.05]) ** 2)
+    # torque noise (N m), scaled to each joint's inertia (the wrist's is 1000x smaller)
+    noise = Disturbance.diag(np.array([4.0, 4.0, 1.5, 0.002, 0.002, 0.0005]) ** 2)
     X = model.rollout(model.state(qr[0], vr[0]), U, dt, noise=noise, n=n, seed=560)
     err = np.linalg.norm(X[:, :, :6] - qr[None], axis=2)  # (N, T+1), rad
-    robot = model.robot
     tool = robot.frame_names.index("tool")
     ref_path = robot.forward_kinematics(qr[::10])[:, tool, :3, 3]
     snaps = [250, 500, 750, 1000]

@@ -8,8 +8,8 @@ use crate::linear::{Auv, LinearSystem};
 use crate::model::Model;
 use crate::models::ground::{LongitudinalLimits, SteeringLimits};
 use crate::models::*;
-use crate::noise::Gaussian;
 use crate::multibody::motion_model::{Controller, RobotDynamics};
+use crate::noise::Gaussian;
 use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
 use crate::rollout::{
     jacobians_batch, rhs_batch, rollout_given, step_batch, GivenNoise, RolloutArgs, Rows,
@@ -382,9 +382,9 @@ fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
     let robot = p.get("robot")?.ok_or_else(|| {
         PyValueError::new_err("robot: parameter robot: expected a motioncore.Robot, got None")
     })?;
-    let robot = robot.cast::<super::multibody::PyRobot>().map_err(|_| {
-        PyTypeError::new_err("robot: parameter robot: expected a motioncore.Robot")
-    })?;
+    let robot = robot
+        .cast::<super::multibody::PyRobot>()
+        .map_err(|_| PyTypeError::new_err("robot: parameter robot: expected a motioncore.Robot"))?;
     let tree = robot.get().tree();
     let damping = p.vec_opt("damping")?.unwrap_or_default();
     let name = p.string_or("controller", "torque")?;

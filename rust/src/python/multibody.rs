@@ -150,10 +150,17 @@ fn dh_row(d: &Bound<'_, PyDict>, k: usize) -> PyResult<DhRow> {
         };
     }
     if let Some(v) = d.get_item("qlim")?.filter(|v| !v.is_none()) {
-        let l: (f64, f64) = v.extract().map_err(|_| {
+        // any sequence of two numbers (a tuple, a list, an array)
+        let l: Vec<f64> = v.extract().map_err(|_| {
             PyTypeError::new_err(format!("rows[{k}]: qlim: expected (lower, upper)"))
         })?;
-        r.limits = Some(l);
+        let [lo, hi] = l[..] else {
+            return Err(PyValueError::new_err(format!(
+                "rows[{k}]: qlim: expected (lower, upper), got {} values",
+                l.len()
+            )));
+        };
+        r.limits = Some((lo, hi));
     }
     if let Some(v) = d.get_item("name")?.filter(|v| !v.is_none()) {
         r.name = Some(v.extract()?);
