@@ -335,3 +335,31 @@ def test_puma_demo_writes_its_figure(tmp_path):
     assert d["error"].shape == (200, 1001) and d["end_effector"].shape == (200, 4, 3)
     # computed torque keeps the median joint error within a few tens of mrad
     assert np.median(d["error"][:, -1]) < 0.1
+
+
+def test_dopri5_matches_a_fine_rk4():
+    from motioncore import linear as ml
+
+    m = arm(damping=[0.1, 0.1])
+    x0, u = [0.3, -0.2, 0.0, 0.5], [0.2, -0.1]
+    r = ml.integrate_adaptive(m, x0, u, (0.0, 1.0), np.array([1.0]), rtol=1e-10, atol=1e-12)
+    fine = m.with_integrator("rk4").rollout(x0, np.tile(u, (2000, 1)), 5e-4)[-1]
+    np.testing.assert_allclose(r.x[-1], fine, atol=1e-9)
+
+
+def test_distributed_rollout_of_an_arm_equals_the_local_one():
+    distributed = pytest.importorskip("distributed")
+    md = pytest.importorskip("motioncore.distributed")
+    m = arm(integrator="rk4", controller="pd_gravity", kp=[20.0, 20.0], kd=[4.0, 4.0])
+    U = np.tile(m.reference([0.4, -0.3], [0.0, 0.0]), (30, 1))
+    noise = Disturbance.diag([0.01, 0.02])
+    local = m.rollout([0.0, 0.0, 0.0, 0.0], U, 0.01, noise=noise, n=300, seed=9)
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       dashboard_address=None, silence_logs=40)
+    try:
+        with distributed.Client(cluster) as client:
+            arr = md.rollout(client, m, [0.0, 0.0, 0.0, 0.0], U, 0.01, noise=noise, n=300,
+                             seed=9, chunk=70, progress=False)
+            np.testing.assert_array_equal(arr.compute(), local)
+    finally:
+        cluster.close()
