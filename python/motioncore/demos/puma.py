@@ -1,9 +1,9 @@
 """A Puma 560 (``RobotDynamics.preset("puma560")``: standard DH kinematics and the link
-dynamics of Armstrong, Khatib & Burdick 1986) tracks a joint trajectory by computed torque
-(``kp = 25``, ``kd = 10``, critically damped, with a 0.15 m tool) under joint-torque noise, 1,000 particles in
-one rollout (RK4, dt = 2 ms, 2 s). Writes ``puma.png`` (the end-effector cloud at four
-instants over the reference path, and the joint tracking error over time: median and 5-95 %
-band) and ``puma.npz``.
+dynamics of Armstrong, Khatib & Burdick 1986, with a 0.15 m tool) tracks a joint trajectory
+by computed torque (``kp = 25``, ``kd = 10``, critically damped) under joint-torque noise,
+1,000 particles in one rollout (RK4, dt = 2 ms, 2 s). Writes ``puma.png`` (the end-effector
+cloud at four instants over the reference path, and the joint tracking error over time:
+median and 5-95 % band) and ``puma.npz``.
 """
 
 from __future__ import annotations
