@@ -363,3 +363,28 @@ def test_distributed_rollout_of_an_arm_equals_the_local_one():
             np.testing.assert_array_equal(arr.compute(), local)
     finally:
         cluster.close()
+
+
+def test_damping_and_armature_match_pinocchio():
+    pin = pytest.importorskip("pinocchio")
+    path = erd_path("panda_description/urdf/panda.urdf")
+    robot = mc.Robot.from_urdf(path)
+    arm_, damp = np.linspace(0.1, 0.5, 9), np.linspace(0.01, 0.2, 9)
+    m = RobotDynamics(robot, damping=damp, armature=arm_)
+    pm = pin.buildModelFromUrdf(str(path))
+    pm.armature[:] = arm_
+    pd = pm.createData()
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        q, v, tau = rng.uniform(-1, 1, (3, 9))
+        xd = m.deriv(m.state(q, v), tau)
+        np.testing.assert_allclose(xd[9:], pin.aba(pm, pd, q, v, tau - damp * v),
+                                   rtol=1e-9, atol=1e-9)
+    # computed torque cancels the armature and the damping: a constant-acceleration
+    # reference is still followed to rounding
+    ct = RobotDynamics(robot, integrator="rk4", damping=damp, armature=arm_,
+                       controller="computed_torque", kp=np.zeros(9), kd=np.zeros(9))
+    a = rng.uniform(-0.5, 0.5, 9)
+    X = ct.rollout(ct.state(np.zeros(9)), np.tile(ct.reference(np.zeros(9), np.zeros(9), a),
+                                                  (200, 1)), 1e-3)
+    np.testing.assert_allclose(X[-1, :9], 0.5 * a * 0.2**2, atol=1e-10)

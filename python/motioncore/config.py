@@ -717,8 +717,9 @@ _ROBOT_SOURCES = ("urdf", "urdf_string", "dh", "mdh")
 @dataclass(frozen=True)
 class RobotDynamicsConfig(ModelConfig):
     """A robot as a motion model (:class:`motioncore.models.RobotDynamics`): ``robot`` (a
-    :class:`motioncore.Robot`), joint viscous ``damping`` (one value >= 0 per velocity;
-    none by default), ``controller`` (``"torque"``: the inputs are the joint torques;
+    :class:`motioncore.Robot`), joint viscous ``damping`` and rotor inertia ``armature``
+    (added to the mass matrix's diagonal; one value >= 0 per velocity each, none by default),
+    ``controller`` (``"torque"``: the inputs are the joint torques;
     ``"pd_gravity"``: PD with gravity compensation, inputs ``[q_ref, v_ref]``;
     ``"computed_torque"``: inputs ``[q_ref, v_ref, a_ref]``) and its gains ``kp``, ``kd``
     (one per velocity). The lengths and ranges are checked by the core.
@@ -732,6 +733,7 @@ class RobotDynamicsConfig(ModelConfig):
     kind: ClassVar[str] = "robot"
     robot: Any = None
     damping: tuple[float, ...] | None = None
+    armature: tuple[float, ...] | None = None
     controller: str = "torque"
     kp: tuple[float, ...] | None = None
     kd: tuple[float, ...] | None = None

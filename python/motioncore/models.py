@@ -456,12 +456,14 @@ MODELS["bicycle_dynamic"] = BicycleDynamic
 
 class RobotDynamics(MotionModel):
     """A robot (:class:`motioncore.Robot`) as a motion model: ``RobotDynamics(robot,
-    integrator="semi_implicit_euler", damping=None, controller="torque", kp=None, kd=None)``.
+    integrator="semi_implicit_euler", damping=None, armature=None, controller="torque",
+    kp=None, kd=None)``.
 
     State ``x = [q, v]`` (``nq + nv``); disturbance ``e``: a joint-torque noise (``nv``);
     ``qdot = v`` (for a free-flying base ``pdot = R v_lin``, ``quatdot = quat (w, 0) / 2``,
     the quaternion renormalized after every step) and ``vdot = ABA(q, v, tau + e - D v)``
-    with the joint viscous ``damping`` ``D``. The inputs depend on ``controller``:
+    with the joint viscous ``damping`` ``D`` and the rotors' inertia ``armature`` on the mass
+    matrix's diagonal. The inputs depend on ``controller``:
 
     - ``"torque"``: ``u = tau`` (``nv``). On a free-flying base the first six entries are
       the wrench ``[force; moment]`` on the base in base coordinates: zero for an

@@ -25,7 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         kp: vec![100.0; nv],
         kd: vec![20.0; nv],
     };
-    let model = RobotDynamics::new(tree, vec![0.05; nv], controller)?;
+    let model = RobotDynamics::new(tree, vec![0.05; nv], vec![0.01; nv], controller)?;
     let (n, steps, dt) = (1000, 1000, 1e-3);
     // a reference at rest at q = 0.5 rad (or m) on every joint
     let row: Vec<f64> = [vec![0.5; nv], vec![0.0; nv], vec![0.0; nv]].concat();

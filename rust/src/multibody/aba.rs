@@ -4,7 +4,7 @@
 //! Featherstone, Rigid Body Dynamics Algorithms (2008), Table 7.1:
 //! 1. forward: `v_i = X_i v_λ + S_i qd_i`, `c_i = v_i x S_i qd_i`, `I^A_i = I_i`,
 //!    `p^A_i = v_i x* I_i v_i - f_ext_i`;
-//! 2. backward: `U_i = I^A_i S_i`, `D_i = S_i^T U_i`, `u_i = tau_i - S_i^T p^A_i`, and for
+//! 2. backward: `U_i = I^A_i S_i`, `D_i = S_i^T U_i + armature_i`, `u_i = tau_i - S_i^T p^A_i`, and for
 //!    the parent `I^A_λ += X_i^T (I^A_i - U_i U_i^T / D_i) X_i`,
 //!    `p^A_λ += X_i^T (p^A_i + I^a_i c_i + U_i u_i / D_i)`;
 //! 3. forward: `a'_i = X_i a_λ + c_i` (with `a_0 = -g`), `qdd_i = (u_i - U_i^T a'_i) / D_i`,
@@ -157,7 +157,7 @@ pub(crate) fn aba_unchecked<T: Num>(
         let ni = model.nv_joint(i);
         let (ia, pa) = if ni == 1 {
             let u = data.ia[i].mul_motion(model.motion_subspace(iv));
-            let d = model.dof_project(iv, &u);
+            let d = model.dof_project(iv, &u) + model.armature[iv];
             // NaN fails too
             if !d.positive() {
                 return Err(singular(model, i, d));
@@ -180,6 +180,7 @@ pub(crate) fn aba_unchecked<T: Num>(
                 for r in 0..ni {
                     d[(r, k)] = model.dof_project(iv + r, &u);
                 }
+                d[(k, k)] += model.armature[iv + k];
                 data.u[iv + k] = u;
                 data.uu[iv + k] = tau[iv + k] - model.dof_project(iv + k, &data.pa[i]);
             }

@@ -57,4 +57,8 @@ pub(crate) fn crba_unchecked<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[
             data.ycrb[p] = data.ycrb[p].add(&y);
         }
     }
+    // The rotors' inertia (armature) on the diagonal.
+    for k in 0..nv {
+        m[k * nv + k] += model.armature[k];
+    }
 }

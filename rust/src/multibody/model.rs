@@ -132,6 +132,10 @@ pub struct Model<T: Num = f64> {
     pub(crate) body_names: Vec<String>,
     pub(crate) limits: Vec<Limits>,
     pub(crate) frames: Vec<Frame<T>>,
+    /// Rotor inertia reflected through each joint's transmission, one per velocity
+    /// (kg m^2 or kg; zero by default): added to the diagonal of the mass matrix, so that
+    /// `tau = (M(q) + diag(armature)) a + h(q, v)` (Pinocchio's `Model::armature`).
+    pub(crate) armature: Vec<T>,
     /// Gravity acceleration in world coordinates (m/s^2); default `(0, 0, -9.81)`.
     pub gravity: Vector3<T>,
 }
@@ -140,6 +144,11 @@ pub struct Model<T: Num = f64> {
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
 impl<T: Num> Model<T> {
+    /// The armature, one value per velocity (see the field's docs; zero by default).
+    pub fn armature(&self) -> &[T] {
+        &self.armature
+    }
+
     /// Number of moving bodies (= joints).
     #[inline]
     pub fn nb(&self) -> usize {
@@ -499,8 +508,32 @@ impl Model<f64> {
                     placement: f.placement.cast(),
                 })
                 .collect(),
+            armature: self.armature.iter().map(|a| U::c(*a)).collect(),
             gravity: c(&self.gravity),
         }
+    }
+
+    /// Set the armature (one value `>= 0` per velocity; see [`Model::armature`]).
+    pub fn set_armature(&mut self, armature: &[f64]) -> Result<()> {
+        if armature.len() != self.nv {
+            return Err(Error::shape(
+                "armature",
+                format!("{} values (one per velocity)", self.nv),
+                format!("{} values", armature.len()),
+            ));
+        }
+        if let Some((k, a)) = armature
+            .iter()
+            .enumerate()
+            .find(|(_, a)| !(a.is_finite() && **a >= 0.0))
+        {
+            return Err(Error::invalid(
+                "armature",
+                format!("expected finite values >= 0, got {a} at index {k}"),
+            ));
+        }
+        self.armature.copy_from_slice(armature);
+        Ok(())
     }
 
     /// This tree on a free-flying base: a free-flyer root joint `root_joint` moving a new
@@ -627,6 +660,7 @@ impl ModelBuilder {
                 body_names: vec![],
                 limits: vec![],
                 frames: vec![],
+                armature: vec![],
                 gravity: Vector3::from(DEFAULT_GRAVITY),
             },
         }
@@ -829,7 +863,8 @@ impl ModelBuilder {
     }
 
     /// The finished model.
-    pub fn build(self) -> Model<f64> {
+    pub fn build(mut self) -> Model<f64> {
+        self.m.armature = vec![0.0; self.m.nv];
         self.m
     }
 }

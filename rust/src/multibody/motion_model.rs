@@ -10,7 +10,8 @@
 //!   eq. 176); every fixed-step integrator then renormalizes the quaternion at the end of
 //!   the step ([`crate::Model::project`]), a retraction onto the unit sphere;
 //! - `vdot = ABA(q, v, tau + e - D v)` (Featherstone 2008, Table 7.1), with `D` the diagonal
-//!   joint viscous damping and `tau` the joint torques of the [`Controller`]:
+//!   joint viscous damping, the rotors' inertia (armature) added to the mass matrix's
+//!   diagonal, and `tau` the joint torques of the [`Controller`]:
 //!   - [`Controller::Torque`]: `u = tau` (`nv`), applied as is. On a free-flying base the
 //!     first six entries of `tau` are the wrench `[force; moment]` applied to the base, in
 //!     base coordinates (zero for an unactuated base; a push otherwise);
@@ -161,9 +162,22 @@ thread_local! {
 const CACHED: usize = 16;
 
 impl RobotDynamics {
-    /// A motion model of `tree` with joint viscous `damping` (one value >= 0 per velocity;
-    /// empty for none) and `controller` (fixed base only for the built-in controllers).
-    pub fn new(tree: Arc<Tree<f64>>, damping: Vec<f64>, controller: Controller) -> Result<Self> {
+    /// A motion model of `tree` with joint viscous `damping` and rotor inertia `armature`
+    /// (one value >= 0 per velocity each; empty for none: the tree's own armature is then
+    /// kept) and `controller` (fixed base only for the built-in controllers).
+    pub fn new(
+        tree: Arc<Tree<f64>>,
+        damping: Vec<f64>,
+        armature: Vec<f64>,
+        controller: Controller,
+    ) -> Result<Self> {
+        let tree = if armature.is_empty() {
+            tree
+        } else {
+            let mut t = (*tree).clone();
+            t.set_armature(&armature)?;
+            Arc::new(t)
+        };
         let nv = tree.nv();
         let damping = if damping.is_empty() {
             vec![0.0; nv]
@@ -492,7 +506,13 @@ mod tests {
       <limit lower="-3" upper="3" effort="10" velocity="5"/></joint></robot>"#;
 
     fn arm(controller: Controller) -> RobotDynamics {
-        RobotDynamics::new(Arc::new(from_urdf_str(ARM).unwrap()), vec![], controller).unwrap()
+        RobotDynamics::new(
+            Arc::new(from_urdf_str(ARM).unwrap()),
+            vec![],
+            vec![],
+            controller,
+        )
+        .unwrap()
     }
 
     fn run(
@@ -569,7 +589,8 @@ mod tests {
     fn energy_is_conserved_without_torque_and_gravity() {
         let mut tree = from_urdf_str(ARM).unwrap();
         tree.set_gravity(Vector3::zeros());
-        let m = RobotDynamics::new(Arc::new(tree.clone()), vec![], Controller::Torque).unwrap();
+        let m =
+            RobotDynamics::new(Arc::new(tree.clone()), vec![], vec![], Controller::Torque).unwrap();
         let x0 = [0.3, -0.5, 0.1, 1.0, -2.0, 0.5];
         let mut d = Data::new(&tree);
         let e0 = kinetic_energy(&tree, &mut d, &x0[..3], &x0[3..]).unwrap();
@@ -591,7 +612,8 @@ mod tests {
         // a free box with a limb at rest in its joint: the centre of mass moves on a
         // parabola whatever the tumbling; the quaternion stays unit over 1e5 steps
         let tree = from_urdf_str_floating(BOX).unwrap();
-        let m = RobotDynamics::new(Arc::new(tree.clone()), vec![], Controller::Torque).unwrap();
+        let m =
+            RobotDynamics::new(Arc::new(tree.clone()), vec![], vec![], Controller::Torque).unwrap();
         assert_eq!((m.nx(), m.nu(), m.ne()), (8 + 7, 7, 7));
         let x0 = [
             0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, // q: p, quaternion, joint
@@ -710,27 +732,73 @@ mod tests {
     #[test]
     fn bad_arguments_are_named() {
         let tree = Arc::new(from_urdf_str(ARM).unwrap());
-        let e = RobotDynamics::new(tree.clone(), vec![0.1, -1.0, 0.0], Controller::Torque);
+        let e = RobotDynamics::new(
+            tree.clone(),
+            vec![0.1, -1.0, 0.0],
+            vec![],
+            Controller::Torque,
+        );
         assert!(format!("{}", e.unwrap_err()).contains("damping"));
-        let e = RobotDynamics::new(tree.clone(), vec![0.1], Controller::Torque);
+        let e = RobotDynamics::new(tree.clone(), vec![0.1], vec![], Controller::Torque);
         assert!(format!("{}", e.unwrap_err()).contains("damping"));
         let c = Controller::PdGravity {
             kp: vec![1.0; 2],
             kd: vec![1.0; 3],
         };
-        assert!(format!("{}", RobotDynamics::new(tree, vec![], c).unwrap_err()).contains("kp"));
+        assert!(format!(
+            "{}",
+            RobotDynamics::new(tree, vec![], vec![], c).unwrap_err()
+        )
+        .contains("kp"));
         let fl = Arc::new(from_urdf_str_floating(BOX).unwrap());
         let c = Controller::ComputedTorque {
             kp: vec![1.0; 7],
             kd: vec![1.0; 7],
         };
-        assert!(
-            format!("{}", RobotDynamics::new(fl.clone(), vec![], c).unwrap_err())
-                .contains("fixed base")
-        );
-        let m = RobotDynamics::new(fl, vec![], Controller::Torque).unwrap();
+        assert!(format!(
+            "{}",
+            RobotDynamics::new(fl.clone(), vec![], vec![], c).unwrap_err()
+        )
+        .contains("fixed base"));
+        let m = RobotDynamics::new(fl, vec![], vec![], Controller::Torque).unwrap();
         let mut x = vec![0.0; 15];
         x[6] = 1.1;
         assert!(format!("{}", m.check_state(&x).unwrap_err()).contains("quaternion"));
+    }
+
+    #[test]
+    fn armature_is_on_the_mass_matrix_diagonal_in_rnea_crba_and_aba() {
+        use crate::multibody::{aba::aba, crba::crba, rnea::rnea};
+        let plain = from_urdf_str(ARM).unwrap();
+        let mut arm_tree = plain.clone();
+        let r = [0.3, 0.2, 0.1];
+        arm_tree.set_armature(&r).unwrap();
+        let (q, v, a) = ([0.3, -0.5, 0.1], [1.0, -2.0, 0.5], [0.4, -0.3, 0.2]);
+        let (mut d0, mut d1) = (Data::new(&plain), Data::new(&arm_tree));
+        let (mut m0, mut m1) = ([0.0; 9], [0.0; 9]);
+        crba(&plain, &mut d0, &q, &mut m0).unwrap();
+        crba(&arm_tree, &mut d1, &q, &mut m1).unwrap();
+        let (mut t0, mut t1) = ([0.0; 3], [0.0; 3]);
+        rnea(&plain, &mut d0, &q, &v, &a, None, &mut t0).unwrap();
+        rnea(&arm_tree, &mut d1, &q, &v, &a, None, &mut t1).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                let want = m0[i * 3 + j] + if i == j { r[i] } else { 0.0 };
+                assert!((m1[i * 3 + j] - want).abs() < 1e-14);
+            }
+            assert!((t1[i] - t0[i] - r[i] * a[i]).abs() < 1e-13);
+        }
+        let mut back = [0.0; 3];
+        aba(&arm_tree, &mut d1, &q, &v, &t1, None, &mut back).unwrap();
+        for i in 0..3 {
+            assert!((back[i] - a[i]).abs() < 1e-12, "{back:?}");
+        }
+        let m = RobotDynamics::new(
+            Arc::new(plain),
+            vec![],
+            vec![0.1, -0.1, 0.0],
+            Controller::Torque,
+        );
+        assert!(format!("{}", m.unwrap_err()).contains("armature"));
     }
 }

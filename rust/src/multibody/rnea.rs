@@ -112,6 +112,10 @@ pub(crate) fn rnea_unchecked<T: Num>(
             data.f[p] += fp;
         }
     }
+    // The rotors' inertia (armature) on the joint accelerations.
+    for (t, (r, ak)) in tau.iter_mut().zip(model.armature.iter().zip(a)) {
+        *t += *r * *ak;
+    }
 }
 
 /// Generalized gravity `g(q)` = `rnea(q, 0, 0)` (N m or N).

@@ -377,7 +377,7 @@ fn vec_n(p: &mut Params<'_, '_>, name: &str, n: usize, default: &[f64]) -> PyRes
 
 const EYE3: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
-/// `robot`: a `motioncore.Robot` (copied), `damping`, `controller`, `kp`, `kd`.
+/// `robot`: a `motioncore.Robot` (copied), `damping`, `armature`, `controller`, `kp`, `kd`.
 fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
     let robot = p.get("robot")?.ok_or_else(|| {
         PyValueError::new_err("robot: parameter robot: expected a motioncore.Robot, got None")
@@ -387,11 +387,12 @@ fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
         .map_err(|_| PyTypeError::new_err("robot: parameter robot: expected a motioncore.Robot"))?;
     let tree = robot.get().tree();
     let damping = p.vec_opt("damping")?.unwrap_or_default();
+    let armature = p.vec_opt("armature")?.unwrap_or_default();
     let name = p.string_or("controller", "torque")?;
     let kp = p.vec_opt("kp")?.unwrap_or_default();
     let kd = p.vec_opt("kd")?.unwrap_or_default();
     let controller = Controller::from_name(&name, kp, kd).map_err(to_py)?;
-    RobotDynamics::new(std::sync::Arc::new(tree), damping, controller).map_err(to_py)
+    RobotDynamics::new(std::sync::Arc::new(tree), damping, armature, controller).map_err(to_py)
 }
 
 fn aerial_rigid_body(p: &mut Params<'_, '_>) -> PyResult<RigidBody> {
