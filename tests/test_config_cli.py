@@ -46,7 +46,7 @@ def test_demo_writes_figures_and_data(tmp_path):
     assert main(["demo", "--out", str(out), "--quick"]) == 0
     # exactly the files the demo promises (.ci/run checks the same list in a bare venv)
     assert sorted(p.name for p in out.iterdir()) == sorted(expected_files())
-    assert len(expected_files()) == 13
+    assert len(expected_files()) == 15
     for name in ("additive", "nonlinear_accurate", "nonlinear_poor_steering",
                  "nonlinear_poor_velocity"):
         png = out / f"two_wheeled_{name}.png"

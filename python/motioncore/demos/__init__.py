@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 
-DEMOS: list[str] = ["two_wheeled", "auv", "quadrotor", "gait", "parking"]
+DEMOS: list[str] = ["two_wheeled", "auv", "quadrotor", "gait", "parking", "puma"]
 
 
 def expected_files() -> list[str]:

@@ -153,10 +153,17 @@ fn dh_row(d: &Bound<'_, PyDict>, k: usize) -> PyResult<DhRow> {
         };
     }
     if let Some(v) = d.get_item("qlim")?.filter(|v| !v.is_none()) {
-        let l: (f64, f64) = v.extract().map_err(|_| {
+        // any sequence of two numbers (a tuple, a list, an array)
+        let l: Vec<f64> = v.extract().map_err(|_| {
             PyTypeError::new_err(format!("rows[{k}]: qlim: expected (lower, upper)"))
         })?;
-        r.limits = Some(l);
+        let [lo, hi] = l[..] else {
+            return Err(PyValueError::new_err(format!(
+                "rows[{k}]: qlim: expected (lower, upper), got {} values",
+                l.len()
+            )));
+        };
+        r.limits = Some((lo, hi));
     }
     if let Some(v) = d.get_item("name")?.filter(|v| !v.is_none()) {
         r.name = Some(v.extract()?);
@@ -205,6 +212,10 @@ impl PyRobot {
     }
     fn model(&self) -> RwLockReadGuard<'_, Model> {
         self.model.read().unwrap_or_else(|e| e.into_inner())
+    }
+    /// A copy of the tree (for `motioncore.models.RobotDynamics`).
+    pub(super) fn tree(&self) -> Model {
+        self.model().clone()
     }
     fn ws(&self, model: &Model) -> Ws<'_> {
         match self.data.try_lock() {
