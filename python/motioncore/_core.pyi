@@ -54,11 +54,12 @@ class Model:
         additive: ArrayLike | None = None,
         disturbance: ArrayLike | None = None,
         n: int | None = None,
-        seed: int = 0,
-        first_particle: int = 0,
+        seed: int | None = None,
+        first_particle: int | None = None,
         out: _F | None = None,
         additive_samples: ArrayLike | None = None,
         disturbance_samples: ArrayLike | None = None,
+        dry_run: bool = False,
     ) -> _F: ...
 
     def _linearize(
@@ -260,7 +261,8 @@ class VelocityModel:
     @property
     def parameterization(self) -> str: ...
     def _sample(
-        self, x: ArrayLike, u: ArrayLike, dt: float, n: int | None = None, seed: int = 0
+        self, x: ArrayLike, u: ArrayLike, dt: float, n: int | None = None,
+        seed: int | None = None
     ) -> _F: ...
     def log_density(
         self, x_next: ArrayLike, x: ArrayLike, u: ArrayLike, dt: float,
@@ -283,7 +285,7 @@ class OdometryModel:
     def decompose(odom_prev: ArrayLike, odom_now: ArrayLike) -> _F: ...
     def _sample(
         self, x: ArrayLike, odom_prev: ArrayLike, odom_now: ArrayLike, n: int | None = None,
-        seed: int = 0,
+        seed: int | None = None,
     ) -> _F: ...
     def log_density(
         self, x_next: ArrayLike, x: ArrayLike, odom_prev: ArrayLike, odom_now: ArrayLike,
@@ -303,12 +305,14 @@ def ukf_predict(
 ) -> tuple[_F, _F]: ...
 def pf_predict(
     model: Model, particles: ArrayLike, u: ArrayLike, dt: float,
-    additive: ArrayLike | None = None, disturbance: ArrayLike | None = None, seed: int = 0,
+    additive: ArrayLike | None = None, disturbance: ArrayLike | None = None,
+    seed: int | None = None,
 ) -> _F: ...
 def pf_update(log_weights: _F, log_likelihood: ArrayLike) -> float: ...
 def pf_ess(log_weights: ArrayLike) -> float: ...
 def pf_resample(
-    log_weights: ArrayLike, method: str = "systematic", seed: int = 0, n: int | None = None
+    log_weights: ArrayLike, method: str = "systematic", seed: int | None = None,
+    n: int | None = None,
 ) -> NDArray[np.int64]: ...
 def stream_seed(seed: int, stream: int) -> int: ...
 

@@ -257,6 +257,13 @@ class FixedWing(_Vehicle):
         state and input; ``ValueError`` when it does not converge."""
         if not (np.isfinite(airspeed) and airspeed > 0):
             raise ValueError(f"airspeed: expected a finite value > 0, got {airspeed}")
+        if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) \
+                or max_iter < 1:
+            raise ValueError(f"max_iter: expected an integer >= 1, got {max_iter!r}")
+        if not (np.isfinite(altitude) and np.isfinite(tol) and tol > 0):
+            raise ValueError(
+                f"altitude, tol: expected a finite altitude and a finite tol > 0, got "
+                f"altitude = {altitude}, tol = {tol}")
         va = float(airspeed)
 
         def state(a: float) -> Array:
@@ -281,5 +288,9 @@ class FixedWing(_Vehicle):
                 np.asarray(b_mat)[idx, 0],
                 np.asarray(b_mat)[idx, 3],
             ])
-            z = z - np.linalg.solve(jac, res)
+            try:
+                z = z - np.linalg.solve(jac, res)
+            except np.linalg.LinAlgError:
+                raise ValueError(f"trim: singular Newton step at airspeed {airspeed} m/s "
+                                 f"(no trim found)") from None
         raise ValueError(f"trim: no convergence at airspeed {airspeed} m/s (residual {res})")

@@ -70,8 +70,50 @@ def _table(d: dict[str, Any], name: str, keys: set[str]) -> dict[str, Any]:
     return t
 
 
+MAX_STEPS = 10**8
+"""Most steps of a simulation file."""
+
+MAX_RESULT_BYTES = 1 << 34
+"""Largest trajectory array (16 GiB) a simulation file may ask for."""
+
+
+def _number(sim: dict[str, Any], key: str, default: float) -> float:
+    v = sim.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise TypeError(f"[simulate] {key}: expected a number, got {type(v).__name__} {v!r}")
+    return float(v)
+
+
+def _integer(sim: dict[str, Any], key: str, default: int, lo: int, hi: int) -> int:
+    v = sim.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise TypeError(f"[simulate] {key}: expected an integer, got {type(v).__name__} {v!r}")
+    if not lo <= v <= hi:
+        raise ValueError(f"[simulate] {key}: expected an integer in [{lo}, {hi}], got {v}")
+    return v
+
+
+def _numbers(v: Any, key: str) -> np.ndarray:
+    """A (nested) list of numbers as a float array: no booleans or strings."""
+    flat = v
+    while isinstance(flat, list) and flat and isinstance(flat[0], list):
+        flat = [x for r in flat for x in (r if isinstance(r, list) else [r])]
+    if not isinstance(flat, list) or any(
+            isinstance(x, bool) or not isinstance(x, (int, float)) for x in flat):
+        raise TypeError(f"{key}: expected a list of numbers, got {v!r}")
+    try:
+        return np.asarray(v, dtype=float)
+    except ValueError as e:
+        raise ValueError(f"{key}: expected a rectangular list of numbers ({e})") from None
+
+
 def load_simulation(path: str | Path) -> tuple[Any, dict[str, Any], Any]:
-    """Parse a simulation file into ``(model, rollout kwargs, noise)``."""
+    """Parse a simulation file into ``(model, rollout kwargs, noise)``.
+
+    Values are taken as written, never coerced: ``steps``, ``particles`` and ``seed`` are
+    integers (not booleans or floats), ``dt`` a number, vectors lists of numbers; of each
+    noise only one form (``additive`` or ``additive_diag``) may be given. The file is read
+    by :func:`motioncore.config.read_toml` (regular files of at most 1 MiB only)."""
     from motioncore.models import from_config
     from motioncore.noise import Additive, Disturbance
 
@@ -79,25 +121,39 @@ def load_simulation(path: str | Path) -> tuple[Any, dict[str, Any], Any]:
     model = from_config(mf.config, integrator=mf.integrator)
     sim = _table(mf.extra, "simulate", _SIM_KEYS)
     nz = _table(mf.extra, "noise", _NOISE_KEYS)
-    dt = float(sim.get("dt", 0.1))
-    steps = int(sim.get("steps", 100))
-    x0 = np.asarray(sim.get("x0", np.zeros(model.nx)), dtype=float)
+    dt = _number(sim, "dt", 0.1)
+    steps = _integer(sim, "steps", 100, 0, MAX_STEPS)
+    particles = _integer(sim, "particles", 1, 1, 2**62)
+    seed = _integer(sim, "seed", 0, 0, 2**64 - 1)
     if "inputs" in sim and "u" in sim:
         raise ValueError("[simulate]: give u (constant) or inputs (per step), not both")
+    x0 = (_numbers(sim["x0"], "[simulate] x0") if "x0" in sim else np.zeros(model.nx))
     if "inputs" in sim:
-        U = np.asarray(sim["inputs"], dtype=float)
-    else:
-        u = np.asarray(sim.get("u", np.zeros(model.nu)), dtype=float)
-        U = np.tile(u, (steps, 1))
+        U = _numbers(sim["inputs"], "[simulate] inputs")
+        if "steps" in sim and U.ndim >= 1 and U.shape[0] != steps:
+            raise ValueError(f"[simulate] steps: expected {U.shape[0]} (the rows of inputs) "
+                             f"or none, got {steps}")
+        steps = U.shape[0] if U.ndim >= 1 else steps
+    size = particles * (steps + 1) * model.nx * 8
+    if size > MAX_RESULT_BYTES:
+        raise ValueError(
+            f"[simulate]: expected a run whose trajectories fit in {MAX_RESULT_BYTES} bytes, "
+            f"got {particles} particles x {steps + 1} states x nx = {model.nx} "
+            f"({size:.3e} bytes)")
+    if "inputs" not in sim:
+        u = _numbers(sim["u"], "[simulate] u") if "u" in sim else np.zeros(model.nu)
+        U = np.tile(u, (steps, 1)) if u.ndim == 1 else u
     noise = []
-    if "additive" in nz or "additive_diag" in nz:
-        noise.append(Additive(nz["additive"]) if "additive" in nz
-                     else Additive.diag(nz["additive_diag"]))
-    if "disturbance" in nz or "disturbance_diag" in nz:
-        noise.append(Disturbance(nz["disturbance"]) if "disturbance" in nz
-                     else Disturbance.diag(nz["disturbance_diag"]))
-    kw = {"x0": x0, "U": U, "dt": dt, "n": int(sim.get("particles", 1)),
-          "seed": int(sim.get("seed", 0))}
+    for kind, cls in (("additive", Additive), ("disturbance", Disturbance)):
+        full, diag = kind in nz, f"{kind}_diag" in nz
+        if full and diag:
+            raise ValueError(f"[noise]: give {kind} (a covariance) or {kind}_diag (its "
+                             f"diagonal), not both")
+        if full:
+            noise.append(cls(_numbers(nz[kind], f"[noise] {kind}")))
+        elif diag:
+            noise.append(cls.diag(_numbers(nz[f"{kind}_diag"], f"[noise] {kind}_diag")))
+    kw = {"x0": x0, "U": U, "dt": dt, "n": particles, "seed": seed}
     return model, kw, noise or None
 
 
@@ -112,6 +168,8 @@ def _simulate(args: argparse.Namespace) -> int:
     path = Path(args.config)
     model, kw, noise = load_simulation(path)
     out = Path(args.out or f"simulate-{path.stem}")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out: expected a directory, got an existing file {out}")
     out.mkdir(parents=True, exist_ok=True)
     traj = model.rollout(noise=noise, progress=True, **kw)
     t = np.arange(traj.shape[1]) * kw["dt"]
@@ -148,8 +206,10 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, TypeError, FileNotFoundError) as e:
-        print(f"motioncore {args.cmd}: error: {e}", file=sys.stderr)
+    except (ValueError, TypeError, OSError, MemoryError) as e:
+        # one line, no traceback: bad files, bad values, unwritable --out, huge runs
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        print(f"motioncore {args.cmd}: error: {msg}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # e.g. `motioncore models | head`
         return 0

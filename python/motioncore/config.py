@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
 
+import numpy as np
 import tomllib
 
 PRESET_DIR = Path(__file__).parent / "presets"
@@ -35,6 +37,28 @@ def _check_positive(obj: Any, *names: str) -> None:
             raise TypeError(f"{type(obj).__name__}.{n}: expected a number, got {type(v).__name__}")
         if not (math.isfinite(v) and v > 0):
             raise ValueError(f"{type(obj).__name__}.{n}: expected a finite value > 0, got {v}")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+
+
+def _check_type(owner: str, name: str, v: Any, annotation: str) -> None:
+    """A field value of the annotated type: numbers are not booleans or strings, flags
+    are booleans, names are strings (no silent coercion)."""
+    base = {a.strip() for a in annotation.split("|")} - {"None"}
+    if base == {"float"} and not _is_number(v):
+        raise TypeError(f"{owner}.{name}: expected a number, got {type(v).__name__} {v!r}")
+    if base == {"bool"} and not isinstance(v, (bool, np.bool_)):
+        raise TypeError(f"{owner}.{name}: expected a bool, got {type(v).__name__} {v!r}")
+    if base == {"str"} and not isinstance(v, str):
+        raise TypeError(f"{owner}.{name}: expected a string, got {type(v).__name__} {v!r}")
+    if base and all(b.startswith("tuple") for b in base) and isinstance(v, (tuple, list)):
+        flat: Any = v
+        while isinstance(flat, (tuple, list)) and flat and isinstance(flat[0], (tuple, list)):
+            flat = [x for r in flat for x in (r if isinstance(r, (tuple, list)) else [r])]
+        if any(not _is_number(x) for x in flat):
+            raise TypeError(f"{owner}.{name}: expected a sequence of numbers, got {v!r}")
 
 
 def _check_finite(obj: Any, *names: str) -> None:
@@ -72,7 +96,11 @@ class ModelConfig:
                 f"{cls.__name__}: unknown parameter(s) {sorted(unknown)}; "
                 f"expected some of {sorted(known)}"
             )
-        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items()}
+        # None means "not given": the documented default is used and reported.
+        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if v is not None}
+        types = {f.name: str(f.type) for f in fields(cls)}
+        for k, v in kw.items():
+            _check_type(cls.__name__, k, v, types[k])
         return cls(**kw)
 
 
@@ -756,19 +784,51 @@ def parse_model_table(d: dict[str, Any], where: str = "config", extra_keys=()) -
         raise ValueError(f"{where}: params must be a table")
     cfg = CONFIGS[kind].from_dict(params)
     integrator = d.get("integrator", "euler")
+    if not isinstance(integrator, str):
+        raise TypeError(f"{where}: integrator: expected a string, got {integrator!r}")
+    if "source" in d and not isinstance(d["source"], str):
+        raise TypeError(f"{where}: source: expected a string, got {d['source']!r}")
     extra = {k: d[k] for k in extra_keys if k in d}
     return ModelFile(cfg, integrator, str(d.get("source", "")), extra)
 
 
-def load_toml(path: str | Path, extra_keys=()) -> ModelFile:
-    """Load a model file."""
+MAX_FILE_BYTES = 1 << 20
+"""Largest model or simulation file read (1 MiB): a longer one is refused, unread."""
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """The table of a TOML file, read safely: only a regular file (not a directory, a FIFO
+    or a device such as ``/dev/zero``) of at most :data:`MAX_FILE_BYTES` bytes."""
     p = Path(path)
     try:
-        with p.open("rb") as f:
-            d = tomllib.load(f)
-    except tomllib.TOMLDecodeError as e:
+        st = p.stat()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{p}: no such file") from None
+    except OSError as e:
+        raise ValueError(f"{p}: expected a readable regular file, got an error: {e}") from None
+    import stat
+
+    if not stat.S_ISREG(st.st_mode):
+        what = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file"
+        raise ValueError(f"{p}: expected a regular TOML file, got {what}")
+    if st.st_size > MAX_FILE_BYTES:
+        raise ValueError(
+            f"{p}: expected a file of at most {MAX_FILE_BYTES} bytes, got {st.st_size} bytes")
+    with p.open("rb") as f:
+        data = f.read(MAX_FILE_BYTES + 1)
+    if len(data) > MAX_FILE_BYTES:
+        raise ValueError(f"{p}: expected a file of at most {MAX_FILE_BYTES} bytes, got more")
+    try:
+        return tomllib.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{p}: expected UTF-8 text, got undecodable bytes ({e})") from None
+    except (tomllib.TOMLDecodeError, RecursionError) as e:
         raise ValueError(f"{p}: malformed TOML: {e}") from None
-    return parse_model_table(d, str(p), extra_keys)
+
+
+def load_toml(path: str | Path, extra_keys=()) -> ModelFile:
+    """Load a model file (read by :func:`read_toml`)."""
+    return parse_model_table(read_toml(path), str(Path(path)), extra_keys)
 
 
 def _toml_value(v: Any) -> str:

@@ -227,21 +227,8 @@ class LinearSystem(MotionModel):
         cfg = _cfg.replace(self._config, dt=float(dt), method=method)
         return LinearSystem(cfg, integrator=self.integrator)  # type: ignore[return-value]
 
-    def _check_dt(self, dt: float) -> None:
-        if self.is_discrete and not np.isclose(dt, self.dt, rtol=1e-9, atol=0.0):
-            raise ValueError(
-                f"dt: this discrete LinearSystem has sample period {self.dt}, got dt = {dt}"
-            )
-
-    def step(self, x: ArrayLike, u: ArrayLike, dt: float, e: ArrayLike | None = None) -> Array:
-        """One step (for a discrete system: one sample; ``dt`` must be its period)."""
-        self._check_dt(dt)
-        return super().step(x, u, dt, e)
-
-    def rollout(self, x0: ArrayLike, U: ArrayLike, dt: float, *args: Any, **kw: Any) -> Array:
-        """As :meth:`MotionModel.rollout` (a discrete system requires its own ``dt``)."""
-        self._check_dt(dt)
-        return super().rollout(x0, U, dt, *args, **kw)
+    # step, rollout, jacobians, log_density and the filters of a discrete system check
+    # in the core that dt is its sample period.
 
 
 class AUV(MotionModel):

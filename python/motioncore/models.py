@@ -143,13 +143,7 @@ class MotionModel(_core.Model):
             raise ValueError(f"n: expected a non-negative integer, got {n!r}")
         if not progress:
             return self._rollout(x0, U, dt, add, dist, n, int(seed), 0, out, add_s, dist_s)
-        res = _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed), add_s, dist_s)
-        if out is not None:
-            if out.shape != res.shape:
-                raise ValueError(f"out: expected shape {res.shape}, got {out.shape}")
-            out[...] = res
-            return out
-        return res
+        return _chunked_rollout(self, x0, U, dt, add, dist, n, int(seed), add_s, dist_s, out)
 
     def log_density(self, x_next: ArrayLike, x: ArrayLike, u: ArrayLike, dt: float,
                     noise: _noise.Additive | _noise.Disturbance) -> Any:
@@ -179,26 +173,29 @@ class MotionModel(_core.Model):
 
 def _chunked_rollout(model: MotionModel, x0: ArrayLike, U: ArrayLike, dt: float, add: Any,
                      dist: Any, n: int | None, seed: int, add_s: Any = None,
-                     dist_s: Any = None) -> NDArray[np.float64]:
+                     dist_s: Any = None, out: Any = None) -> NDArray[np.float64]:
+    """The run of ``rollout(progress=True)``: the core checks every argument and the
+    output once for the whole run (a dry run), then fills the output chunk by chunk."""
     from motioncore.progress import ProgressBar
 
+    res = model._rollout(x0, U, dt, add, dist, n, seed, 0, out, add_s, dist_s, dry_run=True)
     x0a = np.ascontiguousarray(x0, dtype=np.float64)
     Ua = np.ascontiguousarray(U, dtype=np.float64)
-    if x0a.ndim == 1 and n is None:
-        return model._rollout(x0a, Ua, dt, add, dist, None, seed, 0, None, add_s, dist_s)
-    total = x0a.shape[0] if x0a.ndim == 2 else int(n or 0)
+    if res.ndim == 2:
+        return model._rollout(x0a, Ua, dt, add, dist, None, seed, 0, res, add_s, dist_s)
+    total = res.shape[0]
     chunks = max(1, min(50, total // 1000))
     bounds = np.linspace(0, total, chunks + 1).astype(int)
-    parts = []
     with ProgressBar(total, "rollout", stream=sys.stderr) as bar:
         for a, b in zip(bounds[:-1], bounds[1:], strict=True):
             xs = x0a[a:b] if x0a.ndim == 2 else x0a
             us = Ua[a:b] if Ua.ndim == 3 else Ua
             nn = None if x0a.ndim == 2 else int(b - a)
-            sa, sd = (s if s is None or s.ndim == 2 else s[a:b] for s in (add_s, dist_s))
-            parts.append(model._rollout(xs, us, dt, add, dist, nn, seed, int(a), None, sa, sd))
+            sa, sd = (s if s is None or np.ndim(s) == 2 else np.asarray(s)[a:b]
+                      for s in (add_s, dist_s))
+            model._rollout(xs, us, dt, add, dist, nn, seed, int(a), res[a:b], sa, sd)
             bar.update(int(b - a))
-    return np.concatenate(parts, axis=0)
+    return res
 
 
 class Unicycle(MotionModel):

@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from motioncore import _core
+from motioncore import errors as _errors
 
 Array = NDArray[np.float64]
 
@@ -237,6 +238,11 @@ class _Chained:
     def chained_rhs(self, z: ArrayLike, v: ArrayLike) -> Array:
         """The chained system (11.20): ``z1' = v1, z2' = v2, z_k' = z_{k-1} v1``."""
         z, v = _pair(z, v)
+        _errors.check_finite("z", z)
+        _errors.check_finite("v", v)
+        if z.shape[-1:] != (self.n,) or v.shape[-1:] != (2,) or z.shape[:-1] != v.shape[:-1]:
+            raise _errors.ShapeError(f"z, v: expected shapes ({self.n},) and (2,) or (N, {self.n}) "
+                                     f"and (N, 2), got {z.shape} and {v.shape}")
         out = np.empty_like(z)
         out[..., 0] = v[..., 0]
         out[..., 1] = v[..., 1]
@@ -311,7 +317,9 @@ class _Dynamics:
     def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
         """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
         t = self.terms(q, v)
-        return np.linalg.solve(t.M, t.GtS @ np.asarray(tau, dtype=np.float64) - t.m)
+        tau = np.asarray(tau, dtype=np.float64)
+        _errors.check_finite("tau", tau)
+        return np.linalg.solve(t.M, t.GtS @ tau - t.m)
 
     def deriv(self, x: ArrayLike, tau: ArrayLike) -> Array:
         """State-space reduced model (11.33–11.34), ``x = [q, v]``."""
@@ -320,7 +328,9 @@ class _Dynamics:
             raise ValueError(f"x: expected shape ({self.n + self.m},), got {xa.shape}")
         q, v = xa[: self.n], xa[self.n:]
         t = self.terms(q, v)
-        return np.concatenate([t.G @ v, np.linalg.solve(t.M, t.GtS @ np.asarray(tau) - t.m)])
+        tau = np.asarray(tau, dtype=np.float64)
+        _errors.check_finite("tau", tau)
+        return np.concatenate([t.G @ v, np.linalg.solve(t.M, t.GtS @ tau - t.m)])
 
     def pfl(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
         """Partial feedback linearization (11.35): ``tau = (G^T S)^{-1} (M a + m)``, which

@@ -68,6 +68,14 @@ def _dt(dt: Any) -> float:
     return v
 
 
+def _same(a: Any, b: object) -> bool:
+    """Equal models: the same class, alphas, distribution and parameterization."""
+    if type(a) is not type(b):
+        return NotImplemented  # type: ignore[return-value]
+    return bool(a.alphas == b.alphas and a.distribution == b.distribution  # type: ignore[attr-defined]
+                and a.parameterization == b.parameterization)  # type: ignore[attr-defined]
+
+
 class VelocityModel(_core.VelocityModel):
     """Velocity motion model (Probabilistic Robotics, 5.3) with alphas ``a1..a6``.
 
@@ -88,6 +96,14 @@ class VelocityModel(_core.VelocityModel):
                 control_only: bool = False) -> Any:
         """``p(x_next | x, u)``: a float, or ``(N,)`` for batched arguments."""
         return np.exp(self.log_density(x_next, x, u, _dt(dt), control_only))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.alphas, self.distribution, self.parameterization))
+
+    def __eq__(self, other: object) -> bool:
+        return _same(self, other)
+
+    __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         return (f"VelocityModel(alphas={self.alphas}, distribution={self.distribution!r}, "
@@ -111,6 +127,14 @@ class OdometryModel(_core.OdometryModel):
                 odom_now: ArrayLike, control_only: bool = False) -> Any:
         """``p(x_next | x, odom_prev, odom_now)``: a float, or ``(N,)``."""
         return np.exp(self.log_density(x_next, x, odom_prev, odom_now, control_only))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.alphas, self.distribution, self.parameterization))
+
+    def __eq__(self, other: object) -> bool:
+        return _same(self, other)
+
+    __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         return (f"OdometryModel(alphas={self.alphas}, distribution={self.distribution!r}, "

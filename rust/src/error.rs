@@ -1,8 +1,10 @@
 //! The one error type of the crate.
 //!
-//! Every fallible public function returns [`Result`]. The Python bindings map
-//! [`Error::Shape`] to `TypeError`-free `ValueError`s naming the argument, so that a
-//! Rust panic never has to stand in for a bad-input report.
+//! Every fallible public function returns [`Result`]; every message names the argument,
+//! what was expected and what came (`"{arg}: expected {expected}, got {got}"`). The checks
+//! themselves live in [`crate::validate`]. The Python bindings map each variant onto one
+//! class of `motioncore.errors` (each also a `ValueError`, `TypeError`, `MemoryError` or
+//! `RuntimeError`), so that a Rust panic never has to stand in for a bad-input report.
 
 /// Crate-wide result type.
 pub type Result<T> = std::result::Result<T, Error>;
@@ -29,6 +31,20 @@ pub enum Error {
     /// A feature of an input (URDF tag, joint type, method name) that is not supported.
     #[error("unsupported: {0}")]
     Unsupported(String),
+    /// A value of the wrong type (a complex array, a string where a number belongs).
+    #[error("{arg}: expected {expected}, got {got}")]
+    Type {
+        arg: String,
+        expected: String,
+        got: String,
+    },
+    /// A request too large to be met: a count or an output size beyond the address space
+    /// or beyond what could be allocated. Reported before any work is done.
+    #[error("{arg}: expected a size that fits in memory, got {got}")]
+    TooLarge { arg: String, got: String },
+    /// A broken internal invariant (a caught panic): a bug of motioncore, not of the input.
+    #[error("internal error, please report: {0}")]
+    Internal(String),
 }
 
 impl Error {

@@ -35,6 +35,7 @@ pub mod scalar;
 #[cfg(test)]
 pub(crate) mod testing;
 pub mod threads;
+pub mod validate;
 
 #[cfg(feature = "python")]
 mod python;

@@ -69,6 +69,12 @@ pub trait Model: Send + Sync {
         Ok(())
     }
 
+    /// Reject a step `dt` (already finite and `> 0`) that the model cannot take, e.g. a
+    /// discrete system's step of another length than its sample period. Default: any.
+    fn check_dt(&self, _dt: f64) -> Result<()> {
+        Ok(())
+    }
+
     /// The model's equations are branch-free and written once over
     /// [`crate::scalar::Arith`], so rollouts evaluate them on 8 particles at a time
     /// ([`Model::rhs_lanes`], [`Model::perturb_lanes`]; see [`simd_equations`]).

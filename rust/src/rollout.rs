@@ -6,13 +6,14 @@
 //! a particle first draws its disturbance `e ~ N(0, R_e)` (if any), takes the model step
 //! `x_t = F(x_{t-1}, u_t, e)`, then adds the additive noise `eps ~ N(0, R)` (if any).
 
-use crate::error::{check_finite, check_positive, Error, Result};
+use crate::error::{check_finite, Error, Result};
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
 use crate::lanes::{F64x8, LANES};
 use crate::model::{step, step_lanes, workspace_len, Model};
 use crate::noise::{lane_rng, particle_rng, Gaussian, ParticleRng};
 use crate::scalar::Dual8;
+use crate::validate::{check_model_dt, check_result, check_rows};
 use rayon::prelude::*;
 
 /// Below this many rows, batched calls run on the calling thread.
@@ -60,21 +61,6 @@ impl<'a> Rows<'a> {
             ));
         }
         check_finite(arg, self.data())
-    }
-}
-
-fn check_rows_with<F: Fn(&[f64]) -> Result<()>>(
-    rows: &Rows,
-    n: usize,
-    len: usize,
-    f: F,
-) -> Result<()> {
-    if len == 0 {
-        return Ok(());
-    }
-    match rows {
-        Rows::Shared(s) => f(s),
-        Rows::PerParticle(s) => s.chunks_exact(len).take(n).try_for_each(f),
     }
 }
 
@@ -126,27 +112,23 @@ pub fn rollout<M: Model>(
     rollout_given(model, integrator, args, &GivenNoise::default(), out)
 }
 
-/// [`rollout`] with noise values given by the caller ([`GivenNoise`]) for the additive
-/// noise, the disturbance, or both (each either given or drawn, not both).
-pub fn rollout_given<M: Model>(
+/// Every check of [`rollout_given`], without the run: lengths, finite values, `dt`,
+/// every row of `x0` and of `U` admissible for the model, noise dimensions, and an
+/// output of `out_len` values.
+pub fn check_rollout<M: Model>(
     model: &M,
-    integrator: Integrator,
     args: &RolloutArgs,
     given: &GivenNoise,
-    out: &mut [f64],
+    out_len: usize,
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
     let (n, t) = (args.n, args.steps);
-    check_positive("dt", args.dt)?;
+    check_model_dt(model, args.dt)?;
     args.x0.check("x0", n, nx, || format!("({nx},)"))?;
     args.inputs
         .check("U", n, t * nu, || format!("({t}, {nu})"))?;
-    check_rows_with(&args.x0, n, nx, |r| {
-        model.check_state(r).map_err(|e| rename(e, "x0"))
-    })?;
-    check_rows_with(&args.inputs, n * t, nu, |r| {
-        model.check_input(r).map_err(|e| rename(e, "U"))
-    })?;
+    check_rows("x0", args.x0.data(), nx, |r| model.check_state(r))?;
+    check_rows("U", args.inputs.data(), nu, |r| model.check_input(r))?;
     if let Some(g) = args.additive {
         if g.dim() != nx {
             return Err(Error::shape(
@@ -187,13 +169,28 @@ pub fn rollout_given<M: Model>(
         }
     }
     let block = (t + 1) * nx;
-    if out.len() != n * block {
+    if Some(out_len) != n.checked_mul(block) {
         return Err(Error::shape(
             "out",
-            format!("{} values", n * block),
-            format!("{} values", out.len()),
+            format!("{n} x {block} values"),
+            format!("{out_len} values"),
         ));
     }
+    Ok(())
+}
+
+/// [`rollout`] with noise values given by the caller ([`GivenNoise`]) for the additive
+/// noise, the disturbance, or both (each either given or drawn, not both).
+pub fn rollout_given<M: Model>(
+    model: &M,
+    integrator: Integrator,
+    args: &RolloutArgs,
+    given: &GivenNoise,
+    out: &mut [f64],
+) -> Result<()> {
+    check_rollout(model, args, given, out.len())?;
+    let (n, nx) = (args.n, model.nx());
+    let block = (args.steps + 1) * nx;
     if n == 0 || nx == 0 {
         return Ok(());
     }
@@ -372,13 +369,6 @@ fn rollout_lanes<M: Model>(
     }
 }
 
-fn rename(e: Error, arg: &str) -> Error {
-    match e {
-        Error::Invalid { msg, .. } => Error::invalid(arg, msg),
-        other => other,
-    }
-}
-
 /// One step for a batch: `x` is `N` rows of `nx`, `u` and `e` shared or per row;
 /// writes `N nx` values into `out`. `e = None` means zero disturbance.
 pub fn step_batch<M: Model>(
@@ -391,7 +381,7 @@ pub fn step_batch<M: Model>(
     out: &mut [f64],
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
-    check_finite("dt", &[dt])?;
+    check_model_dt(model, dt)?;
     if nx == 0 || x.len() % nx != 0 {
         return Err(Error::shape(
             "x",
@@ -405,11 +395,8 @@ pub fn step_batch<M: Model>(
     if let Some(e) = &e {
         e.check("e", n, ne, || format!("({ne},)"))?;
     }
-    x.chunks_exact(nx)
-        .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
-    check_rows_with(&u, n, nu, |r| {
-        model.check_input(r).map_err(|er| rename(er, "u"))
-    })?;
+    check_rows("x", x, nx, |r| model.check_state(r))?;
+    check_rows("u", u.data(), nu, |r| model.check_input(r))?;
     if out.len() != n * nx {
         return Err(Error::shape(
             "out",
@@ -441,7 +428,7 @@ pub fn step_batch<M: Model>(
             .with_min_len(256)
             .for_each_init(|| vec![0.0; wlen], run);
     }
-    Ok(())
+    check_result("step", out)
 }
 
 /// Right-hand side `f(x, u, e)` for a batch, like [`step_batch`].
@@ -466,11 +453,8 @@ pub fn rhs_batch<M: Model>(
     if let Some(e) = &e {
         e.check("e", n, ne, || format!("({ne},)"))?;
     }
-    x.chunks_exact(nx)
-        .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
-    check_rows_with(&u, n, nu, |r| {
-        model.check_input(r).map_err(|er| rename(er, "u"))
-    })?;
+    check_rows("x", x, nx, |r| model.check_state(r))?;
+    check_rows("u", u.data(), nu, |r| model.check_input(r))?;
     let zeros = vec![0.0; ne];
     let body = |(i, o): (usize, &mut [f64])| {
         let ei = e.as_ref().map_or(&zeros[..], |e| e.row(i, ne));
@@ -481,7 +465,7 @@ pub fn rhs_batch<M: Model>(
     } else {
         out.par_chunks_mut(nx).enumerate().for_each(body);
     }
-    Ok(())
+    check_result("deriv", out)
 }
 
 /// One row of [`jacobians_batch`]'s output: index and the `F_x`, `F_u`, `F_e` blocks.
@@ -502,7 +486,9 @@ pub fn jacobians_batch<M: Model>(
     fe: &mut [f64],
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
-    check_finite("dt", &[dt])?;
+    if let Target::Step(_) = target {
+        check_model_dt(model, dt)?;
+    }
     if nx == 0 || x.len() % nx != 0 {
         return Err(Error::shape(
             "x",
@@ -516,11 +502,8 @@ pub fn jacobians_batch<M: Model>(
     if let Some(e) = &e {
         e.check("e", n, ne, || format!("({ne},)"))?;
     }
-    x.chunks_exact(nx)
-        .try_for_each(|r| model.check_state(r).map_err(|er| rename(er, "x")))?;
-    check_rows_with(&u, n, nu, |r| {
-        model.check_input(r).map_err(|er| rename(er, "u"))
-    })?;
+    check_rows("x", x, nx, |r| model.check_state(r))?;
+    check_rows("u", u.data(), nu, |r| model.check_input(r))?;
     let zeros = vec![0.0; ne];
     let dlen = jacobian_workspace_len(nx, nu, ne);
     let init = || (vec![Dual8::from(0.0); dlen], vec![0.0; nx]);
@@ -572,7 +555,13 @@ pub fn jacobians_batch<M: Model>(
             .enumerate()
             .for_each_init(init, run);
     }
-    Ok(())
+    let what = match target {
+        Target::Step(_) => "jacobians",
+        Target::Rhs => "deriv_jacobians",
+    };
+    check_result(what, fx)?;
+    check_result(what, fu)?;
+    check_result(what, fe)
 }
 
 #[cfg(test)]

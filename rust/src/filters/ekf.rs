@@ -32,7 +32,7 @@ pub fn ekf_predict<M: Model + ?Sized>(
     check_len("u", u, nu)?;
     check_finite("x", x)?;
     check_finite("u", u)?;
-    crate::error::check_positive("dt", dt)?;
+    crate::validate::check_model_dt(model, dt)?;
     if p.len() != nx * nx {
         return Err(Error::shape(
             "P",
@@ -70,7 +70,7 @@ pub fn ekf_predict<M: Model + ?Sized>(
         fe,
         &mut dws,
     );
-    check_finite("x_pred", x_pred)?;
+    crate::validate::check_result("x_pred", x_pred)?;
     // P^- = Fx P Fx^T + Fe Q Fe^T, by rows: tmp = Fx P, then tmp Fx^T.
     sandwich(fx, p, nx, nx, tmp, p_pred, false);
     sandwich(fe, q, nx, ne, tmp, p_pred, true);
@@ -82,7 +82,8 @@ pub fn ekf_predict<M: Model + ?Sized>(
             p_pred[j * nx + i] = s;
         }
     }
-    Ok(())
+    crate::validate::check_result("x_pred", x_pred)?;
+    crate::validate::check_result("P_pred", p_pred)
 }
 
 /// `out (+)= A C A^T` for `A` (`r x c`) and `C` (`c x c`); `tmp` holds `r x c`.

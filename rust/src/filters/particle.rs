@@ -140,22 +140,57 @@ pub fn effective_sample_size(logw: &[f64]) -> f64 {
     1.0 / s
 }
 
-/// Resample `idx.len()` indices from the normalized log-weights `logw`.
-pub fn resample(logw: &[f64], method: Resampling, seed: u64, idx: &mut [usize]) -> Result<()> {
-    let n = logw.len();
-    if n == 0 {
-        return Err(Error::invalid("weights", "no particles"));
+/// [`effective_sample_size`] of log-weights from a caller, checked: no `NaN` or `+inf`
+/// (a `-inf` is a particle of weight zero), at least one positive weight.
+pub fn effective_sample_size_checked(logw: &[f64]) -> Result<f64> {
+    check_log_weights("log_weights", logw)?;
+    let ess = effective_sample_size(logw);
+    if !ess.is_finite() {
+        return Err(Error::invalid(
+            "log_weights",
+            format!(
+                "expected log-weights with a positive total weight, got {} weights of zero",
+                logw.len()
+            ),
+        ));
     }
+    Ok(ess)
+}
+
+fn check_log_weights(arg: &str, logw: &[f64]) -> Result<()> {
     if let Some((i, v)) = logw
         .iter()
         .enumerate()
         .find(|(_, v)| v.is_nan() || **v == f64::INFINITY)
     {
         return Err(Error::invalid(
-            "weights",
+            arg,
             format!("expected finite log-weights, got {v} at particle {i}"),
         ));
     }
+    Ok(())
+}
+
+/// [`resample`] into a new vector of `n` indices (default: as many as weights), allocated
+/// fallibly: a huge `n` is an [`Error::TooLarge`] naming `n`, before any work.
+pub fn resample_n(
+    logw: &[f64],
+    method: Resampling,
+    seed: u64,
+    n: Option<usize>,
+) -> Result<Vec<usize>> {
+    let mut idx = crate::validate::try_vec("n", n.unwrap_or(logw.len()), 0usize)?;
+    resample(logw, method, seed, &mut idx)?;
+    Ok(idx)
+}
+
+/// Resample `idx.len()` indices from the normalized log-weights `logw`.
+pub fn resample(logw: &[f64], method: Resampling, seed: u64, idx: &mut [usize]) -> Result<()> {
+    let n = logw.len();
+    if n == 0 {
+        return Err(Error::invalid("weights", "no particles"));
+    }
+    check_log_weights("weights", logw)?;
     let total: f64 = logw.iter().map(|w| w.exp()).sum();
     if !(total > 0.0 && total.is_finite()) {
         return Err(Error::invalid(

@@ -60,7 +60,7 @@ pub fn ukf_predict<M: Model + ?Sized>(
     check_len("u", u, nu)?;
     check_finite("x", x)?;
     check_finite("u", u)?;
-    crate::error::check_positive("dt", dt)?;
+    crate::validate::check_model_dt(model, dt)?;
     if p.len() != nx * nx {
         return Err(Error::shape(
             "P",
@@ -137,7 +137,7 @@ pub fn ukf_predict<M: Model + ?Sized>(
             &mut ws,
         );
     }
-    check_finite("sigma points", &ys)?;
+    crate::validate::check_result("sigma points", &ys)?;
     for r in 0..nx {
         let mut s = wm0 * ys[r];
         for k in 1..npts {
@@ -161,7 +161,8 @@ pub fn ukf_predict<M: Model + ?Sized>(
             p_pred[j * nx + i] = p_pred[i * nx + j];
         }
     }
-    Ok(())
+    crate::validate::check_result("x_pred", x_pred)?;
+    crate::validate::check_result("P_pred", p_pred)
 }
 
 #[cfg(test)]

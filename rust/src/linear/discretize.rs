@@ -125,13 +125,7 @@ pub fn check_system(
 
 /// Check a step `dt`: finite and strictly positive.
 pub fn check_dt(dt: f64) -> Result<()> {
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(Error::invalid(
-            "dt",
-            format!("expected a finite value > 0, got {dt}"),
-        ));
-    }
-    Ok(())
+    crate::validate::check_dt(dt)
 }
 
 /// Discretize `(A, B)`: returns `(Ad, Bd)`.

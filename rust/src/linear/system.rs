@@ -220,6 +220,17 @@ impl Model for LinearSystem {
             }
         }
     }
+    fn check_dt(&self, dt: f64) -> Result<()> {
+        match self.time {
+            Time::Discrete { dt: period } if (dt - period).abs() > 1e-9 * period.abs() => {
+                Err(Error::invalid(
+                    "dt",
+                    format!("this discrete LinearSystem has sample period {period}, got dt = {dt}"),
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
     #[inline(always)]
     fn discrete_step<T: Real>(&self, x: &[T], u: &[T], e: &[T], _dt: T, out: &mut [T]) -> bool {
         match self.time {

@@ -108,6 +108,14 @@ pub fn is_holonomic(
                         format!("{} values", g.len()),
                     ));
                 }
+                if !crate::validate::all_finite(&g) {
+                    return Err(Error::NonFinite {
+                        arg: "G(q)".into(),
+                        got: format!(
+                            "a non-finite value at the probe point {x:?} near q (the Lie brackets need G finite around q)"
+                        ),
+                    });
+                }
                 Ok((0..n).map(|i| g[i * m + j]).collect())
             });
             f
@@ -125,6 +133,7 @@ pub fn is_holonomic(
             for g in &base {
                 let b = bracket(g.clone(), f.clone(), h);
                 let v = b(q)?;
+                crate::validate::check_result("Lie bracket", &v)?;
                 let mut trial = cols.clone();
                 trial.push(v.clone());
                 let (r, s) = rank_of(&trial, n, rtol);

@@ -122,7 +122,7 @@ fn check_common<M: Model>(
     out: &[f64],
 ) -> Result<()> {
     let (nx, nu) = (model.nx(), model.nu());
-    crate::error::check_positive("dt", dt)?;
+    crate::validate::check_model_dt(model, dt)?;
     check_rows("x_next", x_next, n, nx)?;
     check_rows("x", x, n, nx)?;
     check_rows("u", u, n, nu)?;

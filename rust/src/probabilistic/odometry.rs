@@ -222,8 +222,26 @@ impl OdometryModel {
                 .with_min_len(1024)
                 .for_each(run);
         }
-        Ok(())
+        crate::validate::check_log_density("x_next", out)
     }
+}
+
+/// [`decompose`] of `n` motions (`prev`, `now` shared or per row) into `out` (`n x 3`),
+/// checked: lengths and finite values.
+pub fn decompose_rows(prev: Rows, now: Rows, n: usize, out: &mut [f64]) -> Result<()> {
+    check_rows("odom_prev", &prev, n, 3)?;
+    check_rows("odom_now", &now, n, 3)?;
+    if out.len() != 3 * n {
+        return Err(Error::shape(
+            "out",
+            format!("{} values", 3 * n),
+            format!("{}", out.len()),
+        ));
+    }
+    for (i, c) in out.chunks_exact_mut(3).enumerate() {
+        c.copy_from_slice(&decompose(row(&prev, i, 3), row(&now, i, 3)));
+    }
+    Ok(())
 }
 
 fn check_args(x: &Rows, prev: &Rows, now: &Rows, n: usize, got: usize, want: usize) -> Result<()> {

@@ -382,7 +382,7 @@ impl VelocityModel {
         if let (false, ErrorDist::Normal, Some(k)) = (control_only, self.dist, &shared_u) {
             if k.regular {
                 self.log_density_lanes(k, x_next, x, shared_x, n, dt, out);
-                return Ok(());
+                return crate::validate::check_log_density("x_next", out);
             }
         }
         let run = |(i, o): (usize, &mut f64)| {
@@ -406,7 +406,7 @@ impl VelocityModel {
                 .with_min_len(4096)
                 .for_each(run);
         }
-        Ok(())
+        crate::validate::check_log_density("x_next", out)
     }
 }
 

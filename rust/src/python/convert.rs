@@ -1,15 +1,183 @@
-//! Array conversion and error mapping shared by the bindings.
+//! Array conversion, error mapping and the panic guard shared by the bindings.
+//!
+//! # The boundary rules
+//!
+//! - **Errors**: [`to_py`] is the one mapping of a crate [`Error`] onto the classes of
+//!   `motioncore.errors` (each also a `ValueError`, `TypeError`, `MemoryError`,
+//!   `NotImplementedError` or `RuntimeError`); bindings build their own errors as
+//!   [`Error`]s and convert them here, so every message has one format.
+//! - **Panics never cross into Python**: every binding entry runs its body inside
+//!   [`guard`] (and work with the GIL released inside [`detached`], which guards too).
+//!   A panic anywhere below, on the calling thread or on a rayon worker (rayon resumes
+//!   the panic on the thread that joined), is caught and raised as
+//!   `motioncore.errors.InternalError` ("internal error, please report: ..."), a
+//!   `RuntimeError`, never as pyo3's `PanicException`. To guard an entry, wrap its body:
+//!
+//!   ```ignore
+//!   #[pyfunction]
+//!   fn entry<'py>(py: Python<'py>, x: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+//!       guard(|| {
+//!           // ... the body as before, `?` and `return Err(..)` unchanged ...
+//!       })
+//!   }
+//!   ```
+//!
+//! - **Sizes**: outputs are allocated by [`out_array`], which checks the size against
+//!   the address space ([`crate::validate::alloc_len`]) and allocates large arrays
+//!   fallibly, so a huge count is a `TooLargeError` naming the argument, not an abort.
+//! - **Types**: [`f64_array`] refuses complex, string and other non-numeric arrays with
+//!   an `ArgumentTypeError` (a `TypeError`) naming the argument; [`uint_arg`] reads counts
+//!   and seeds (a `bool`, a negative value or one beyond the range is an error naming the
+//!   argument).
 
 use crate::error::Error;
+use crate::validate;
 use numpy::ndarray::IxDyn;
 use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBool, PyInt, PyType};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// A crate error as a Python `ValueError` (the message names the argument).
+/// The class `name` of `motioncore.errors`, or the built-in `fallback` when the package
+/// module cannot be imported (the core used on its own).
+fn class<'py>(
+    py: Python<'py>,
+    name: &str,
+    fallback: fn(Python<'py>) -> Bound<'py, PyType>,
+) -> Bound<'py, PyType> {
+    static MODULE: PyOnceLock<Option<Py<PyModule>>> = PyOnceLock::new();
+    let module = MODULE.get_or_init(py, || {
+        py.import("motioncore.errors").ok().map(|m| m.unbind())
+    });
+    module
+        .as_ref()
+        .and_then(|m| m.bind(py).getattr(name).ok())
+        .and_then(|c| c.cast_into::<PyType>().ok())
+        .unwrap_or_else(|| fallback(py))
+}
+
+/// The class of `motioncore.errors` for an error.
+fn error_class<'py>(py: Python<'py>, e: &Error) -> Bound<'py, PyType> {
+    let (name, fallback): (&str, fn(Python<'py>) -> Bound<'py, PyType>) = match e {
+        Error::Shape { .. } => ("ShapeError", |py| py.get_type::<PyValueError>()),
+        Error::NonFinite { .. } => ("NonFiniteError", |py| py.get_type::<PyValueError>()),
+        Error::Invalid { .. } => ("InvalidArgumentError", |py| py.get_type::<PyValueError>()),
+        Error::Singular(_) => ("SingularError", |py| py.get_type::<PyValueError>()),
+        Error::Unsupported(_) => ("UnsupportedError", |py| {
+            py.get_type::<pyo3::exceptions::PyNotImplementedError>()
+        }),
+        Error::Type { .. } => ("ArgumentTypeError", |py| py.get_type::<PyTypeError>()),
+        Error::TooLarge { .. } => ("TooLargeError", |py| py.get_type::<PyMemoryError>()),
+        Error::Internal(_) => ("InternalError", |py| py.get_type::<PyRuntimeError>()),
+    };
+    class(py, name, fallback)
+}
+
+/// An `InvalidArgumentError` (a `ValueError`) with a message that already names the
+/// argument, what was expected and what came.
+pub fn value_err(msg: impl Into<String>) -> PyErr {
+    let msg = msg.into();
+    Python::attach(|py| {
+        PyErr::from_type(
+            class(py, "InvalidArgumentError", |py| {
+                py.get_type::<PyValueError>()
+            }),
+            (msg,),
+        )
+    })
+}
+
+/// An `ArgumentTypeError` (a `TypeError`) with a message that already names the argument.
+pub fn type_msg_err(msg: impl Into<String>) -> PyErr {
+    let msg = msg.into();
+    Python::attach(|py| {
+        PyErr::from_type(
+            class(py, "ArgumentTypeError", |py| py.get_type::<PyTypeError>()),
+            (msg,),
+        )
+    })
+}
+
+/// A crate error as the Python exception of its class (see the module docs).
 pub fn to_py(e: Error) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    Python::attach(|py| PyErr::from_type(error_class(py, &e), (e.to_string(),)))
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> Self {
+        to_py(e)
+    }
+}
+
+/// The message of a caught panic as an [`Error::Internal`].
+fn internal(p: Box<dyn std::any::Any + Send>) -> Error {
+    let msg = p
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default();
+    Error::Internal(msg)
+}
+
+/// Run the body of a binding entry, turning a panic (here or on a worker thread) into
+/// `motioncore.errors.InternalError` instead of pyo3's `PanicException`.
+pub fn guard<T, F: FnOnce() -> PyResult<T>>(f: F) -> PyResult<T> {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|p| Err(to_py(internal(p))))
+}
+
+/// A type error naming the argument (an `ArgumentTypeError`).
+pub fn type_err(arg: &str, expected: &str, obj: &Bound<'_, PyAny>) -> PyErr {
+    to_py(Error::Type {
+        arg: arg.to_string(),
+        expected: expected.to_string(),
+        got: type_name(obj),
+    })
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default()
+}
+
+/// A non-negative integer argument (a count or a seed) at most `max`: a `bool`, a
+/// non-integer, a negative value or one beyond `max` is an error naming `arg`.
+pub fn uint_arg(obj: &Bound<'_, PyAny>, arg: &str, max: u64) -> PyResult<u64> {
+    if obj.is_instance_of::<PyBool>() {
+        return Err(type_err(arg, "an integer", obj));
+    }
+    let v = if obj.is_instance_of::<PyInt>() {
+        obj.clone()
+    } else {
+        // numpy integers and other objects with __index__
+        match obj.call_method0("__index__") {
+            Ok(v) if v.is_instance_of::<PyInt>() => v,
+            _ => return Err(type_err(arg, "an integer", obj)),
+        }
+    };
+    match v.extract::<i128>() {
+        Ok(i) => validate::check_count(arg, i, max).map_err(to_py),
+        Err(_) => Err(to_py(Error::invalid(
+            arg,
+            format!("expected an integer >= 0 and <= {max}, got {}", v.str()?),
+        ))),
+    }
+}
+
+/// An optional count (`None` stays `None`), as [`uint_arg`] with `max = usize::MAX`.
+pub fn count_opt(obj: Option<&Bound<'_, PyAny>>, arg: &str) -> PyResult<Option<usize>> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(None),
+        Some(o) => Ok(Some(uint_arg(o, arg, usize::MAX as u64)? as usize)),
+    }
+}
+
+/// A seed: an integer in `[0, 2**64 - 1]`.
+pub fn seed_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+    uint_arg(obj, "seed", u64::MAX)
 }
 
 /// Any array-like as a C-contiguous float64 array (zero-copy when it already is one).
@@ -25,22 +193,30 @@ pub fn f64_array<'py>(
         }
     }
     // A copy that is C-contiguous and aligned (arrays rebuilt from byte buffers, e.g.
-    // after pickling, can be misaligned).
+    // after pickling, can be misaligned). Complex values would lose their imaginary
+    // part and strings would be parsed: both are refused, naming the argument.
     let np = py.import("numpy")?;
+    let refuse = |e: String| {
+        to_py(Error::Type {
+            arg: name.to_string(),
+            expected: "an array of float64 (or of real numbers convertible to it)".into(),
+            got: e,
+        })
+    };
+    let arr = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| refuse(format!("{} ({e})", type_name(obj))))?;
+    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u" | "b") {
+        let dtype = arr.getattr("dtype")?.str()?.to_string();
+        return Err(refuse(format!("{} of dtype {dtype}", type_name(obj))));
+    }
     let conv = np
-        .call_method1("require", (obj, "float64", ("C", "A")))
-        .map_err(|e| {
-            PyTypeError::new_err(format!(
-                "{name}: expected an array of float64 (or convertible to one), got {} ({e})",
-                obj.get_type()
-                    .name()
-                    .map(|n| n.to_string())
-                    .unwrap_or_default()
-            ))
-        })?;
-    let a = conv.cast::<PyArrayDyn<f64>>().map_err(|_| {
-        PyTypeError::new_err(format!("{name}: could not convert to a float64 array"))
-    })?;
+        .call_method1("require", (arr, "float64", ("C", "A")))
+        .map_err(|e| refuse(format!("{} ({e})", type_name(obj))))?;
+    let a = conv
+        .cast::<PyArrayDyn<f64>>()
+        .map_err(|_| refuse(type_name(obj)))?;
     Ok(a.readonly())
 }
 
@@ -167,10 +343,38 @@ pub fn shape_str(shape: &[usize]) -> String {
 
 /// A shape error as a `ValueError`.
 pub fn shape_err(name: &str, expected: &str, got: &[usize]) -> PyErr {
-    PyValueError::new_err(format!(
-        "{name}: expected shape {expected}, got {}",
-        shape_str(got)
+    to_py(Error::shape(
+        name,
+        format!("shape {expected}"),
+        shape_str(got),
     ))
+}
+
+/// Arrays of at least this many elements are allocated through `numpy.empty`, whose
+/// failure is a `MemoryError` (the direct constructor would abort on it).
+const FALLIBLE_MIN: usize = 1 << 20;
+
+/// A new, uninitialized float64 array of `shape` for a result whose size is set by
+/// `arg`: the size is checked against the address space and large arrays are
+/// allocated fallibly, so a huge request is a `TooLargeError` naming `arg`. The caller
+/// writes every element.
+pub fn out_array<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    arg: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let len = validate::alloc_len(arg, shape, 8).map_err(to_py)?;
+    if len < FALLIBLE_MIN {
+        return Ok(new_array(py, shape));
+    }
+    let np = py.import("numpy")?;
+    match np.call_method1("empty", (shape.to_vec(), "float64")) {
+        Ok(a) => Ok(a.cast_into::<PyArrayDyn<f64>>()?),
+        Err(e) if e.is_instance_of::<PyMemoryError>(py) || e.is_instance_of::<PyValueError>(py) => {
+            Err(to_py(validate::alloc_failed(arg, shape, 8)))
+        }
+        Err(e) => Err(e),
+    }
 }
 
 /// A new, uninitialized float64 array of `shape`. The caller writes every element.
@@ -188,31 +392,20 @@ pub fn slice_mut<'a>(a: &'a Bound<'_, PyArrayDyn<f64>>) -> &'a mut [f64] {
 }
 
 /// Run `f` with the GIL released, on the threads chosen by
-/// [`crate::threads::set_num_threads`]; a panic becomes a `RuntimeError` instead of
-/// crossing into Python.
+/// [`crate::threads::set_num_threads`]; a panic becomes `motioncore.errors.InternalError`
+/// (a `RuntimeError`) instead of crossing into Python.
 pub fn detached<T: Send, F: FnOnce() -> crate::error::Result<T> + Send>(
     py: Python<'_>,
     f: F,
 ) -> PyResult<T> {
     py.detach(|| catch_unwind(AssertUnwindSafe(|| crate::threads::install(f))))
-        .map_err(|p| {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            PyRuntimeError::new_err(format!("motioncore internal error (please report): {msg}"))
-        })?
+        .map_err(|p| to_py(internal(p)))?
         .map_err(to_py)
 }
 
-/// A non-negative integer argument.
+/// A step `dt`: finite and `> 0` ([`validate::check_dt`]).
 pub fn positive_dt(dt: f64) -> PyResult<f64> {
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "dt: expected a finite value > 0, got {dt}"
-        )));
-    }
+    validate::check_dt(dt).map_err(to_py)?;
     Ok(dt)
 }
 
@@ -226,20 +419,20 @@ pub fn output<'py>(
         None => Ok((new_array(py, shape), false)),
         Some(o) => {
             let a = o.cast::<PyArrayDyn<f64>>().map_err(|_| {
-                PyTypeError::new_err(format!(
-                    "out: expected a float64 numpy array of shape {}, got {}",
-                    shape_str(shape),
-                    o.get_type()
-                        .name()
-                        .map(|n| n.to_string())
-                        .unwrap_or_default()
-                ))
+                type_err(
+                    "out",
+                    &format!("a float64 numpy array of shape {}", shape_str(shape)),
+                    o,
+                )
             })?;
             if a.shape() != shape {
                 return Err(shape_err("out", &shape_str(shape), a.shape()));
             }
             if !a.is_c_contiguous() {
-                return Err(PyValueError::new_err("out: expected a C-contiguous array"));
+                return Err(to_py(Error::invalid(
+                    "out",
+                    "expected a C-contiguous array, got a non-contiguous one",
+                )));
             }
             Ok((a.clone(), true))
         }
@@ -254,7 +447,10 @@ pub fn write<F: FnOnce(&mut [f64]) -> PyResult<()>>(
 ) -> PyResult<()> {
     if given {
         let mut rw = arr.try_readwrite().map_err(|_| {
-            PyValueError::new_err("out: the array is not writeable or aliases an input argument")
+            to_py(Error::invalid(
+                "out",
+                "expected a writeable array, got one that is read-only or aliases an input",
+            ))
         })?;
         f(rw.as_slice_mut()?)
     } else {

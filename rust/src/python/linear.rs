@@ -1,13 +1,15 @@
 //! Bindings of [`crate::linear`] and of the adaptive integrator: matrices in, matrices
 //! out, errors as `ValueError`s naming the argument.
 
-use super::convert::{detached, f64_array, new_array, shape_err, slice_mut, to_py};
+use super::convert::{
+    detached, f64_array, guard, new_array, shape_err, slice_mut, to_py, type_msg_err, value_err,
+};
 use crate::integrate::dopri5::{self, Options};
 use crate::linear::{self, discretize::Method, LinearSystem};
 use crate::model::Model;
 use nalgebra::DMatrix;
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
+
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -42,13 +44,15 @@ fn method_of(method: &str) -> PyResult<Method> {
 #[pyo3(name = "expm", signature = (A))]
 #[allow(non_snake_case)]
 fn expm_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let a = matrix(py, A, "A")?;
-    let e = if a.nrows() > 32 {
-        detached(py, || linear::expm(&a))?
-    } else {
-        linear::expm(&a).map_err(to_py)?
-    };
-    Ok(to_array(py, &e))
+    guard(|| {
+        let a = matrix(py, A, "A")?;
+        let e = if a.nrows() > 32 {
+            detached(py, || linear::expm(&a))?
+        } else {
+            linear::expm(&a).map_err(to_py)?
+        };
+        Ok(to_array(py, &e))
+    })
 }
 
 /// `discretize(A, B, dt, method="zoh", C=None, D=None, prewarp=None)` -> `(Ad, Bd)`, or
@@ -66,25 +70,27 @@ fn discretize_py<'py>(
     D: Option<&Bound<'py, PyAny>>,
     prewarp: Option<f64>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let m = method_of(method)?;
-    let a = matrix(py, A, "A")?;
-    let b = matrix(py, B, "B")?;
-    let c = C.map(|c| matrix(py, c, "C")).transpose()?;
-    let d = D.map(|d| matrix(py, d, "D")).transpose()?;
-    let r =
-        linear::discretize_full(&a, &b, c.as_ref(), d.as_ref(), dt, m, prewarp).map_err(to_py)?;
-    match (r.cd, r.dd) {
-        (Some(cd), Some(dd)) => PyTuple::new(
-            py,
-            [
-                to_array(py, &r.ad),
-                to_array(py, &r.bd),
-                to_array(py, &cd),
-                to_array(py, &dd),
-            ],
-        ),
-        _ => PyTuple::new(py, [to_array(py, &r.ad), to_array(py, &r.bd)]),
-    }
+    guard(|| {
+        let m = method_of(method)?;
+        let a = matrix(py, A, "A")?;
+        let b = matrix(py, B, "B")?;
+        let c = C.map(|c| matrix(py, c, "C")).transpose()?;
+        let d = D.map(|d| matrix(py, d, "D")).transpose()?;
+        let r = linear::discretize_full(&a, &b, c.as_ref(), d.as_ref(), dt, m, prewarp)
+            .map_err(to_py)?;
+        match (r.cd, r.dd) {
+            (Some(cd), Some(dd)) => PyTuple::new(
+                py,
+                [
+                    to_array(py, &r.ad),
+                    to_array(py, &r.bd),
+                    to_array(py, &cd),
+                    to_array(py, &dd),
+                ],
+            ),
+            _ => PyTuple::new(py, [to_array(py, &r.ad), to_array(py, &r.bd)]),
+        }
+    })
 }
 
 /// `van_loan(A, Q, dt, G=None)` -> `(Ad, Qd)`: the discrete process noise of
@@ -99,11 +105,13 @@ fn van_loan_py<'py>(
     dt: f64,
     G: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let a = matrix(py, A, "A")?;
-    let q = matrix(py, Q, "Q")?;
-    let g = G.map(|g| matrix(py, g, "G")).transpose()?;
-    let (ad, qd) = linear::van_loan(&a, g.as_ref(), &q, dt).map_err(to_py)?;
-    PyTuple::new(py, [to_array(py, &ad), to_array(py, &qd)])
+    guard(|| {
+        let a = matrix(py, A, "A")?;
+        let q = matrix(py, Q, "Q")?;
+        let g = G.map(|g| matrix(py, g, "G")).transpose()?;
+        let (ad, qd) = linear::van_loan(&a, g.as_ref(), &q, dt).map_err(to_py)?;
+        PyTuple::new(py, [to_array(py, &ad), to_array(py, &qd)])
+    })
 }
 
 fn vector(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<f64>> {
@@ -189,9 +197,7 @@ pub fn solve_adaptive_py<'py, M: Model>(
         [n, l] if *l == nx => {
             let n = *n;
             let te_s = te_s.ok_or_else(|| {
-                PyTypeError::new_err(
-                    "t_eval: required for a batch of initial states (x0 of shape (N, nx))",
-                )
+                type_msg_err("t_eval: required for a batch of initial states (x0 of shape (N, nx))")
             })?;
             match ua.shape() {
                 [k] if *k == nu => {}
@@ -212,7 +218,7 @@ pub fn solve_adaptive_py<'py, M: Model>(
             let nf: Vec<usize> = stats.iter().map(|s| s.n_rhs).collect();
             (t, x, ns, nr, nf).into_pyobject(py)
         }
-        s => Err(PyValueError::new_err(format!(
+        s => Err(value_err(format!(
             "x0: expected shape ({nx},) or (N, {nx}), got {}",
             super::convert::shape_str(s)
         ))),
@@ -236,7 +242,7 @@ pub fn build_linear_system<'py>(
 ) -> PyResult<LinearSystem> {
     let kind = "linear_system";
     let need = |v: Option<Bound<'py, PyAny>>, k: &str| {
-        v.ok_or_else(|| PyValueError::new_err(format!("{kind}: parameter {k} is required")))
+        v.ok_or_else(|| value_err(format!("{kind}: parameter {k} is required")))
     };
     // Neither A nor B: the defaults of `LinearSystemConfig`, the integrator xdot = u.
     let one = |v: f64| DMatrix::from_element(1, 1, v);
@@ -256,33 +262,30 @@ pub fn build_linear_system<'py>(
         .transpose()?;
     let dt = get("dt")?
         .map(|v| {
-            v.extract::<f64>().map_err(|_| {
-                PyTypeError::new_err(format!("{kind}: parameter dt: expected a number"))
-            })
+            v.extract::<f64>()
+                .map_err(|_| type_msg_err(format!("{kind}: parameter dt: expected a number")))
         })
         .transpose()?;
     let discrete = get("discrete")?
         .map(|v| {
-            v.extract::<bool>().map_err(|_| {
-                PyTypeError::new_err(format!("{kind}: parameter discrete: expected a bool"))
-            })
+            v.extract::<bool>()
+                .map_err(|_| type_msg_err(format!("{kind}: parameter discrete: expected a bool")))
         })
         .transpose()?
         .unwrap_or(false);
     let method = get("method")?
         .map(|v| {
-            v.extract::<String>().map_err(|_| {
-                PyTypeError::new_err(format!("{kind}: parameter method: expected a string"))
-            })
+            v.extract::<String>()
+                .map_err(|_| type_msg_err(format!("{kind}: parameter method: expected a string")))
         })
         .transpose()?;
-    let err = |e: crate::error::Error| PyValueError::new_err(format!("{kind}: {e}"));
+    let err = |e: crate::error::Error| value_err(format!("{kind}: {e}"));
     match (discrete, method, dt) {
-        (true, Some(_), _) => Err(PyValueError::new_err(format!(
+        (true, Some(_), _) => Err(value_err(format!(
             "{kind}: give discrete = true (A, B already discrete) or a method (to discretize), not both"
         ))),
         (true, None, Some(dt)) => LinearSystem::discrete(&a, &b, g.as_ref(), dt).map_err(err),
-        (true, None, None) => Err(PyValueError::new_err(format!(
+        (true, None, None) => Err(value_err(format!(
             "{kind}: dt (the sample period) is required when discrete = true"
         ))),
         (false, Some(m), Some(dt)) => {
@@ -291,10 +294,10 @@ pub fn build_linear_system<'py>(
                 .and_then(|s| s.discretized(dt, method))
                 .map_err(err)
         }
-        (false, Some(_), None) => Err(PyValueError::new_err(format!(
+        (false, Some(_), None) => Err(value_err(format!(
             "{kind}: dt is required with method (the step to discretize over)"
         ))),
-        (false, None, Some(_)) => Err(PyValueError::new_err(format!(
+        (false, None, Some(_)) => Err(value_err(format!(
             "{kind}: dt is only used with discrete = true or a method; a continuous system takes dt at each step"
         ))),
         (false, None, None) => LinearSystem::continuous(&a, &b, g.as_ref()).map_err(err),

@@ -27,19 +27,32 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     nonholonomic::register(m)?;
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
+}
+
+/// Hidden, for the tests of the panic guard: panic deliberately inside a parallel
+/// kernel of the core, on the calling thread (`"guard"`) or with the GIL released
+/// (`"detached"`). Both must raise `motioncore.errors.InternalError`.
+#[pyfunction]
+fn _panic_for_tests(py: Python<'_>, path: &str) -> PyResult<f64> {
+    convert::guard(|| match path {
+        "guard" => Ok(crate::validate::panic_in_kernel(64)?),
+        "detached" => convert::detached(py, || crate::validate::panic_in_kernel(64)),
+        _ => Err(convert::value_err(format!(
+            "path: expected \"guard\" or \"detached\", got {path:?}"
+        ))),
+    })
 }
 
 /// Run every later batched call (rollouts, dynamics batches, samplers) on `n` threads;
 /// `0` restores the default, one thread per core (or `RAYON_NUM_THREADS`).
 #[pyfunction]
-fn set_num_threads(n: i64) -> PyResult<()> {
-    let n = usize::try_from(n).map_err(|_| {
-        pyo3::exceptions::PyValueError::new_err(format!(
-            "n: expected an integer >= 0 (0: one thread per core), got {n}"
-        ))
-    })?;
-    crate::threads::set_num_threads(n).map_err(convert::to_py)
+fn set_num_threads(n: &Bound<'_, PyAny>) -> PyResult<()> {
+    convert::guard(|| {
+        let n = convert::uint_arg(n, "n", usize::MAX as u64)? as usize;
+        crate::threads::set_num_threads(n).map_err(convert::to_py)
+    })
 }
 
 /// The number of threads batched calls run on.

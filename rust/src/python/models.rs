@@ -1,7 +1,11 @@
 //! `_core.Model`: every model of the catalogue behind one Python class, dispatched by a
 //! Rust enum so that each call runs fully monomorphized code.
 
-use super::convert::{detached, f64_array, new_array, positive_dt, shape_err, slice_mut, to_py};
+use super::convert::{
+    count_opt, detached, f64_array, guard, out_array, positive_dt, seed_arg, shape_err, slice_mut,
+    to_py, type_msg_err, uint_arg, value_err,
+};
+use crate::error::Error;
 use crate::integrate::Integrator;
 use crate::jacobian::Target;
 use crate::linear::{Auv, LinearSystem};
@@ -11,10 +15,10 @@ use crate::models::*;
 use crate::noise::Gaussian;
 use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
 use crate::rollout::{
-    jacobians_batch, rhs_batch, rollout_given, step_batch, GivenNoise, RolloutArgs, Rows,
+    check_rollout, jacobians_batch, rhs_batch, rollout_given, step_batch, GivenNoise, RolloutArgs,
+    Rows,
 };
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::collections::BTreeSet;
@@ -93,7 +97,7 @@ impl<'a, 'py> Params<'a, 'py> {
     fn f64_opt(&mut self, name: &str) -> PyResult<Option<f64>> {
         match self.get(name)? {
             Some(v) => v.extract::<f64>().map(Some).map_err(|_| {
-                PyTypeError::new_err(format!(
+                type_msg_err(format!(
                     "{}: parameter {name}: expected a number, got {}",
                     self.kind,
                     v.get_type()
@@ -111,7 +115,7 @@ impl<'a, 'py> Params<'a, 'py> {
     fn string_or(&mut self, name: &str, default: &str) -> PyResult<String> {
         match self.get(name)? {
             Some(v) => v.extract::<String>().map_err(|_| {
-                PyTypeError::new_err(format!(
+                type_msg_err(format!(
                     "{}: parameter {name}: expected a string",
                     self.kind
                 ))
@@ -122,7 +126,7 @@ impl<'a, 'py> Params<'a, 'py> {
     fn vec_opt(&mut self, name: &str) -> PyResult<Option<Vec<f64>>> {
         match self.get(name)? {
             Some(v) => v.extract::<Vec<f64>>().map(Some).map_err(|_| {
-                PyTypeError::new_err(format!(
+                type_msg_err(format!(
                     "{}: parameter {name}: expected a sequence of numbers",
                     self.kind
                 ))
@@ -133,7 +137,7 @@ impl<'a, 'py> Params<'a, 'py> {
     fn bool_or(&mut self, name: &str, default: bool) -> PyResult<bool> {
         match self.get(name)? {
             Some(v) => v.extract::<bool>().map_err(|_| {
-                PyTypeError::new_err(format!("{}: parameter {name}: expected a bool", self.kind))
+                type_msg_err(format!("{}: parameter {name}: expected a bool", self.kind))
             }),
             None => Ok(default),
         }
@@ -143,7 +147,7 @@ impl<'a, 'py> Params<'a, 'py> {
             for k in d.keys() {
                 let k: String = k.extract()?;
                 if !self.used.contains(&k) {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(value_err(format!(
                         "{}: unknown parameter {k:?}; expected some of {:?}",
                         self.kind, self.used
                     )));
@@ -191,7 +195,7 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
             let d = p.f64_opt("track")?;
             AnyModel::DiffDrive(match (l, d) {
                 (Some(_), Some(_)) => {
-                    return Err(PyValueError::new_err(
+                    return Err(value_err(
                         "diff_drive: give either half_track (l, note 000) or track (d = 2 l, note 001), not both",
                     ))
                 }
@@ -213,7 +217,7 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
                 None => Omni3::DEFAULT_ANGLES,
                 Some(v) if v.len() == 3 => [v[0], v[1], v[2]],
                 Some(v) => {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(value_err(format!(
                         "omni3: wheel_angles: expected 3 angles, got {}",
                         v.len()
                     )))
@@ -347,7 +351,7 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
             .map_err(to_py)?,
         }),
         _ => {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_err(format!(
                 "kind: unknown model {kind:?}; expected one of {KINDS:?}"
             )))
         }
@@ -362,7 +366,7 @@ fn vec_n(p: &mut Params<'_, '_>, name: &str, n: usize, default: &[f64]) -> PyRes
     match p.vec_opt(name)? {
         None => Ok(default.to_vec()),
         Some(v) if v.len() == n => Ok(v),
-        Some(v) => Err(PyValueError::new_err(format!(
+        Some(v) => Err(value_err(format!(
             "{}: {name}: expected {n} numbers, got {}",
             p.kind,
             v.len()
@@ -396,7 +400,7 @@ fn aerial_quadrotor(p: &mut Params<'_, '_>) -> PyResult<Quadrotor> {
     let angles = match p.vec_opt("arm_angles")? {
         Some(v) if v.len() == 4 => [v[0], v[1], v[2], v[3]],
         Some(v) => {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_err(format!(
                 "quadrotor: arm_angles: expected 4 angles (rad), got {}",
                 v.len()
             )))
@@ -516,9 +520,11 @@ impl PyModel {
     #[new]
     #[pyo3(signature = (kind, params=None, integrator="euler"))]
     fn new(kind: &str, params: Option<&Bound<'_, PyDict>>, integrator: &str) -> PyResult<Self> {
-        let model = build(kind, params)?;
-        let integrator = Integrator::from_name(integrator).map_err(to_py)?;
-        Ok(Self { model, integrator })
+        guard(|| {
+            let model = build(kind, params)?;
+            let integrator = Integrator::from_name(integrator).map_err(to_py)?;
+            Ok(Self { model, integrator })
+        })
     }
 
     /// The model's kind, e.g. `"unicycle"`.
@@ -573,31 +579,33 @@ impl PyModel {
         dt: f64,
         e: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (_, nu, ne) = self.dims();
-        let xa = f64_array(py, x, "x")?;
-        let (batched, n) = self.x_rows("x", xa.shape())?;
-        let ua = f64_array(py, u, "u")?;
-        let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
-        let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
-        let erows = match &ea {
-            Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
-            None => None,
-        };
-        let out = new_array(py, xa.shape());
-        let o = slice_mut(&out);
-        let xs = xa.as_slice()?;
-        let integ = self.integrator;
-        let model = &self.model;
-        if n < 256 {
-            with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o))
-                .map_err(to_py)?;
-        } else {
-            detached(
-                py,
-                || with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)),
-            )?;
-        }
-        Ok(out)
+        guard(|| {
+            let (_, nu, ne) = self.dims();
+            let xa = f64_array(py, x, "x")?;
+            let (batched, n) = self.x_rows("x", xa.shape())?;
+            let ua = f64_array(py, u, "u")?;
+            let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
+            let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
+            let erows = match &ea {
+                Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
+                None => None,
+            };
+            let out = out_array(py, xa.shape(), "x")?;
+            let o = slice_mut(&out);
+            let xs = xa.as_slice()?;
+            let integ = self.integrator;
+            let model = &self.model;
+            if n < 256 {
+                with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o))
+                    .map_err(to_py)?;
+            } else {
+                detached(
+                    py,
+                    || with_model!(model, m => step_batch(m, integ, xs, urows, erows, dt, o)),
+                )?;
+            }
+            Ok(out)
+        })
     }
 
     /// The continuous right-hand side `xdot = f(x, u, e)`, shapes as in `step`.
@@ -609,25 +617,27 @@ impl PyModel {
         u: &Bound<'py, PyAny>,
         e: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (_, nu, ne) = self.dims();
-        let xa = f64_array(py, x, "x")?;
-        let (batched, n) = self.x_rows("x", xa.shape())?;
-        let ua = f64_array(py, u, "u")?;
-        let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
-        let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
-        let erows = match &ea {
-            Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
-            None => None,
-        };
-        let out = new_array(py, xa.shape());
-        let o = slice_mut(&out);
-        let xs = xa.as_slice()?;
-        let model = &self.model;
-        detached(
-            py,
-            || with_model!(model, m => rhs_batch(m, xs, urows, erows, o)),
-        )?;
-        Ok(out)
+        guard(|| {
+            let (_, nu, ne) = self.dims();
+            let xa = f64_array(py, x, "x")?;
+            let (batched, n) = self.x_rows("x", xa.shape())?;
+            let ua = f64_array(py, u, "u")?;
+            let urows = rows_of("u", ua.as_slice()?, ua.shape(), n, batched, nu)?;
+            let ea = e.map(|e| f64_array(py, e, "e")).transpose()?;
+            let erows = match &ea {
+                Some(a) => Some(rows_of("e", a.as_slice()?, a.shape(), n, batched, ne)?),
+                None => None,
+            };
+            let out = out_array(py, xa.shape(), "x")?;
+            let o = slice_mut(&out);
+            let xs = xa.as_slice()?;
+            let model = &self.model;
+            detached(
+                py,
+                || with_model!(model, m => rhs_batch(m, xs, urows, erows, o)),
+            )?;
+            Ok(out)
+        })
     }
 
     /// Exact Jacobians `(F_x, F_u, F_e)` of the discrete step at `(x, u, e)`:
@@ -641,7 +651,7 @@ impl PyModel {
         dt: f64,
         e: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        self.jac_impl(py, Target::Step(self.integrator), x, u, dt, e)
+        guard(|| self.jac_impl(py, Target::Step(self.integrator), x, u, dt, e))
     }
 
     /// Exact Jacobians `(A, B, G)` of the continuous right-hand side `f(x, u, e)`.
@@ -653,13 +663,13 @@ impl PyModel {
         u: &Bound<'py, PyAny>,
         e: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        self.jac_impl(py, Target::Rhs, x, u, 0.0, e)
+        guard(|| self.jac_impl(py, Target::Rhs, x, u, 0.0, e))
     }
 
     /// Roll out particles; the public, documented wrapper is `rollout` in Python.
     /// `additive_samples` / `disturbance_samples`: noise values given instead of drawn,
     /// `(T, nx)` / `(T, ne)` shared or `(N, T, nx)` / `(N, T, ne)` per particle.
-    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=0, first_particle=0, out=None, additive_samples=None, disturbance_samples=None))]
+    #[pyo3(signature = (x0, inputs, dt, additive=None, disturbance=None, n=None, seed=None, first_particle=None, out=None, additive_samples=None, disturbance_samples=None, dry_run=false))]
     #[allow(clippy::too_many_arguments)]
     fn _rollout<'py>(
         &self,
@@ -669,106 +679,170 @@ impl PyModel {
         dt: f64,
         additive: Option<&Bound<'py, PyAny>>,
         disturbance: Option<&Bound<'py, PyAny>>,
-        n: Option<usize>,
-        seed: u64,
-        first_particle: u64,
-        out: Option<Bound<'py, PyArrayDyn<f64>>>,
+        n: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
+        first_particle: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
         additive_samples: Option<&Bound<'py, PyAny>>,
         disturbance_samples: Option<&Bound<'py, PyAny>>,
+        dry_run: bool,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (nx, nu, ne) = self.dims();
-        let dt = positive_dt(dt)?;
-        let xa = f64_array(py, x0, "x0")?;
-        let (single, n, x0rows) = match (xa.shape(), n) {
-            ([l], None) if *l == nx => (true, 1, Rows::Shared(xa.as_slice()?)),
-            ([l], Some(n)) if *l == nx => (false, n, Rows::Shared(xa.as_slice()?)),
-            ([m, l], nn) if *l == nx => {
-                if let Some(nn) = nn {
-                    if nn != *m {
-                        return Err(PyValueError::new_err(format!(
-                            "n: x0 has {m} rows but n = {nn}; give n only with a single x0 of shape ({nx},)"
+        guard(|| {
+            let n = count_opt(n, "n")?;
+            let seed = seed.map(seed_arg).transpose()?.unwrap_or(0);
+            let first_particle = first_particle
+                .map(|f| uint_arg(f, "first_particle", u64::MAX))
+                .transpose()?
+                .unwrap_or(0);
+            let (nx, nu, ne) = self.dims();
+            let dt = positive_dt(dt)?;
+            let xa = f64_array(py, x0, "x0")?;
+            let (single, n, x0rows) = match (xa.shape(), n) {
+                ([l], None) if *l == nx => (true, 1, Rows::Shared(xa.as_slice()?)),
+                ([l], Some(n)) if *l == nx => (false, n, Rows::Shared(xa.as_slice()?)),
+                ([m, l], nn) if *l == nx => {
+                    if let Some(nn) = nn {
+                        if nn != *m {
+                            return Err(to_py(Error::invalid(
+                                "n",
+                                format!("x0 has {m} rows but n = {nn}; expected n = {m} or none (give n only with a single x0 of shape ({nx},))"),
+                            )));
+                        }
+                    }
+                    (false, *m, Rows::PerParticle(xa.as_slice()?))
+                }
+                (s, _) => return Err(shape_err("x0", &format!("({nx},) or (N, {nx})"), s)),
+            };
+            let ua = f64_array(py, inputs, "U")?;
+            let (t, urows) = match ua.shape() {
+                [t, l] if *l == nu => (*t, Rows::Shared(ua.as_slice()?)),
+                [m, t, l] if *l == nu && *m == n && !single => {
+                    (*t, Rows::PerParticle(ua.as_slice()?))
+                }
+                s => {
+                    return Err(shape_err(
+                        "U",
+                        &format!(
+                            "(T, {nu}) shared by every particle, or ({n}, T, {nu}) per particle"
+                        ),
+                        s,
+                    ))
+                }
+            };
+            let add_s = additive_samples
+                .map(|a| f64_array(py, a, "additive_samples"))
+                .transpose()?;
+            let dist_s = disturbance_samples
+                .map(|a| f64_array(py, a, "disturbance_samples"))
+                .transpose()?;
+            let given = GivenNoise {
+                additive: sample_rows(
+                    add_s.as_ref(),
+                    "additive_samples",
+                    (n, t, nx),
+                    "nx",
+                    single,
+                )?,
+                disturbance: sample_rows(
+                    dist_s.as_ref(),
+                    "disturbance_samples",
+                    (n, t, ne),
+                    "ne",
+                    single,
+                )?,
+            };
+            let add = additive
+                .map(|c| noise_cov(py, c, "additive", "nx", nx))
+                .transpose()?;
+            let dist = disturbance
+                .map(|c| noise_cov(py, c, "disturbance", "ne", ne))
+                .transpose()?;
+            let shape: Vec<usize> = if single {
+                vec![t + 1, nx]
+            } else {
+                vec![n, t + 1, nx]
+            };
+            let size_arg = if single { "U" } else { "n" };
+            let out = match out.filter(|o| !o.is_none()) {
+                Some(o) => {
+                    let expected = || {
+                        format!(
+                            "a writeable C-contiguous float64 array of shape {}",
+                            super::convert::shape_str(&shape)
+                        )
+                    };
+                    let a = o
+                        .cast::<PyArrayDyn<f64>>()
+                        .map_err(|_| {
+                            let dtype = o
+                                .getattr("dtype")
+                                .map(|d| format!(" of dtype {d}"))
+                                .unwrap_or_default();
+                            to_py(Error::Type {
+                                arg: "out".into(),
+                                expected: expected(),
+                                got: format!(
+                                    "{}{dtype}",
+                                    o.get_type()
+                                        .name()
+                                        .map(|n| n.to_string())
+                                        .unwrap_or_default()
+                                ),
+                            })
+                        })?
+                        .clone();
+                    if a.shape() != &shape[..] || !a.is_c_contiguous() {
+                        return Err(to_py(Error::shape(
+                            "out",
+                            expected(),
+                            format!(
+                                "shape {}{}",
+                                super::convert::shape_str(a.shape()),
+                                if a.is_c_contiguous() {
+                                    ""
+                                } else {
+                                    " (not C-contiguous)"
+                                }
+                            ),
                         )));
                     }
+                    a
                 }
-                (false, *m, Rows::PerParticle(xa.as_slice()?))
-            }
-            (s, _) => return Err(shape_err("x0", &format!("({nx},) or (N, {nx})"), s)),
-        };
-        let ua = f64_array(py, inputs, "U")?;
-        let (t, urows) = match ua.shape() {
-            [t, l] if *l == nu => (*t, Rows::Shared(ua.as_slice()?)),
-            [m, t, l] if *l == nu && *m == n && !single => (*t, Rows::PerParticle(ua.as_slice()?)),
-            s => {
-                return Err(shape_err(
-                    "U",
-                    &format!("(T, {nu}) shared by every particle, or ({n}, T, {nu}) per particle"),
-                    s,
+                None => out_array(py, &shape, size_arg)?,
+            };
+            let mut wguard = out.try_readwrite().map_err(|_| {
+                to_py(Error::invalid(
+                    "out",
+                    "expected a writeable array, got one that is read-only or borrowed elsewhere",
                 ))
+            })?;
+            let o = wguard.as_slice_mut()?;
+            let args = RolloutArgs {
+                x0: x0rows,
+                inputs: urows,
+                n,
+                steps: t,
+                dt,
+                additive: add.as_ref(),
+                disturbance: dist.as_ref(),
+                seed,
+                first_particle,
+            };
+            let integ = self.integrator;
+            let model = &self.model;
+            if dry_run {
+                // Every check of a run, and the output, without the run (used by the chunked
+                // run behind `progress=True`, which then fills `out` chunk by chunk).
+                with_model!(model, m => check_rollout(m, &args, &given, o.len())).map_err(to_py)?;
+            } else {
+                detached(
+                    py,
+                    || with_model!(model, m => rollout_given(m, integ, &args, &given, o)),
+                )?;
             }
-        };
-        let add_s = additive_samples
-            .map(|a| f64_array(py, a, "additive_samples"))
-            .transpose()?;
-        let dist_s = disturbance_samples
-            .map(|a| f64_array(py, a, "disturbance_samples"))
-            .transpose()?;
-        let given = GivenNoise {
-            additive: sample_rows(add_s.as_ref(), "additive_samples", (n, t, nx), "nx", single)?,
-            disturbance: sample_rows(
-                dist_s.as_ref(),
-                "disturbance_samples",
-                (n, t, ne),
-                "ne",
-                single,
-            )?,
-        };
-        let add = additive
-            .map(|c| noise_cov(py, c, "additive", "nx", nx))
-            .transpose()?;
-        let dist = disturbance
-            .map(|c| noise_cov(py, c, "disturbance", "ne", ne))
-            .transpose()?;
-        let shape: Vec<usize> = if single {
-            vec![t + 1, nx]
-        } else {
-            vec![n, t + 1, nx]
-        };
-        let out = match out {
-            Some(a) => {
-                if a.shape() != &shape[..] || !a.is_c_contiguous() {
-                    return Err(PyValueError::new_err(format!(
-                        "out: expected a writeable C-contiguous float64 array of shape {}, got shape {}",
-                        super::convert::shape_str(&shape),
-                        super::convert::shape_str(a.shape())
-                    )));
-                }
-                a
-            }
-            None => new_array(py, &shape),
-        };
-        let mut guard = out.try_readwrite().map_err(|_| {
-            PyValueError::new_err("out: the array is read-only or borrowed elsewhere")
-        })?;
-        let o = guard.as_slice_mut()?;
-        let args = RolloutArgs {
-            x0: x0rows,
-            inputs: urows,
-            n,
-            steps: t,
-            dt,
-            additive: add.as_ref(),
-            disturbance: dist.as_ref(),
-            seed,
-            first_particle,
-        };
-        let integ = self.integrator;
-        let model = &self.model;
-        detached(
-            py,
-            || with_model!(model, m => rollout_given(m, integ, &args, &given, o)),
-        )?;
-        drop(guard);
-        Ok(out)
+            drop(wguard);
+            Ok(out)
+        })
     }
 
     /// Linearize at `(x, u)` and discretize over `dt` (public wrapper:
@@ -783,7 +857,9 @@ impl PyModel {
         method: &str,
         q: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        with_model!(&self.model, m => super::linear::linearize_py(py, m, x, u, dt, method, q))
+        guard(
+            || with_model!(&self.model, m => super::linear::linearize_py(py, m, x, u, dt, method, q)),
+        )
     }
 
     /// Adaptive Dormand–Prince 5(4) over `t_span` with `u` held constant (public
@@ -803,15 +879,17 @@ impl PyModel {
         max_step: Option<f64>,
         first_step: Option<f64>,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let opts = crate::integrate::dopri5::Options {
-            rtol,
-            atol,
-            max_steps,
-            max_step: max_step.unwrap_or(f64::INFINITY),
-            first_step,
-            beta: 0.0,
-        };
-        with_model!(&self.model, m => super::linear::solve_adaptive_py(py, m, x0, u, t_span, t_eval, opts))
+        guard(|| {
+            let opts = crate::integrate::dopri5::Options {
+                rtol,
+                atol,
+                max_steps,
+                max_step: max_step.unwrap_or(f64::INFINITY),
+                first_step,
+                beta: 0.0,
+            };
+            with_model!(&self.model, m => super::linear::solve_adaptive_py(py, m, x0, u, t_span, t_eval, opts))
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -847,9 +925,9 @@ impl PyModel {
         let mk = |c: usize| {
             let mut s = lead.clone();
             s.extend([nx, c]);
-            new_array(py, &s)
+            out_array(py, &s, "x")
         };
-        let (fx, fu, fe) = (mk(nx), mk(nu), mk(ne));
+        let (fx, fu, fe) = (mk(nx)?, mk(nu)?, mk(ne)?);
         let (a, b, c) = (slice_mut(&fx), slice_mut(&fu), slice_mut(&fe));
         let xs = xa.as_slice()?;
         let model = &self.model;
@@ -876,7 +954,7 @@ fn noise_cov(
 ) -> PyResult<Gaussian> {
     let a = f64_array(py, c, "noise")?;
     if a.shape() != [d, d] {
-        return Err(PyValueError::new_err(format!(
+        return Err(value_err(format!(
             "noise: the {what} covariance must be ({d}, {d}) for this model ({dim} = {d}), got {}",
             super::convert::shape_str(a.shape())
         )));

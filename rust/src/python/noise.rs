@@ -1,6 +1,6 @@
 //! Noise helpers: covariance validation and factors (`_core.gaussian_factor`).
 
-use super::convert::{f64_array, new_array, shape_err, slice_mut, to_py};
+use super::convert::{f64_array, guard, new_array, shape_err, slice_mut, to_py};
 use crate::noise::Gaussian;
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -14,15 +14,17 @@ fn gaussian_factor<'py>(
     cov: &Bound<'py, PyAny>,
     name: &str,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let a = f64_array(py, cov, name)?;
-    let d = match a.shape() {
-        [r, c] if r == c => *r,
-        s => return Err(shape_err(name, "(d, d)", s)),
-    };
-    let g = Gaussian::new(name, a.as_slice()?, d).map_err(to_py)?;
-    let out = new_array(py, &[d, d]);
-    slice_mut(&out).copy_from_slice(g.factor());
-    Ok(out)
+    guard(|| {
+        let a = f64_array(py, cov, name)?;
+        let d = match a.shape() {
+            [r, c] if r == c => *r,
+            s => return Err(shape_err(name, "(d, d)", s)),
+        };
+        let g = Gaussian::new(name, a.as_slice()?, d).map_err(to_py)?;
+        let out = new_array(py, &[d, d]);
+        slice_mut(&out).copy_from_slice(g.factor());
+        Ok(out)
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

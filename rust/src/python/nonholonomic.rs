@@ -2,7 +2,9 @@
 //! the holonomy test, chained-form maps, and the reduced dynamics helpers. Arrays in,
 //! arrays out (`(len,)` or `(N, len)`), errors as `ValueError`.
 
-use super::convert::{detached, f64_array, new_array, shape_err, slice_mut, to_py};
+use super::convert::{
+    detached, f64_array, guard, new_array, shape_err, slice_mut, to_py, value_err,
+};
 use crate::error::{check_finite, Error, Result};
 use crate::nonholonomic::batch::{
     bicycle_chained_rows, bicycle_g_rows, unicycle_chained_rows, unicycle_g_rows, ChainedOp, Rows,
@@ -14,8 +16,8 @@ use crate::nonholonomic::{
     is_holonomic, null_space, Bicycle, BicycleChained, BicycleDyn, Constrained, Drive, Unicycle,
     UnicycleChained, UnicycleDyn,
 };
+use crate::validate::check_result;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -115,31 +117,33 @@ fn _nh_matrix<'py>(
     which: &str,
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let sys = Kin::new(kind, wheelbase, drive).map_err(to_py)?;
-    let (n, k) = sys.nk();
-    let q = f64_array(py, q, "q")?;
-    let (rows, batched) = rows_of("q", &q, n)?;
-    let qs = q.as_slice()?;
-    match which {
-        "A" => run_rows(py, qs, n, rows, batched, &[n, k], |_, q, o| {
-            sys.a(q, o);
-            Ok(())
-        }),
-        "G" => {
-            let out = out_array(py, rows, batched, &[n, n - k]);
-            {
-                let o = slice_mut(&out);
-                detached(py, || match sys {
-                    Kin::Uni(_) => unicycle_g_rows(qs, o),
-                    Kin::Bike(b) => bicycle_g_rows(&b, qs, o),
-                })?;
+    guard(|| {
+        let sys = Kin::new(kind, wheelbase, drive).map_err(to_py)?;
+        let (n, k) = sys.nk();
+        let q = f64_array(py, q, "q")?;
+        let (rows, batched) = rows_of("q", &q, n)?;
+        let qs = q.as_slice()?;
+        match which {
+            "A" => run_rows(py, qs, n, rows, batched, &[n, k], |_, q, o| {
+                sys.a(q, o);
+                Ok(())
+            }),
+            "G" => {
+                let out = out_array(py, rows, batched, &[n, n - k]);
+                {
+                    let o = slice_mut(&out);
+                    detached(py, || match sys {
+                        Kin::Uni(_) => unicycle_g_rows(qs, o),
+                        Kin::Bike(b) => bicycle_g_rows(&b, qs, o),
+                    })?;
+                }
+                Ok(out)
             }
-            Ok(out)
+            _ => Err(value_err(format!(
+                "which: expected \"A\" or \"G\", got {which:?}"
+            ))),
         }
-        _ => Err(PyValueError::new_err(format!(
-            "which: expected \"A\" or \"G\", got {which:?}"
-        ))),
-    }
+    })
 }
 
 /// `_nh_qdot(kind, wheelbase, drive, q, u)`: `G(q) u`; `q` and `u` have the same rows.
@@ -152,36 +156,38 @@ fn _nh_qdot<'py>(
     q: &Bound<'py, PyAny>,
     u: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let sys = Kin::new(kind, wheelbase, drive).map_err(to_py)?;
-    let (n, k) = sys.nk();
-    let m = n - k;
-    let (q, u) = (f64_array(py, q, "q")?, f64_array(py, u, "u")?);
-    let (rows, batched) = rows_of("q", &q, n)?;
-    let (ru, bu) = rows_of("u", &u, m)?;
-    if (ru, bu) != (rows, batched) {
-        return Err(PyValueError::new_err(format!(
-            "u: expected shape {} to match q, got {}",
-            if batched {
-                format!("({rows}, {m})")
-            } else {
-                format!("({m},)")
-            },
-            super::convert::shape_str(u.shape())
-        )));
-    }
-    let (qs, us) = (q.as_slice()?, u.as_slice()?);
-    check_finite("u", us).map_err(to_py)?;
-    run_rows(py, qs, n, rows, batched, &[n], |r, q, o| {
-        let mut g = [0.0; 8];
-        sys.g(q, &mut g[..n * m])?;
-        apply_g(&g[..n * m], &us[r * m..(r + 1) * m], o);
-        if !crate::error::all_finite(o) {
-            return Err(crate::error::Error::invalid(
-                "u",
-                format!("row {r}: G(q) u overflows float64 (u is too large)"),
-            ));
+    guard(|| {
+        let sys = Kin::new(kind, wheelbase, drive).map_err(to_py)?;
+        let (n, k) = sys.nk();
+        let m = n - k;
+        let (q, u) = (f64_array(py, q, "q")?, f64_array(py, u, "u")?);
+        let (rows, batched) = rows_of("q", &q, n)?;
+        let (ru, bu) = rows_of("u", &u, m)?;
+        if (ru, bu) != (rows, batched) {
+            return Err(value_err(format!(
+                "u: expected shape {} to match q, got {}",
+                if batched {
+                    format!("({rows}, {m})")
+                } else {
+                    format!("({m},)")
+                },
+                super::convert::shape_str(u.shape())
+            )));
         }
-        Ok(())
+        let (qs, us) = (q.as_slice()?, u.as_slice()?);
+        check_finite("u", us).map_err(to_py)?;
+        run_rows(py, qs, n, rows, batched, &[n], |r, q, o| {
+            let mut g = [0.0; 8];
+            sys.g(q, &mut g[..n * m])?;
+            apply_g(&g[..n * m], &us[r * m..(r + 1) * m], o);
+            if !crate::error::all_finite(o) {
+                return Err(crate::error::Error::invalid(
+                    "u",
+                    format!("row {r}: G(q) u overflows float64 (u is too large)"),
+                ));
+            }
+            Ok(())
+        })
     })
 }
 
@@ -193,16 +199,18 @@ fn _nh_null_space<'py>(
     a: &Bound<'py, PyAny>,
     tol: Option<f64>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let a = f64_array(py, a, "A")?;
-    let (n, k) = match a.shape() {
-        [n, k] => (*n, *k),
-        [n] => (*n, 1),
-        s => return Err(shape_err("A", "(n, k)", s)),
-    };
-    let ns = null_space(a.as_slice()?, n, k, tol).map_err(to_py)?;
-    let basis = new_array(py, &[n, ns.dim]);
-    slice_mut(&basis).copy_from_slice(&ns.basis);
-    (basis, ns.rank, ns.tol, ns.singular_values).into_pyobject(py)
+    guard(|| {
+        let a = f64_array(py, a, "A")?;
+        let (n, k) = match a.shape() {
+            [n, k] => (*n, *k),
+            [n] => (*n, 1),
+            s => return Err(shape_err("A", "(n, k)", s)),
+        };
+        let ns = null_space(a.as_slice()?, n, k, tol).map_err(to_py)?;
+        let basis = new_array(py, &[n, ns.dim]);
+        slice_mut(&basis).copy_from_slice(&ns.basis);
+        (basis, ns.rank, ns.tol, ns.singular_values).into_pyobject(py)
+    })
 }
 
 /// `_nh_null_space_batch(A, tol)`: `(bases, rank, tols, singular_values)` for an
@@ -215,31 +223,33 @@ fn _nh_null_space_batch<'py>(
     a: &Bound<'py, PyAny>,
     tol: Option<f64>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let a = f64_array(py, a, "A")?;
-    let (count, n, k) = match a.shape() {
-        [c, n, k] => (*c, *n, *k),
-        s => return Err(shape_err("A", "(N, n, k)", s)),
-    };
-    let s = a.as_slice()?;
-    let all = detached(py, || {
-        crate::nonholonomic::constraints::null_space_batch(s, count, n, k, tol)
-    })?;
-    let (dim, rank, nsv) = all
-        .first()
-        .map(|x| (x.dim, x.rank, x.singular_values.len()))
-        .unwrap_or((n, 0, k.min(n)));
-    let bases = new_array(py, &[count, n, dim]);
-    let tols = new_array(py, &[count]);
-    let svs = new_array(py, &[count, nsv]);
-    {
-        let (b, t, v) = (slice_mut(&bases), slice_mut(&tols), slice_mut(&svs));
-        for (j, x) in all.iter().enumerate() {
-            b[j * n * dim..(j + 1) * n * dim].copy_from_slice(&x.basis);
-            t[j] = x.tol;
-            v[j * nsv..(j + 1) * nsv].copy_from_slice(&x.singular_values);
+    guard(|| {
+        let a = f64_array(py, a, "A")?;
+        let (count, n, k) = match a.shape() {
+            [c, n, k] => (*c, *n, *k),
+            s => return Err(shape_err("A", "(N, n, k)", s)),
+        };
+        let s = a.as_slice()?;
+        let all = detached(py, || {
+            crate::nonholonomic::constraints::null_space_batch(s, count, n, k, tol)
+        })?;
+        let (dim, rank, nsv) = all
+            .first()
+            .map(|x| (x.dim, x.rank, x.singular_values.len()))
+            .unwrap_or((n, 0, k.min(n)));
+        let bases = new_array(py, &[count, n, dim]);
+        let tols = new_array(py, &[count]);
+        let svs = new_array(py, &[count, nsv]);
+        {
+            let (b, t, v) = (slice_mut(&bases), slice_mut(&tols), slice_mut(&svs));
+            for (j, x) in all.iter().enumerate() {
+                b[j * n * dim..(j + 1) * n * dim].copy_from_slice(&x.basis);
+                t[j] = x.tol;
+                v[j * nsv..(j + 1) * nsv].copy_from_slice(&x.singular_values);
+            }
         }
-    }
-    (bases, rank, tols, svs).into_pyobject(py)
+        (bases, rank, tols, svs).into_pyobject(py)
+    })
 }
 
 /// `_nh_is_holonomic(fields, q, m, rtol)`: `(holonomic, rank, m, n, singular_values)`;
@@ -253,24 +263,26 @@ fn _nh_is_holonomic<'py>(
     m: usize,
     rtol: Option<f64>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let cell: std::cell::RefCell<Option<PyErr>> = std::cell::RefCell::new(None);
-    let f = |x: &[f64]| -> Result<Vec<f64>> {
-        let call = || -> PyResult<Vec<f64>> {
-            let arr = numpy::PyArray1::from_slice(py, x);
-            let r = fields.call1((arr,))?;
-            let g = f64_array(py, &r, "G(q)")?;
-            Ok(g.as_slice()?.to_vec())
+    guard(|| {
+        let cell: std::cell::RefCell<Option<PyErr>> = std::cell::RefCell::new(None);
+        let f = |x: &[f64]| -> Result<Vec<f64>> {
+            let call = || -> PyResult<Vec<f64>> {
+                let arr = numpy::PyArray1::from_slice(py, x);
+                let r = fields.call1((arr,))?;
+                let g = f64_array(py, &r, "G(q)")?;
+                Ok(g.as_slice()?.to_vec())
+            };
+            call().map_err(|e| {
+                let msg = e.to_string();
+                *cell.borrow_mut() = Some(e);
+                Error::invalid("fields", msg)
+            })
         };
-        call().map_err(|e| {
-            let msg = e.to_string();
-            *cell.borrow_mut() = Some(e);
-            Error::invalid("fields", msg)
-        })
-    };
-    match is_holonomic(&f, &q, m, rtol) {
-        Ok(h) => (h.holonomic, h.rank, h.m, h.n, h.singular_values).into_pyobject(py),
-        Err(e) => Err(cell.borrow_mut().take().unwrap_or_else(|| to_py(e))),
-    }
+        match is_holonomic(&f, &q, m, rtol) {
+            Ok(h) => (h.holonomic, h.rank, h.m, h.n, h.singular_values).into_pyobject(py),
+            Err(e) => Err(cell.borrow_mut().take().unwrap_or_else(|| to_py(e))),
+        }
+    })
 }
 
 #[derive(Clone, Copy)]
@@ -291,81 +303,81 @@ fn _nh_chained<'py>(
     a: &Bound<'py, PyAny>,
     b: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let ch = match kind {
-        "unicycle" => Chain::Uni(UnicycleChained),
-        "bicycle" => Chain::Bike(BicycleChained::new(wheelbase).map_err(to_py)?),
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "kind: expected \"unicycle\" or \"bicycle\", got {kind:?}"
-            )))
-        }
-    };
-    let n = match ch {
-        Chain::Uni(_) => 3,
-        Chain::Bike(_) => 4,
-    };
-    let (an, bn) = match op {
-        "to" => ("q", None),
-        "from" => ("z", None),
-        "inputs_to" => ("q", Some("u")),
-        "inputs_from" => ("z", Some("v")),
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "op: unknown chained-form operation {op:?}"
-            )))
-        }
-    };
-    let cop = match op {
-        "to" => ChainedOp::To,
-        "from" => ChainedOp::From,
-        "inputs_to" => ChainedOp::InputsTo,
-        _ => ChainedOp::InputsFrom,
-    };
-    let a = f64_array(py, a, an)?;
-    let (rows, batched) = rows_of(an, &a, n)?;
-    let s = a.as_slice()?;
-    let barr = match (bn, b) {
-        (None, _) => None,
-        (Some(bn), Some(b)) => {
-            let b = f64_array(py, b, bn)?;
-            let (rb, bb) = rows_of(bn, &b, 2)?;
-            if (rb, bb) != (rows, batched) {
-                return Err(PyValueError::new_err(format!(
-                    "{bn}: expected shape {} to match {an}, got {}",
-                    if batched {
-                        format!("({rows}, 2)")
-                    } else {
-                        "(2,)".to_string()
-                    },
-                    super::convert::shape_str(b.shape())
-                )));
+    guard(|| {
+        let ch = match kind {
+            "unicycle" => Chain::Uni(UnicycleChained),
+            "bicycle" => Chain::Bike(BicycleChained::new(wheelbase).map_err(to_py)?),
+            _ => {
+                return Err(value_err(format!(
+                    "kind: expected \"unicycle\" or \"bicycle\", got {kind:?}"
+                )))
             }
-            Some(b)
+        };
+        let n = match ch {
+            Chain::Uni(_) => 3,
+            Chain::Bike(_) => 4,
+        };
+        let (an, bn) = match op {
+            "to" => ("q", None),
+            "from" => ("z", None),
+            "inputs_to" => ("q", Some("u")),
+            "inputs_from" => ("z", Some("v")),
+            _ => {
+                return Err(value_err(format!(
+                    "op: unknown chained-form operation {op:?}"
+                )))
+            }
+        };
+        let cop = match op {
+            "to" => ChainedOp::To,
+            "from" => ChainedOp::From,
+            "inputs_to" => ChainedOp::InputsTo,
+            _ => ChainedOp::InputsFrom,
+        };
+        let a = f64_array(py, a, an)?;
+        let (rows, batched) = rows_of(an, &a, n)?;
+        let s = a.as_slice()?;
+        let barr = match (bn, b) {
+            (None, _) => None,
+            (Some(bn), Some(b)) => {
+                let b = f64_array(py, b, bn)?;
+                let (rb, bb) = rows_of(bn, &b, 2)?;
+                if (rb, bb) != (rows, batched) {
+                    return Err(value_err(format!(
+                        "{bn}: expected shape {} to match {an}, got {}",
+                        if batched {
+                            format!("({rows}, 2)")
+                        } else {
+                            "(2,)".to_string()
+                        },
+                        super::convert::shape_str(b.shape())
+                    )));
+                }
+                Some(b)
+            }
+            (Some(bn), None) => return Err(value_err(format!("{bn}: required for {op:?}"))),
+        };
+        let bs: &[f64] = match &barr {
+            Some(b) => b.as_slice()?,
+            None => &[],
+        };
+        let inp = Rows {
+            a: s,
+            a_name: an,
+            b: bs,
+            b_name: bn.unwrap_or(""),
+        };
+        let no = if bn.is_some() { 2 } else { n };
+        let out = out_array(py, rows, batched, &[no]);
+        {
+            let o = slice_mut(&out);
+            detached(py, || match ch {
+                Chain::Uni(_) => unicycle_chained_rows(cop, inp, o),
+                Chain::Bike(c) => bicycle_chained_rows(&c, cop, inp, o),
+            })?;
         }
-        (Some(bn), None) => {
-            return Err(PyValueError::new_err(format!("{bn}: required for {op:?}")))
-        }
-    };
-    let bs: &[f64] = match &barr {
-        Some(b) => b.as_slice()?,
-        None => &[],
-    };
-    let inp = Rows {
-        a: s,
-        a_name: an,
-        b: bs,
-        b_name: bn.unwrap_or(""),
-    };
-    let no = if bn.is_some() { 2 } else { n };
-    let out = out_array(py, rows, batched, &[no]);
-    {
-        let o = slice_mut(&out);
-        detached(py, || match ch {
-            Chain::Uni(_) => unicycle_chained_rows(cop, inp, o),
-            Chain::Bike(c) => bicycle_chained_rows(&c, cop, inp, o),
-        })?;
-    }
-    Ok(out)
+        Ok(out)
+    })
 }
 
 #[derive(Clone, Copy)]
@@ -412,7 +424,7 @@ fn terms<'py, S: Constrained>(
     let (n, m) = (s.n(), s.m());
     let need = |name: &str, v: &[f64], l: usize| -> PyResult<()> {
         if v.len() != l {
-            return Err(PyValueError::new_err(format!(
+            return Err(value_err(format!(
                 "{name}: expected length {l}, got length {}",
                 v.len()
             )));
@@ -425,6 +437,9 @@ fn terms<'py, S: Constrained>(
             need("v", y, m)?;
             s.check_q(x).map_err(to_py)?;
             let (mm, mv, gts) = reduced_terms(s, x, y);
+            for r in [mm.as_slice(), mv.as_slice(), gts.as_slice()] {
+                check_result("terms", r).map_err(to_py)?;
+            }
             let mats = (
                 mat_out(py, &mm),
                 vec_out(py, mv.as_slice()),
@@ -436,18 +451,24 @@ fn terms<'py, S: Constrained>(
             );
             Ok(mats.into_pyobject(py)?.into_any())
         }
-        "pseudo" => Ok(vec_out(py, &pseudo_velocities(s, x, y).map_err(to_py)?).into_any()),
+        "pseudo" => {
+            let v = pseudo_velocities(s, x, y).map_err(to_py)?;
+            check_result("pseudo_velocities", &v).map_err(to_py)?;
+            Ok(vec_out(py, &v).into_any())
+        }
         "lagrange" => {
             need("x", x, 2 * n)?;
             need("tau", y, m)?;
             let (qdd, lam) = lagrange_accel(s, &x[..n], &x[n..], y).ok_or_else(|| {
-                PyValueError::new_err("singular: the constrained system's KKT matrix is singular")
+                value_err("singular: the constrained system's KKT matrix is singular")
             })?;
+            check_result("lagrange_accel", qdd.as_slice()).map_err(to_py)?;
+            check_result("lagrange_accel", lam.as_slice()).map_err(to_py)?;
             Ok((vec_out(py, qdd.as_slice()), vec_out(py, lam.as_slice()))
                 .into_pyobject(py)?
                 .into_any())
         }
-        _ => Err(PyValueError::new_err(format!(
+        _ => Err(value_err(format!(
             "op: unknown reduced-dynamics operation {op:?}"
         ))),
     }
@@ -467,20 +488,23 @@ fn _nh_reduced<'py>(
     y: Vec<f64>,
     a: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let d = dyn_of(kind, &params).map_err(to_py)?;
-    if op == "pfl" {
-        let a = a.ok_or_else(|| PyValueError::new_err("a: required for \"pfl\""))?;
-        let tau = match d {
-            Dyn::Uni(s) => pfl_torque(&s, &x, &y, &a),
-            Dyn::Bike(s) => pfl_torque(&s, &x, &y, &a),
+    guard(|| {
+        let d = dyn_of(kind, &params).map_err(to_py)?;
+        if op == "pfl" {
+            let a = a.ok_or_else(|| value_err("a: required for \"pfl\""))?;
+            let tau = match d {
+                Dyn::Uni(s) => pfl_torque(&s, &x, &y, &a),
+                Dyn::Bike(s) => pfl_torque(&s, &x, &y, &a),
+            }
+            .map_err(to_py)?;
+            check_result("pfl", &tau).map_err(to_py)?;
+            return Ok(vec_out(py, &tau).into_any());
         }
-        .map_err(to_py)?;
-        return Ok(vec_out(py, &tau).into_any());
-    }
-    match d {
-        Dyn::Uni(s) => terms(py, &s, op, &x, &y),
-        Dyn::Bike(s) => terms(py, &s, op, &x, &y),
-    }
+        match d {
+            Dyn::Uni(s) => terms(py, &s, op, &x, &y),
+            Dyn::Bike(s) => terms(py, &s, op, &x, &y),
+        }
+    })
 }
 
 /// `_nh_reduced_batch(kind, params, op, q, y, a=None)`: [`_nh_reduced`]'s `"pfl"`
@@ -498,63 +522,65 @@ fn _nh_reduced_batch<'py>(
     y: &Bound<'py, PyAny>,
     a: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let d = dyn_of(kind, &params).map_err(to_py)?;
-    let (n, m) = match &d {
-        Dyn::Uni(s) => (s.n(), s.m()),
-        Dyn::Bike(s) => (s.n(), s.m()),
-    };
-    let (yname, ylen) = match op {
-        "pfl" => ("v", m),
-        "pseudo" => ("qdot", n),
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "op: expected \"pfl\" or \"pseudo\" for a batch, got {other:?}"
-            )))
-        }
-    };
-    let mut spec = vec![("q", q, n), (yname, y, ylen)];
-    if op == "pfl" {
-        let a = a.ok_or_else(|| PyValueError::new_err("a: required for \"pfl\""))?;
-        spec.push(("a", a, m));
-    }
-    let args = super::convert::RowArgs::parse(py, &spec)?;
-    let rows = args.rows.ok_or_else(|| {
-        PyValueError::new_err(format!("q: expected a batch (N, {n}) here, got one row"))
-    })?;
-    let (sl, k) = args.slices()?;
-    let sl = &sl[..k];
-    let out = new_array(py, &[rows, m]);
-    {
-        let o = slice_mut(&out);
-        let one = |r: usize| -> Result<Vec<f64>> {
-            let at = |x, len| crate::multibody::batch::row(x, r, len);
-            let (qr, yr) = (at(sl[0], n), at(sl[1], ylen));
-            let res = match (&d, op) {
-                (Dyn::Uni(s), "pfl") => pfl_torque(s, qr, yr, at(sl[2], m)),
-                (Dyn::Bike(s), "pfl") => pfl_torque(s, qr, yr, at(sl[2], m)),
-                (Dyn::Uni(s), _) => pseudo_velocities(s, qr, yr),
-                (Dyn::Bike(s), _) => pseudo_velocities(s, qr, yr),
-            };
-            res.map_err(|e| match e {
-                Error::Singular(msg) => Error::Singular(format!("{msg} (row {r})")),
-                Error::Invalid { arg, msg } => Error::Invalid {
-                    arg,
-                    msg: format!("{msg} (row {r})"),
-                },
-                other => other,
-            })
+    guard(|| {
+        let d = dyn_of(kind, &params).map_err(to_py)?;
+        let (n, m) = match &d {
+            Dyn::Uni(s) => (s.n(), s.m()),
+            Dyn::Bike(s) => (s.n(), s.m()),
         };
-        detached(py, || {
-            use rayon::prelude::*;
-            o.par_chunks_mut(m.max(1))
-                .enumerate()
-                .try_for_each(|(r, orow)| {
-                    orow.copy_from_slice(&one(r)?);
-                    Ok(())
+        let (yname, ylen) = match op {
+            "pfl" => ("v", m),
+            "pseudo" => ("qdot", n),
+            other => {
+                return Err(value_err(format!(
+                    "op: expected \"pfl\" or \"pseudo\" for a batch, got {other:?}"
+                )))
+            }
+        };
+        let mut spec = vec![("q", q, n), (yname, y, ylen)];
+        if op == "pfl" {
+            let a = a.ok_or_else(|| value_err("a: required for \"pfl\""))?;
+            spec.push(("a", a, m));
+        }
+        let args = super::convert::RowArgs::parse(py, &spec)?;
+        let rows = args
+            .rows
+            .ok_or_else(|| value_err(format!("q: expected a batch (N, {n}) here, got one row")))?;
+        let (sl, k) = args.slices()?;
+        let sl = &sl[..k];
+        let out = new_array(py, &[rows, m]);
+        {
+            let o = slice_mut(&out);
+            let one = |r: usize| -> Result<Vec<f64>> {
+                let at = |x, len| crate::multibody::batch::row(x, r, len);
+                let (qr, yr) = (at(sl[0], n), at(sl[1], ylen));
+                let res = match (&d, op) {
+                    (Dyn::Uni(s), "pfl") => pfl_torque(s, qr, yr, at(sl[2], m)),
+                    (Dyn::Bike(s), "pfl") => pfl_torque(s, qr, yr, at(sl[2], m)),
+                    (Dyn::Uni(s), _) => pseudo_velocities(s, qr, yr),
+                    (Dyn::Bike(s), _) => pseudo_velocities(s, qr, yr),
+                };
+                res.map_err(|e| match e {
+                    Error::Singular(msg) => Error::Singular(format!("{msg} (row {r})")),
+                    Error::Invalid { arg, msg } => Error::Invalid {
+                        arg,
+                        msg: format!("{msg} (row {r})"),
+                    },
+                    other => other,
                 })
-        })?;
-    }
-    Ok(out)
+            };
+            detached(py, || {
+                use rayon::prelude::*;
+                o.par_chunks_mut(m.max(1))
+                    .enumerate()
+                    .try_for_each(|(r, orow)| {
+                        orow.copy_from_slice(&one(r)?);
+                        Ok(())
+                    })
+            })?;
+        }
+        Ok(out)
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

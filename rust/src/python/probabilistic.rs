@@ -3,9 +3,11 @@
 //! Arrays in, arrays out; errors as `ValueError` (bad input) or `NotImplementedError`
 //! (a density that does not exist for the model).
 
-use super::convert::{detached, f64_array, new_array, shape_err, slice_mut};
+use super::convert::{
+    count_opt, detached, f64_array, guard, new_array, out_array, seed_arg, shape_err, slice_mut,
+    value_err,
+};
 use super::models::{with_model, AnyModel, PyModel};
-use crate::error::Error;
 use crate::filters::{self, particle, Resampling, UkfParams};
 use crate::model::Model;
 use crate::noise::Gaussian;
@@ -15,18 +17,12 @@ use crate::probabilistic::{
 };
 use crate::rollout::Rows;
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyNotImplementedError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-/// A crate error as a Python exception: `NotImplementedError` for densities that do not
-/// exist, else `ValueError`.
-fn err(e: Error) -> PyErr {
-    match e {
-        Error::Unsupported(m) => PyNotImplementedError::new_err(m),
-        other => PyValueError::new_err(other.to_string()),
-    }
-}
+/// Crate errors as Python exceptions: the one mapping of the bindings
+/// (`UnsupportedError`, a `NotImplementedError`, for densities that do not exist).
+use super::convert::to_py as err;
 
 /// Work above this many particles releases the GIL.
 const DETACH_MIN: usize = 2048;
@@ -41,7 +37,7 @@ fn batch(args: &[(&str, &[usize], usize)], n: Option<usize>) -> PyResult<(usize,
             [m, l] if l == len => match rows {
                 None => rows = Some((*m, name)),
                 Some((r, other)) if r != *m => {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(value_err(format!(
                         "{name}: has {m} rows but {other} has {r}; batched arguments need the same number of rows"
                     )))
                 }
@@ -51,7 +47,7 @@ fn batch(args: &[(&str, &[usize], usize)], n: Option<usize>) -> PyResult<(usize,
         }
     }
     match (rows, n) {
-        (Some((r, name)), Some(nn)) if nn != r => Err(PyValueError::new_err(format!(
+        (Some((r, name)), Some(nn)) if nn != r => Err(value_err(format!(
             "n: {name} has {r} rows but n = {nn}; give n only with unbatched arguments"
         ))),
         (Some((r, _)), _) => Ok((r, true)),
@@ -108,9 +104,11 @@ impl PyVelocityModel {
     #[new]
     #[pyo3(signature = (alphas, distribution="normal", parameterization="variance"))]
     fn new(alphas: Vec<f64>, distribution: &str, parameterization: &str) -> PyResult<Self> {
-        let (d, p) = dist_param(distribution, parameterization)?;
-        Ok(Self {
-            inner: VelocityModel::new(&alphas, d, p).map_err(err)?,
+        guard(|| {
+            let (d, p) = dist_param(distribution, parameterization)?;
+            Ok(Self {
+                inner: VelocityModel::new(&alphas, d, p).map_err(err)?,
+            })
         })
     }
     /// `a1..a6`.
@@ -130,28 +128,32 @@ impl PyVelocityModel {
     }
 
     /// Draws of `x_t` (public wrapper: `sample`).
-    #[pyo3(signature = (x, u, dt, n=None, seed=0))]
+    #[pyo3(signature = (x, u, dt, n=None, seed=None))]
     fn _sample<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
         dt: f64,
-        n: Option<usize>,
-        seed: u64,
+        n: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (xa, ua) = (f64_array(py, x, "x")?, f64_array(py, u, "u")?);
-        let (n, batched) = batch(&[("x", xa.shape(), 3), ("u", ua.shape(), 2)], n)?;
-        let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
-        let o = slice_mut(&out);
-        let (xr, ur) = (rows(&xa)?, rows(&ua)?);
-        let m = &self.inner;
-        if n < DETACH_MIN {
-            m.sample(xr, ur, n, dt, seed, o).map_err(err)?;
-        } else {
-            detached(py, || m.sample(xr, ur, n, dt, seed, o))?;
-        }
-        Ok(out)
+        guard(|| {
+            let n = count_opt(n, "n")?;
+            let seed = seed.map(seed_arg).transpose()?.unwrap_or(0);
+            let (xa, ua) = (f64_array(py, x, "x")?, f64_array(py, u, "u")?);
+            let (n, batched) = batch(&[("x", xa.shape(), 3), ("u", ua.shape(), 2)], n)?;
+            let out = out_array(py, &if batched { vec![n, 3] } else { vec![3] }, "n")?;
+            let o = slice_mut(&out);
+            let (xr, ur) = (rows(&xa)?, rows(&ua)?);
+            let m = &self.inner;
+            if n < DETACH_MIN {
+                m.sample(xr, ur, n, dt, seed, o).map_err(err)?;
+            } else {
+                detached(py, || m.sample(xr, ur, n, dt, seed, o))?;
+            }
+            Ok(out)
+        })
     }
 
     /// `ln p(x_next | x, u)` over `dt`: a float, or `(N,)` for batched arguments.
@@ -167,27 +169,29 @@ impl PyVelocityModel {
         dt: f64,
         control_only: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (xn, xa, ua) = (
-            f64_array(py, x_next, "x_next")?,
-            f64_array(py, x, "x")?,
-            f64_array(py, u, "u")?,
-        );
-        let (n, batched) = batch(
-            &[
-                ("x_next", xn.shape(), 3),
-                ("x", xa.shape(), 3),
-                ("u", ua.shape(), 2),
-            ],
-            None,
-        )?;
-        let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
-        let m = &self.inner;
-        ld_out(py, n, batched, |o| {
-            if n < DETACH_MIN {
-                m.log_density(a, b, c, n, dt, control_only, o).map_err(err)
-            } else {
-                detached(py, || m.log_density(a, b, c, n, dt, control_only, o))
-            }
+        guard(|| {
+            let (xn, xa, ua) = (
+                f64_array(py, x_next, "x_next")?,
+                f64_array(py, x, "x")?,
+                f64_array(py, u, "u")?,
+            );
+            let (n, batched) = batch(
+                &[
+                    ("x_next", xn.shape(), 3),
+                    ("x", xa.shape(), 3),
+                    ("u", ua.shape(), 2),
+                ],
+                None,
+            )?;
+            let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
+            let m = &self.inner;
+            ld_out(py, n, batched, |o| {
+                if n < DETACH_MIN {
+                    m.log_density(a, b, c, n, dt, control_only, o).map_err(err)
+                } else {
+                    detached(py, || m.log_density(a, b, c, n, dt, control_only, o))
+                }
+            })
         })
     }
 }
@@ -203,9 +207,11 @@ impl PyOdometryModel {
     #[new]
     #[pyo3(signature = (alphas, distribution="normal", parameterization="variance"))]
     fn new(alphas: Vec<f64>, distribution: &str, parameterization: &str) -> PyResult<Self> {
-        let (d, p) = dist_param(distribution, parameterization)?;
-        Ok(Self {
-            inner: OdometryModel::new(&alphas, d, p).map_err(err)?,
+        guard(|| {
+            let (d, p) = dist_param(distribution, parameterization)?;
+            Ok(Self {
+                inner: OdometryModel::new(&alphas, d, p).map_err(err)?,
+            })
         })
     }
     /// `a1..a4`.
@@ -232,61 +238,60 @@ impl PyOdometryModel {
         odom_prev: &Bound<'py, PyAny>,
         odom_now: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (pa, na) = (
-            f64_array(py, odom_prev, "odom_prev")?,
-            f64_array(py, odom_now, "odom_now")?,
-        );
-        let (n, batched) = batch(
-            &[("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)],
-            None,
-        )?;
-        let (pr, nr) = (rows(&pa)?, rows(&na)?);
-        let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
-        let o = slice_mut(&out);
-        for (i, c) in o.chunks_exact_mut(3).enumerate() {
-            let (a, b) = (
-                crate::probabilistic::row(&pr, i, 3),
-                crate::probabilistic::row(&nr, i, 3),
+        guard(|| {
+            let (pa, na) = (
+                f64_array(py, odom_prev, "odom_prev")?,
+                f64_array(py, odom_now, "odom_now")?,
             );
-            c.copy_from_slice(&odometry::decompose(a, b));
-        }
-        Ok(out)
+            let (n, batched) = batch(
+                &[("odom_prev", pa.shape(), 3), ("odom_now", na.shape(), 3)],
+                None,
+            )?;
+            let (pr, nr) = (rows(&pa)?, rows(&na)?);
+            let out = out_array(py, &if batched { vec![n, 3] } else { vec![3] }, "odom_prev")?;
+            odometry::decompose_rows(pr, nr, n, slice_mut(&out)).map_err(err)?;
+            Ok(out)
+        })
     }
 
     /// Draws of `x_t` (public wrapper: `sample`).
-    #[pyo3(signature = (x, odom_prev, odom_now, n=None, seed=0))]
+    #[pyo3(signature = (x, odom_prev, odom_now, n=None, seed=None))]
     fn _sample<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         odom_prev: &Bound<'py, PyAny>,
         odom_now: &Bound<'py, PyAny>,
-        n: Option<usize>,
-        seed: u64,
+        n: Option<&Bound<'py, PyAny>>,
+        seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let (xa, pa, na) = (
-            f64_array(py, x, "x")?,
-            f64_array(py, odom_prev, "odom_prev")?,
-            f64_array(py, odom_now, "odom_now")?,
-        );
-        let (n, batched) = batch(
-            &[
-                ("x", xa.shape(), 3),
-                ("odom_prev", pa.shape(), 3),
-                ("odom_now", na.shape(), 3),
-            ],
-            n,
-        )?;
-        let out = new_array(py, &if batched { vec![n, 3] } else { vec![3] });
-        let o = slice_mut(&out);
-        let (xr, pr, nr) = (rows(&xa)?, rows(&pa)?, rows(&na)?);
-        let m = &self.inner;
-        if n < DETACH_MIN {
-            m.sample(xr, pr, nr, n, seed, o).map_err(err)?;
-        } else {
-            detached(py, || m.sample(xr, pr, nr, n, seed, o))?;
-        }
-        Ok(out)
+        guard(|| {
+            let n = count_opt(n, "n")?;
+            let seed = seed.map(seed_arg).transpose()?.unwrap_or(0);
+            let (xa, pa, na) = (
+                f64_array(py, x, "x")?,
+                f64_array(py, odom_prev, "odom_prev")?,
+                f64_array(py, odom_now, "odom_now")?,
+            );
+            let (n, batched) = batch(
+                &[
+                    ("x", xa.shape(), 3),
+                    ("odom_prev", pa.shape(), 3),
+                    ("odom_now", na.shape(), 3),
+                ],
+                n,
+            )?;
+            let out = out_array(py, &if batched { vec![n, 3] } else { vec![3] }, "n")?;
+            let o = slice_mut(&out);
+            let (xr, pr, nr) = (rows(&xa)?, rows(&pa)?, rows(&na)?);
+            let m = &self.inner;
+            if n < DETACH_MIN {
+                m.sample(xr, pr, nr, n, seed, o).map_err(err)?;
+            } else {
+                detached(py, || m.sample(xr, pr, nr, n, seed, o))?;
+            }
+            Ok(out)
+        })
     }
 
     /// `ln p(x_next | x, odom_prev, odom_now)`: a float, or `(N,)` for batched arguments.
@@ -301,28 +306,30 @@ impl PyOdometryModel {
         odom_now: &Bound<'py, PyAny>,
         control_only: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (xn, xa) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?);
-        let (pa, na) = (
-            f64_array(py, odom_prev, "odom_prev")?,
-            f64_array(py, odom_now, "odom_now")?,
-        );
-        let (n, batched) = batch(
-            &[
-                ("x_next", xn.shape(), 3),
-                ("x", xa.shape(), 3),
-                ("odom_prev", pa.shape(), 3),
-                ("odom_now", na.shape(), 3),
-            ],
-            None,
-        )?;
-        let (a, b, c, d) = (rows(&xn)?, rows(&xa)?, rows(&pa)?, rows(&na)?);
-        let m = &self.inner;
-        ld_out(py, n, batched, |o| {
-            if n < DETACH_MIN {
-                m.log_density(a, b, c, d, n, control_only, o).map_err(err)
-            } else {
-                detached(py, || m.log_density(a, b, c, d, n, control_only, o))
-            }
+        guard(|| {
+            let (xn, xa) = (f64_array(py, x_next, "x_next")?, f64_array(py, x, "x")?);
+            let (pa, na) = (
+                f64_array(py, odom_prev, "odom_prev")?,
+                f64_array(py, odom_now, "odom_now")?,
+            );
+            let (n, batched) = batch(
+                &[
+                    ("x_next", xn.shape(), 3),
+                    ("x", xa.shape(), 3),
+                    ("odom_prev", pa.shape(), 3),
+                    ("odom_now", na.shape(), 3),
+                ],
+                None,
+            )?;
+            let (a, b, c, d) = (rows(&xn)?, rows(&xa)?, rows(&pa)?, rows(&na)?);
+            let m = &self.inner;
+            ld_out(py, n, batched, |o| {
+                if n < DETACH_MIN {
+                    m.log_density(a, b, c, d, n, control_only, o).map_err(err)
+                } else {
+                    detached(py, || m.log_density(a, b, c, d, n, control_only, o))
+                }
+            })
         })
     }
 }
@@ -355,60 +362,62 @@ fn model_log_density<'py>(
     additive: Option<&Bound<'py, PyAny>>,
     disturbance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let pm = model.get();
-    let (am, integ): (&AnyModel, _) = (&pm.model, pm.integrator);
-    let (nx, nu, ne) = with_model!(am, m => (m.nx(), m.nu(), Model::ne(m)));
-    let (xn, xa, ua) = (
-        f64_array(py, x_next, "x_next")?,
-        f64_array(py, x, "x")?,
-        f64_array(py, u, "u")?,
-    );
-    let (n, batched) = batch(
-        &[
-            ("x_next", xn.shape(), nx),
-            ("x", xa.shape(), nx),
-            ("u", ua.shape(), nu),
-        ],
-        None,
-    )?;
-    let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
-    let (dens, disturb) = match (additive, disturbance) {
-        (Some(cov), None) => (
-            square(py, cov, "noise", nx, "the additive covariance, nx x nx")?,
-            false,
-        ),
-        (None, Some(cov)) => {
-            if ne != nx {
-                // Report the missing density before looking at the covariance.
-                let dummy = GaussianDensity::new("noise", &[1.0], 1).map_err(err)?;
-                let mut o = [0.0];
-                return Err(err(with_model!(am, m => log_density_disturbance(m, integ, a, b, c, 1, dt, &dummy, &mut o)).unwrap_err()));
+    guard(|| {
+        let pm = model.get();
+        let (am, integ): (&AnyModel, _) = (&pm.model, pm.integrator);
+        let (nx, nu, ne) = with_model!(am, m => (m.nx(), m.nu(), Model::ne(m)));
+        let (xn, xa, ua) = (
+            f64_array(py, x_next, "x_next")?,
+            f64_array(py, x, "x")?,
+            f64_array(py, u, "u")?,
+        );
+        let (n, batched) = batch(
+            &[
+                ("x_next", xn.shape(), nx),
+                ("x", xa.shape(), nx),
+                ("u", ua.shape(), nu),
+            ],
+            None,
+        )?;
+        let (a, b, c) = (rows(&xn)?, rows(&xa)?, rows(&ua)?);
+        let (dens, disturb) = match (additive, disturbance) {
+            (Some(cov), None) => (
+                square(py, cov, "noise", nx, "the additive covariance, nx x nx")?,
+                false,
+            ),
+            (None, Some(cov)) => {
+                if ne != nx {
+                    // Report the missing density before looking at the covariance.
+                    let dummy = GaussianDensity::new("noise", &[1.0], 1).map_err(err)?;
+                    let mut o = [0.0];
+                    return Err(err(with_model!(am, m => log_density_disturbance(m, integ, a, b, c, 1, dt, &dummy, &mut o)).unwrap_err()));
+                }
+                (
+                    square(py, cov, "noise", ne, "the disturbance covariance, ne x ne")?,
+                    true,
+                )
             }
-            (
-                square(py, cov, "noise", ne, "the disturbance covariance, ne x ne")?,
-                true,
-            )
-        }
-        _ => {
-            return Err(PyValueError::new_err(
-                "noise: give exactly one of an Additive or a Disturbance noise",
-            ))
-        }
-    };
-    let g = GaussianDensity::new("noise", &dens, if disturb { ne } else { nx }).map_err(err)?;
-    ld_out(py, n, batched, |o| {
-        let mut f = || {
-            with_model!(am, m => if disturb {
-                log_density_disturbance(m, integ, a, b, c, n, dt, &g, o)
-            } else {
-                log_density_additive(m, integ, a, b, c, n, dt, &g, o)
-            })
+            _ => {
+                return Err(value_err(
+                    "noise: give exactly one of an Additive or a Disturbance noise",
+                ))
+            }
         };
-        if n < DETACH_MIN {
-            f().map_err(err)
-        } else {
-            detached(py, f)
-        }
+        let g = GaussianDensity::new("noise", &dens, if disturb { ne } else { nx }).map_err(err)?;
+        ld_out(py, n, batched, |o| {
+            let mut f = || {
+                with_model!(am, m => if disturb {
+                    log_density_disturbance(m, integ, a, b, c, n, dt, &g, o)
+                } else {
+                    log_density_additive(m, integ, a, b, c, n, dt, &g, o)
+                })
+            };
+            if n < DETACH_MIN {
+                f().map_err(err)
+            } else {
+                detached(py, f)
+            }
+        })
     })
 }
 
@@ -427,7 +436,7 @@ fn ekf_predict<'py>(
     dt: f64,
     Q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    kf_predict(py, model, x, P, u, dt, Q, None)
+    guard(|| kf_predict(py, model, x, P, u, dt, Q, None))
 }
 
 /// `ukf_predict(model, x, P, u, dt, Q, alpha=1.0, beta=2.0, kappa=0.0)` -> `(x_pred,
@@ -448,16 +457,18 @@ fn ukf_predict<'py>(
     beta: f64,
     kappa: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    kf_predict(
-        py,
-        model,
-        x,
-        P,
-        u,
-        dt,
-        Q,
-        Some(UkfParams { alpha, beta, kappa }),
-    )
+    guard(|| {
+        kf_predict(
+            py,
+            model,
+            x,
+            P,
+            u,
+            dt,
+            Q,
+            Some(UkfParams { alpha, beta, kappa }),
+        )
+    })
 }
 
 #[allow(non_snake_case, clippy::too_many_arguments)]
@@ -527,7 +538,7 @@ fn gaussian_opt(
 /// Particle-filter predict: `(N, nx)` particles -> a new `(N, nx)` array of draws of
 /// `F(x_i, u, e) + eps` (public wrapper: `ParticleFilter.predict`).
 #[pyfunction]
-#[pyo3(signature = (model, particles, u, dt, additive=None, disturbance=None, seed=0))]
+#[pyo3(signature = (model, particles, u, dt, additive=None, disturbance=None, seed=None))]
 #[allow(clippy::too_many_arguments)]
 fn pf_predict<'py>(
     py: Python<'py>,
@@ -537,33 +548,36 @@ fn pf_predict<'py>(
     dt: f64,
     additive: Option<&Bound<'py, PyAny>>,
     disturbance: Option<&Bound<'py, PyAny>>,
-    seed: u64,
+    seed: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let pm = model.get();
-    let integ = pm.integrator;
-    let (nx, nu, ne) = with_model!(&pm.model, m => (m.nx(), m.nu(), Model::ne(m)));
-    let pa = f64_array(py, particles, "particles")?;
-    let n = match pa.shape() {
-        [n, l] if *l == nx => *n,
-        s => return Err(shape_err("particles", &format!("(N, {nx})"), s)),
-    };
-    let ua = f64_array(py, u, "u")?;
-    let ur = match ua.shape() {
-        [l] if *l == nu => Rows::Shared(ua.as_slice()?),
-        [m, l] if *l == nu && *m == n => Rows::PerParticle(ua.as_slice()?),
-        s => return Err(shape_err("u", &format!("({nu},) or ({n}, {nu})"), s)),
-    };
-    let add = gaussian_opt(py, additive, "additive covariance, nx x nx", nx)?;
-    let dist = gaussian_opt(py, disturbance, "disturbance covariance, ne x ne", ne)?;
-    let out = new_array(py, &[n, nx]);
-    let o = slice_mut(&out);
-    o.copy_from_slice(pa.as_slice()?);
-    let dt = super::convert::positive_dt(dt)?;
-    detached(
-        py,
-        || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add.as_ref(), dist.as_ref(), seed)),
-    )?;
-    Ok(out)
+    guard(|| {
+        let seed = seed.map(seed_arg).transpose()?.unwrap_or(0);
+        let pm = model.get();
+        let integ = pm.integrator;
+        let (nx, nu, ne) = with_model!(&pm.model, m => (m.nx(), m.nu(), Model::ne(m)));
+        let pa = f64_array(py, particles, "particles")?;
+        let n = match pa.shape() {
+            [n, l] if *l == nx => *n,
+            s => return Err(shape_err("particles", &format!("(N, {nx})"), s)),
+        };
+        let ua = f64_array(py, u, "u")?;
+        let ur = match ua.shape() {
+            [l] if *l == nu => Rows::Shared(ua.as_slice()?),
+            [m, l] if *l == nu && *m == n => Rows::PerParticle(ua.as_slice()?),
+            s => return Err(shape_err("u", &format!("({nu},) or ({n}, {nu})"), s)),
+        };
+        let add = gaussian_opt(py, additive, "additive covariance, nx x nx", nx)?;
+        let dist = gaussian_opt(py, disturbance, "disturbance covariance, ne x ne", ne)?;
+        let out = new_array(py, &[n, nx]);
+        let o = slice_mut(&out);
+        o.copy_from_slice(pa.as_slice()?);
+        let dt = super::convert::positive_dt(dt)?;
+        detached(
+            py,
+            || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add.as_ref(), dist.as_ref(), seed)),
+        )?;
+        Ok(out)
+    })
 }
 
 /// In place: `log_weights += log_likelihood`, normalized; returns the effective sample
@@ -573,48 +587,60 @@ fn pf_update(
     log_weights: &Bound<'_, PyArray1<f64>>,
     log_likelihood: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
-    let py = log_weights.py();
-    let ll = f64_array(py, log_likelihood, "log_likelihood")?;
-    if ll.ndim() != 1 {
-        return Err(shape_err("log_likelihood", "(N,)", ll.shape()));
-    }
-    let mut w = log_weights
-        .try_readwrite()
-        .map_err(|_| PyValueError::new_err("log_weights: not writeable"))?;
-    let ws = w.as_slice_mut()?;
-    let mut tmp = ws.to_vec();
-    let ess = particle::update_log_weights(&mut tmp, ll.as_slice()?).map_err(err)?;
-    ws.copy_from_slice(&tmp);
-    Ok(ess)
+    guard(|| {
+        let py = log_weights.py();
+        let ll = f64_array(py, log_likelihood, "log_likelihood")?;
+        if ll.ndim() != 1 {
+            return Err(shape_err("log_likelihood", "(N,)", ll.shape()));
+        }
+        let mut w = log_weights
+            .try_readwrite()
+            .map_err(|_| value_err("log_weights: not writeable"))?;
+        let ws = w.as_slice_mut()?;
+        let mut tmp = crate::validate::try_vec("log_weights", ws.len(), 0.0)?;
+        tmp.copy_from_slice(ws);
+        let ess = particle::update_log_weights(&mut tmp, ll.as_slice()?).map_err(err)?;
+        ws.copy_from_slice(&tmp);
+        Ok(ess)
+    })
 }
 
 /// Effective sample size `1 / sum w_i^2` of normalized log-weights.
 #[pyfunction]
 fn pf_ess(log_weights: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let a = f64_array(log_weights.py(), log_weights, "log_weights")?;
-    Ok(particle::effective_sample_size(a.as_slice()?))
+    guard(|| {
+        let a = f64_array(log_weights.py(), log_weights, "log_weights")?;
+        if a.ndim() != 1 {
+            return Err(shape_err("log_weights", "(N,)", a.shape()));
+        }
+        particle::effective_sample_size_checked(a.as_slice()?).map_err(err)
+    })
 }
 
 /// Indices `(n,)` (int64) resampled from the log-weights by `"systematic"` or
 /// `"stratified"` resampling.
 #[pyfunction]
-#[pyo3(signature = (log_weights, method="systematic", seed=0, n=None))]
+#[pyo3(signature = (log_weights, method="systematic", seed=None, n=None))]
 fn pf_resample<'py>(
     py: Python<'py>,
     log_weights: &Bound<'py, PyAny>,
     method: &str,
-    seed: u64,
-    n: Option<usize>,
+    seed: Option<&Bound<'py, PyAny>>,
+    n: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-    let a = f64_array(py, log_weights, "log_weights")?;
-    if a.ndim() != 1 {
-        return Err(shape_err("log_weights", "(N,)", a.shape()));
-    }
-    let m = Resampling::from_name(method).map_err(err)?;
-    let lw = a.as_slice()?;
-    let mut idx = vec![0usize; n.unwrap_or(lw.len())];
-    particle::resample(lw, m, seed, &mut idx).map_err(err)?;
-    Ok(PyArray1::from_iter(py, idx.into_iter().map(|i| i as i64)))
+    guard(|| {
+        let seed = seed.map(seed_arg).transpose()?.unwrap_or(0);
+        let n = count_opt(n, "n")?;
+        let a = f64_array(py, log_weights, "log_weights")?;
+        if a.ndim() != 1 {
+            return Err(shape_err("log_weights", "(N,)", a.shape()));
+        }
+        let m = Resampling::from_name(method).map_err(err)?;
+        let idx = particle::resample_n(a.as_slice()?, m, seed, n).map_err(err)?;
+        // in place (same size and alignment): no second allocation
+        let idx: Vec<i64> = idx.into_iter().map(|i| i as i64).collect();
+        Ok(PyArray1::from_vec(py, idx))
+    })
 }
 
 /// The seed of step `stream` of a run (SplitMix64 mixing).

@@ -1,0 +1,366 @@
+"""A hostile sweep over the public entry points: wrong shapes and dtypes, NaN/inf, extreme
+magnitudes, huge counts, degenerate parameters.
+
+Every batch of calls runs in a child process with a memory cap (``resource.setrlimit``
+on the address space) and a time limit. The parent counts, over all calls:
+
+- ``crash``: the child died (a signal, an abort) during a call;
+- ``panic``: a Rust panic reached Python (pyo3's ``PanicException``, or our
+  ``InternalError``, which means a guarded panic: a bug all the same);
+- ``hang``: the batch ran past its time limit during a call;
+- ``nonfinite``: a call returned a non-finite value from finite inputs without an error;
+- ``unclear``: an exception outside ``ValueError`` / ``TypeError`` / ``MemoryError`` /
+  ``NotImplementedError``, or one without a message;
+- ``ok`` (finite result) and ``refused`` (a clear exception).
+
+A crashed or hung batch is resumed after the call at fault, so one bad call costs one
+count. Run: ``python benches/hostile_sweep.py [--calls 12000] [--batch 400]``; the
+counts are printed as a table (copied into benches/RESULTS.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+
+import numpy as np
+
+MEM_CAP = 3 << 30  # bytes of address space per child
+BATCH_TIMEOUT = 120.0  # seconds per batch
+
+MAGS = [0.0, 5e-324, 1e-300, 1e-8, 0.3, 1.0, -2.5, 1e3, 1e150, -1e200, 1e308]
+BAD = [np.nan, np.inf, -np.inf]
+
+
+def _models():
+    import motioncore.models as mm
+    from motioncore.linear import LinearSystem
+
+    return [
+        mm.Unicycle(), mm.DiffDrive(), mm.Bicycle(), mm.BicycleSteered(drive="front"),
+        mm.Omni3(), mm.Mecanum(), mm.Pendulum(), mm.Pendulum(integrator="rk4"),
+        LinearSystem(A=[[0.0, 1.0], [-1.0, -0.1]], B=[[0.0], [1.0]]),
+        LinearSystem(A=[[1.0]], B=[[0.1]], discrete=True, dt=0.1), mm.AUV(), mm.Quadrotor(),
+        mm.FixedWing(), mm.RigidBody(), mm.DiffDriveDynamics(), mm.KinematicSingleTrack(),
+        mm.KinematicSingleTrack(strict=True), mm.SingleTrack(), mm.SkidSteer(),
+        mm.SingleTrackPacejka(), mm.UnicycleDynamic(), mm.BicycleDynamic(),
+        mm.Unicycle(integrator="heun"), mm.Bicycle(integrator="rk4"),
+    ]
+
+
+class Gen:
+    """Hostile arrays from a seeded generator."""
+
+    def __init__(self, seed: int) -> None:
+        self.r = np.random.default_rng(seed)
+
+    def choice(self, xs):
+        return xs[int(self.r.integers(len(xs)))]
+
+    def arr(self, shape, bad=True):
+        shape = tuple(shape)
+        mode = self.choice(["ok"] * 6 + ["short", "long", "extra", "scalar", "empty"])
+        if mode == "short" and shape and shape[-1] > 0:
+            shape = shape[:-1] + (shape[-1] - 1,)
+        elif mode == "long":
+            shape = shape[:-1] + (shape[-1] + 1,) if shape else (1,)
+        elif mode == "extra":
+            shape = (2,) + shape
+        elif mode == "scalar":
+            shape = ()
+        elif mode == "empty":
+            shape = (0,) + shape[1:] if shape else (0,)
+        a = self.r.uniform(-1, 1, size=shape) * self.choice(MAGS[:7] * 3 + MAGS[7:])
+        if bad and a.size and self.r.integers(6) == 0:
+            a.flat[int(self.r.integers(a.size))] = self.choice(BAD)
+        kind = self.choice(["f"] * 8 + ["f32", "i", "b", "c", "list", "str"])
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if kind == "f32":
+                return a.astype(np.float32)
+            if kind == "i":
+                return a.astype(np.int64) if np.all(np.isfinite(a)) else a
+            if kind == "b":
+                return a.astype(bool)
+            if kind == "c":
+                return a + 1j
+            if kind == "list":
+                return a.tolist()
+            if kind == "str":
+                return a.astype(str)
+        return a
+
+    def dt(self):
+        return self.choice([0.1, 0.01, 1e-9, 1.0, 1e300, 0.0, -0.1, np.nan, np.inf, 5e-324])
+
+    def count(self):
+        return self.choice([None, 0, 1, 5, 10**12, 2**61, 2**63, 2**64, -1])
+
+    def seed(self):
+        return self.choice([0, 1, 12345, 2**63, 2**64 - 1, 2**64, -1])
+
+
+def calls(gen: Gen):
+    """An endless stream of `(entry name, thunk, inputs)`."""
+    import motioncore.nonholonomic as nh
+    from motioncore import _core, filters
+    from motioncore.linear import LinearSystem, discretize
+    from motioncore.noise import Additive, Disturbance
+    from motioncore.probabilistic import OdometryModel, VelocityModel
+
+    models = _models()
+    while True:
+        m = gen.choice(models)
+        k = int(gen.r.integers(24))
+        nx, nu, ne = m.nx, m.nu, m.ne
+        if k < 4:
+            x = gen.arr(gen.choice([(), (), (3,), (300,)]) + (nx,))
+            u, dt = gen.arr((nu,)), gen.dt()
+            f = gen.choice([lambda: m.step(x, u, dt), lambda: m.deriv(x, u),
+                            lambda: m.jacobians(x, u, dt), lambda: m.deriv_jacobians(x, u)])
+            yield f"{m.kind}.step/deriv/jacobians", f, (x, u, dt)
+        elif k < 8:
+            x0, U = gen.arr((nx,)), gen.arr((int(gen.r.integers(0, 5)), nu))
+            dt, n, seed, prog = gen.dt(), gen.count(), gen.seed(), bool(gen.r.integers(2))
+            yield (f"{m.kind}.rollout",
+                   lambda: m.rollout(x0, U, dt, n=n, seed=seed, progress=prog), (x0, U, dt))
+        elif k == 8:
+            c = gen.arr((nx, nx))
+            yield ("rollout(noise)", lambda: m.rollout(np.zeros(nx), np.zeros((2, nu)), 0.1,
+                                                       Additive(c), n=3, seed=1), (c,))
+        elif k == 9 and ne:
+            c = gen.arr((ne, ne))
+            yield ("rollout(disturbance)", lambda: m.rollout(
+                np.zeros(nx), np.zeros((2, nu)), 0.1, Disturbance(c), n=3, seed=1), (c,))
+        elif k == 10:
+            xn, x, u = gen.arr((nx,)), gen.arr((nx,)), gen.arr((nu,))
+            yield ("log_density", lambda: m.log_density(xn, x, u, 0.1,
+                                                        Additive(np.eye(nx) * 0.01)), (xn, x, u))
+        elif k == 11:
+            c = gen.arr((3, 3))
+            yield "gaussian_factor", lambda: _core.gaussian_factor(c), (c,)
+        elif k == 12:
+            mm_ = gen.choice(models[:8])
+            x, u, dt = gen.arr((mm_.nx,)), gen.arr((mm_.nu,)), gen.dt()
+            P = gen.choice([np.eye(mm_.nx), gen.arr((mm_.nx, mm_.nx))])
+            Q = np.eye(mm_.ne) * 0.01
+            f = gen.choice([filters.ekf_predict, filters.ukf_predict])
+            yield "ekf/ukf_predict", lambda: f(mm_, x, P, u, dt, Q), (x, u, dt, P)
+        elif k == 13:
+            p, u = gen.arr((6, nx)), gen.arr((nu,))
+            yield ("pf_predict", lambda: _core.pf_predict(m, p, u, 0.1, np.eye(nx) * 0.01,
+                                                          None, 1), (p, u))
+        elif k == 14:
+            lw, n, s = gen.arr((6,)), gen.count(), gen.seed()
+            f = gen.choice([lambda: _core.pf_ess(lw),
+                            lambda: _core.pf_resample(lw, "stratified", s, n),
+                            lambda: _core.pf_update(np.log(np.full(6, 1 / 6)), lw)])
+            yield "pf_ess/resample/update", f, (lw,)
+        elif k == 15:
+            pf = filters.ParticleFilter(m, np.zeros((4, nx)), seed=1)
+            n = gen.count()
+            yield "ParticleFilter.resample", lambda: pf.resample(n=n), ()
+        elif k == 16:
+            al = gen.choice([[0.1] * 6, [0.0] * 6, [1e300] * 6, [5e-324] * 6])
+            vm = VelocityModel(al)
+            x, xn, u, dt, n = gen.arr((3,)), gen.arr((3,)), gen.arr((2,)), gen.dt(), gen.count()
+            f = gen.choice([lambda: vm.sample(x, u, dt, n=n, seed=1),
+                            lambda: vm.density(xn, x, u, dt),
+                            lambda: vm.density(xn, x, u, dt, control_only=True)])
+            yield "VelocityModel", f, (x, xn, u, dt)
+        elif k == 17:
+            al = gen.choice([[0.1] * 4, [0.0] * 4, [1e300] * 4])
+            om = OdometryModel(al)
+            x, xn, a, b, n = (gen.arr((3,)), gen.arr((3,)), gen.arr((3,)), gen.arr((3,)),
+                              gen.count())
+            f = gen.choice([lambda: om.sample(x, a, b, n=n, seed=2),
+                            lambda: om.density(xn, x, a, b), lambda: OdometryModel.decompose(a, b)])
+            yield "OdometryModel", f, (x, xn, a, b)
+        elif k == 18:
+            n = int(gen.r.integers(1, 4))
+            A, B, dt = gen.arr((n, n)), gen.arr((n, 1)), gen.dt()
+            meth = gen.choice(["zoh", "euler", "foh", "tustin"])
+            f = gen.choice([lambda: discretize(A, B, dt, method=meth),
+                            lambda: LinearSystem(A=np.asarray(A).tolist(),
+                                                 B=np.asarray(B).tolist(), discrete=True,
+                                                 dt=float(np.real(dt)))])
+            yield "linear", f, (A, B, dt)
+        elif k == 19:
+            s = gen.choice([nh.Unicycle(), nh.Bicycle(), nh.Bicycle(drive="front")])
+            q, u = gen.arr(gen.choice([(), (3,)]) + (s.n,)), gen.arr((s.m,))
+            f = gen.choice([lambda: s.A(q), lambda: s.G(q), lambda: s.qdot(q, u),
+                            lambda: nh.null_space(q)])
+            yield "nonholonomic kinematics", f, (q, u)
+        elif k == 20:
+            ch = gen.choice([nh.UnicycleChained(), nh.BicycleChained()])
+            z, v = gen.arr((ch.n,)), gen.arr((2,))
+            f = gen.choice([lambda: ch.from_chained(z), lambda: ch.to_chained(z),
+                            lambda: ch.chained_rhs(z, v), lambda: ch.inputs_from_chained(z, v)])
+            yield "chained", f, (z, v)
+        elif k == 21:
+            d = gen.choice([nh.UnicycleDynamics(), nh.BicycleDynamics()])
+            q, v, qd = gen.arr((d.n,)), gen.arr((d.m,)), gen.arr((d.n,))
+            f = gen.choice([lambda: d.terms(q, v), lambda: d.vdot(q, v, v),
+                            lambda: d.pfl(q, v, v), lambda: d.pseudo_velocities(q, qd)])
+            yield "reduced dynamics", f, (q, v, qd)
+        elif k == 22:
+            q = gen.arr((3,))
+            yield ("is_holonomic", lambda: nh.Unicycle().is_holonomic(q), (q,))
+        else:
+            import motioncore.models as mm
+
+            val = gen.choice([0.0, -1.0, np.nan, np.inf, 1e308, 5e-324, "1", True, None, 1.5])
+            cls = gen.choice([mm.Bicycle, mm.Pendulum, mm.DiffDrive])
+            key = {mm.Bicycle: "wheelbase", mm.Pendulum: "length",
+                   mm.DiffDrive: "wheel_radius"}[cls]
+            yield ("constructor", lambda: cls(**{key: val}).step(
+                np.zeros(3 if cls is not mm.Pendulum else 2),
+                np.ones(2 if cls is not mm.Pendulum else 1), 0.1), ())
+
+
+def _finite_inputs(args) -> bool:
+    for a in args:
+        try:
+            arr = np.asarray(a)
+        except Exception:
+            return False
+        if arr.dtype.kind in "cUSO":
+            return False
+        if arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
+            return False
+    return True
+
+
+def _finite(r) -> bool:
+    if isinstance(r, tuple):
+        return all(_finite(v) for v in r)
+    if isinstance(r, (float, np.floating, np.ndarray)):
+        return bool(np.all(np.isfinite(r)))
+    return True
+
+
+def child(batch: int, start: int, count: int, progress: str) -> None:
+    """Run calls `start..count` of batch `batch`; print the counts as JSON."""
+    import motioncore.errors as me
+
+    counts = dict.fromkeys(["ok", "refused", "panic", "nonfinite", "unclear"], 0)
+    examples: dict[str, list[str]] = {}
+    gen = calls(Gen(1000 + batch))
+    with open(progress, "w") as pf:
+        for i in range(count):
+            name, f, args = next(gen)
+            if i < start:
+                continue
+            # the call in progress and the counts of the calls before it (read by the
+            # parent if this process dies or hangs)
+            pf.seek(0)
+            pf.truncate()
+            pf.write(f"{i} {name}\n{json.dumps(counts)}\n")
+            pf.flush()
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    r = f()
+            except me.InternalError as e:
+                counts["panic"] += 1
+                examples.setdefault("panic", []).append(f"{name}: {e}")
+            except (ValueError, TypeError, MemoryError, NotImplementedError) as e:
+                key = "refused" if str(e) else "unclear"
+                counts[key] += 1
+                if key == "unclear":
+                    examples.setdefault(key, []).append(f"{name}: {type(e).__name__}")
+            except Exception as e:
+                counts["unclear"] += 1
+                examples.setdefault("unclear", []).append(f"{name}: {type(e).__name__}: {e}")
+            except BaseException as e:  # pyo3's PanicException derives from BaseException
+                if type(e).__name__ == "PanicException":
+                    counts["panic"] += 1
+                    examples.setdefault("panic", []).append(f"{name}: {e}")
+                else:
+                    raise
+            else:
+                if _finite_inputs(args) and not _finite(r):
+                    counts["nonfinite"] += 1
+                    examples.setdefault("nonfinite", []).append(name)
+                else:
+                    counts["ok"] += 1
+    print(json.dumps({"counts": counts, "examples": {k: v[:5] for k, v in examples.items()}}))
+
+
+def _limit() -> None:
+    import resource
+
+    resource.setrlimit(resource.RLIMIT_AS, (MEM_CAP, MEM_CAP))
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--calls", type=int, default=12000)
+    p.add_argument("--batch", type=int, default=400)
+    p.add_argument("--child", nargs=4, metavar=("BATCH", "START", "COUNT", "PROGRESS"))
+    a = p.parse_args()
+    if a.child:
+        b, s, c, prog = a.child
+        child(int(b), int(s), int(c), prog)
+        return 0
+    total = dict.fromkeys(["ok", "refused", "crash", "panic", "hang", "nonfinite", "unclear"], 0)
+    examples: dict[str, list[str]] = {}
+    t0 = time.perf_counter()
+    nb = -(-a.calls // a.batch)
+    env = dict(os.environ, RAYON_NUM_THREADS="2")
+    for b in range(nb):
+        start = 0
+        while start < a.batch:
+            with tempfile.NamedTemporaryFile("r", suffix=".progress") as prog:
+                cmd = [sys.executable, __file__, "--child", str(b), str(start), str(a.batch),
+                       prog.name]
+                try:
+                    r = subprocess.run(cmd, capture_output=True, text=True, env=env,
+                                       timeout=BATCH_TIMEOUT, preexec_fn=_limit)
+                    hung = False
+                except subprocess.TimeoutExpired:
+                    r, hung = None, True
+                if r is not None and r.returncode == 0:
+                    out = json.loads(r.stdout.strip().splitlines()[-1])
+                    for k, v in out["counts"].items():
+                        total[k] += v
+                    for k, v in out["examples"].items():
+                        examples.setdefault(k, []).extend(v)
+                    break
+                # a crash or a hang: blame the call in progress, resume after it
+                prog.seek(0)
+                lines = prog.read().strip().splitlines()
+                line = lines[0] if lines else ""
+                at = int(line.split()[0]) if line else start
+                if len(lines) > 1:
+                    for k, v in json.loads(lines[1]).items():
+                        total[k] += v
+                what = "hang" if hung else "crash"
+                total[what] += 1
+                detail = "" if r is None else f" (exit {r.returncode}: {r.stderr[-300:]!r})"
+                examples.setdefault(what, []).append(f"batch {b} call {at} {line}{detail}")
+                start = at + 1
+        print(f"batch {b + 1}/{nb}: {total}", file=sys.stderr, flush=True)
+    calls_run = sum(total.values())
+    print(f"\nhostile sweep: {calls_run} calls in {nb} child processes "
+          f"(memory cap {MEM_CAP >> 30} GiB, {BATCH_TIMEOUT:.0f} s per batch), "
+          f"{time.perf_counter() - t0:.0f} s")
+    print("| outcome | calls |\n|---|---|")
+    for k in ["crash", "panic", "hang", "nonfinite", "unclear", "refused", "ok"]:
+        print(f"| {k} | {total[k]} |")
+    for k, v in examples.items():
+        print(f"\n{k} examples:")
+        for e in v[:10]:
+            print(f"  {e}")
+    bad = sum(total[k] for k in ["crash", "panic", "hang", "nonfinite", "unclear"])
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
