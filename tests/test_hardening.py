@@ -185,8 +185,8 @@ def test_overflowing_results_raise_like_non_finite_inputs():
         m.step(np.full((3000, 3), 1e308), [1e308, 0], 10.0)
     with pytest.raises(me.NonFiniteError, match="jacobians: "):
         m.jacobians([0, 0, 0], [1e308, 0], 1e10)
-    with pytest.raises(me.NonFiniteError):
-        m.deriv([0, 0, 0], [1e308, 1e308], e=[1e308, 0])
+    with pytest.raises(me.NonFiniteError, match="deriv: "):
+        mm.Pendulum().deriv([0, 0], [1e308], e=[1e308])
     p = mm.Pendulum()
     with pytest.raises(ValueError, match="_pred: expected finite values"):
         filters.ekf_predict(p, np.array([0.1, 0.0]), np.eye(2), [0.0], 1e300, np.eye(1))
@@ -285,7 +285,7 @@ def test_complex_and_string_arrays_are_type_errors_naming_the_argument():
         m.step(np.array(["0.1", "0", "0"]), [1, 0], 0.1)
     with pytest.raises(TypeError, match="Q: "):
         filters.ekf_predict(m, np.zeros(3), np.eye(3), [1, 0], 0.1, np.eye(2) * 1j)
-    with pytest.raises(TypeError, match="noise"):
+    with pytest.raises(TypeError, match=r"Additive\(cov\): expected an array of float64"):
         m.rollout([0, 0, 0], np.zeros((3, 2)), 0.1, Additive(np.eye(3) + 0j), seed=1)
 
 

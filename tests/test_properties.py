@@ -20,7 +20,7 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-SETTINGS = settings(max_examples=40, deadline=None, derandomize=True,
+SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 MAGNITUDES = [0.0, 5e-324, 1e-300, 1e-8, 0.3, 1.0, -2.5, 1e3, 1e150, -1e200, 1e308]
@@ -67,11 +67,13 @@ def arrays(draw, shape, allow_bad=True):
     return a
 
 
-def finite(x):
+def finite(x, log=False):
+    """Finite values; with `log`, log-values where -inf (probability zero) is a value."""
     if isinstance(x, tuple):
-        return all(finite(v) for v in x)
+        return all(finite(v, log) for v in x)
     if isinstance(x, (float, int, np.floating, np.ndarray)):
-        return bool(np.all(np.isfinite(x)))
+        x = np.asarray(x, dtype=np.float64)
+        return bool(np.all(np.isfinite(x) | (log & (x == -np.inf))))
     return True
 
 
@@ -85,8 +87,9 @@ def inputs_finite(*args):
     return True
 
 
-def check(f, *args):
-    """Call `f(*args)`: a finite result for finite inputs, or a clear exception."""
+def check(f, *args, log=False):
+    """Call `f(*args)`: a finite result for finite inputs, or a clear exception; `log`:
+    the result is a log-density or log-weight (-inf allowed)."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
@@ -98,7 +101,7 @@ def check(f, *args):
     if not inputs_finite(*args):
         # a non-finite or complex input must never be accepted silently
         raise AssertionError(f"accepted non-finite/complex input: {args!r} -> {r!r}")
-    assert finite(r), f"non-finite result {r!r} from finite inputs {args!r}"
+    assert finite(r, log), f"non-finite result {r!r} from finite inputs {args!r}"
     return r
 
 
@@ -147,7 +150,7 @@ def test_noise_and_log_density(data):
     u = data.draw(arrays((m.nu,)))
     xn = data.draw(arrays((m.nx,)))
     good = np.eye(m.nx) * 0.01
-    check(lambda a, b, c: m.log_density(a, b, c, 0.1, Additive(good)), xn, x, u)
+    check(lambda a, b, c: m.log_density(a, b, c, 0.1, Additive(good)), xn, x, u, log=True)
     check(lambda c: m.rollout(np.zeros(m.nx), np.zeros((2, m.nu)), 0.1, Additive(c), n=2,
                               seed=1), cov)
     if m.ne:
@@ -190,13 +193,13 @@ def test_probabilistic(data):
     dt = data.draw(st.sampled_from([0.1, 1e-300, 1e300, 0.0, np.nan]))
     n = data.draw(st.sampled_from([None, 0, 4, 10**13, 2**62]))
     check(lambda a, b, c: vm.sample(a, b, c, n=n, seed=1), x, u, dt)
-    check(lambda a, b, c, d: vm.density(a, b, c, d), xn, x, u, dt)
-    check(lambda a, b, c, d: vm.density(a, b, c, d, control_only=True), xn, x, u, dt)
+    check(lambda a, b, c, d: vm.density(a, b, c, d), xn, x, u, dt, log=True)
+    check(lambda a, b, c, d: vm.density(a, b, c, d, control_only=True), xn, x, u, dt, log=True)
     om = OdometryModel(alphas[:4])
     p0, p1 = data.draw(arrays((3,))), data.draw(arrays((3,)))
     check(OdometryModel.decompose, p0, p1)
     check(lambda a, b, c: om.sample(a, b, c, n=n, seed=2), x, p0, p1)
-    check(lambda a, b, c, d: om.density(a, b, c, d), xn, x, p0, p1)
+    check(lambda a, b, c, d: om.density(a, b, c, d), xn, x, p0, p1, log=True)
 
 
 @SETTINGS

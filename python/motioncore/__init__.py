@@ -1,6 +1,7 @@
 """motioncore: robot motion models and rigid-body dynamics with a fast Rust core."""
 
 from motioncore import _core
+from motioncore import errors as errors
 from motioncore import models as _models  # noqa: F401  (before linear, which subclasses it)
 from motioncore.dynamics import DHRow, FloatingRobot, Robot
 from motioncore.linear import discretize

@@ -22,6 +22,8 @@ message has one format: ``"{argument}: expected {what}, got {what came}"``.
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class MotioncoreError(Exception):
     """Base class of the exceptions raised by motioncore."""
@@ -59,6 +61,23 @@ class InternalError(MotioncoreError, RuntimeError):
     """A broken internal invariant of motioncore: please report it."""
 
 
+def real_array(name: str, a: object) -> Any:
+    """``a`` as a float64 array, refusing (with :class:`ArgumentTypeError` naming ``name``)
+    complex values, strings and other non-numeric data instead of coercing them: the rule
+    of the core's array conversion."""
+    import numpy as np
+
+    try:
+        arr = np.asarray(a)
+    except (TypeError, ValueError) as e:
+        raise ArgumentTypeError(f"{name}: expected an array of real numbers, got "
+                                f"{type(a).__name__} ({e})") from None
+    if arr.dtype.kind not in "fiub":
+        raise ArgumentTypeError(f"{name}: expected an array of float64 (or of real numbers "
+                                f"convertible to it), got {type(a).__name__} of dtype {arr.dtype}")
+    return arr.astype(np.float64)
+
+
 def check_finite(name: str, a: object) -> None:
     """Raise :class:`NonFiniteError` naming ``name`` (and the first bad flat index) when the
     array-like ``a`` holds NaN or infinity: the message format of the core."""
@@ -82,4 +101,5 @@ __all__ = [
     "TooLargeError",
     "UnsupportedError",
     "check_finite",
+    "real_array",
 ]

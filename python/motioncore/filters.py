@@ -80,6 +80,7 @@ class ParticleFilter:
         self.log_weights: NDArray[np.float64] = np.full(p.shape[0], -np.log(p.shape[0]))
         self._add, self._dist = _noise.split(noise)
         self.seed = int(seed)
+        _core.stream_seed(self.seed, 0)  # the core's range check: 0 <= seed < 2**64
         self.ess_warn = float(ess_warn)
         self.degenerate = False
         self._stream = 0

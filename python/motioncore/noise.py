@@ -29,10 +29,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from motioncore import _core
+from motioncore import errors as _errors
 
 
 def _cov(cov: ArrayLike, name: str) -> NDArray[np.float64]:
-    c = np.array(cov, dtype=np.float64)
+    c = np.array(_errors.real_array(name, cov), dtype=np.float64)
     if c.ndim == 1:
         raise ValueError(
             f"{name}: expected a square covariance matrix, got shape {c.shape}; "
@@ -55,7 +56,7 @@ class Additive:
     @classmethod
     def diag(cls, variances: ArrayLike) -> Additive:
         """From the diagonal of variances."""
-        return cls(np.diag(np.asarray(variances, dtype=np.float64)))
+        return cls(np.diag(_errors.real_array("variances", variances)))
 
     @property
     def dim(self) -> int:
@@ -78,7 +79,7 @@ class Disturbance:
     @classmethod
     def diag(cls, variances: ArrayLike) -> Disturbance:
         """From the diagonal of variances."""
-        return cls(np.diag(np.asarray(variances, dtype=np.float64)))
+        return cls(np.diag(_errors.real_array("variances", variances)))
 
     @property
     def dim(self) -> int:

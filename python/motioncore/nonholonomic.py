@@ -56,10 +56,10 @@ def _positive(name: str, v: Any) -> float:
     return f
 
 
-def _pair(a: ArrayLike, b: ArrayLike) -> tuple[Array, Array]:
+def _pair(a: ArrayLike, b: ArrayLike, na: str = "q", nb: str = "u") -> tuple[Array, Array]:
     """Broadcast two ``(len,)``/``(N, len)`` arguments to the same rows."""
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
+    a = _errors.real_array(na, a)
+    b = _errors.real_array(nb, b)
     if a.ndim == 2 and b.ndim == 1:
         b = np.ascontiguousarray(np.broadcast_to(b, (a.shape[0], b.shape[0])))
     elif a.ndim == 1 and b.ndim == 2:
@@ -156,7 +156,7 @@ def null_space(A: ArrayLike, tol: float | None = None, *, expect_rank: int | Non
     ``expect_rank``: if given (e.g. ``k`` for constraints assumed independent, as the notes
     do after 11.3), a different numerical rank raises a ``ValueError`` that reports it.
     """
-    arr = np.asarray(A, dtype=np.float64)
+    arr = _errors.real_array("A", A)
     if arr.ndim == 3:
         basis, rank, t, sv = _core._nh_null_space_batch(arr, tol)
         if expect_rank is not None and rank != expect_rank and len(arr):
@@ -232,12 +232,12 @@ class _Chained:
 
     def inputs_from_chained(self, z: ArrayLike, v: ArrayLike) -> Array:
         """Model inputs ``u`` from the chained inputs ``v`` at ``z``."""
-        z, v = _pair(z, v)
+        z, v = _pair(z, v, "z", "v")
         return _core._nh_chained(self._kind, self._l, "inputs_from", z, v)
 
     def chained_rhs(self, z: ArrayLike, v: ArrayLike) -> Array:
         """The chained system (11.20): ``z1' = v1, z2' = v2, z_k' = z_{k-1} v1``."""
-        z, v = _pair(z, v)
+        z, v = _pair(z, v, "z", "v")
         _errors.check_finite("z", z)
         _errors.check_finite("v", v)
         if z.shape[-1:] != (self.n,) or v.shape[-1:] != (2,) or z.shape[:-1] != v.shape[:-1]:
@@ -317,7 +317,7 @@ class _Dynamics:
     def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
         """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
         t = self.terms(q, v)
-        tau = np.asarray(tau, dtype=np.float64)
+        tau = _errors.real_array("tau", tau)
         _errors.check_finite("tau", tau)
         return np.linalg.solve(t.M, t.GtS @ tau - t.m)
 
@@ -328,7 +328,7 @@ class _Dynamics:
             raise ValueError(f"x: expected shape ({self.n + self.m},), got {xa.shape}")
         q, v = xa[: self.n], xa[self.n:]
         t = self.terms(q, v)
-        tau = np.asarray(tau, dtype=np.float64)
+        tau = _errors.real_array("tau", tau)
         _errors.check_finite("tau", tau)
         return np.concatenate([t.G @ v, np.linalg.solve(t.M, t.GtS @ tau - t.m)])
 
@@ -354,7 +354,7 @@ class _Dynamics:
 
 
 def _vec(a: ArrayLike) -> list[float]:
-    arr = np.asarray(a, dtype=np.float64)
+    arr = _errors.real_array("argument", a)
     if arr.ndim != 1:
         raise ValueError(f"expected a 1-D vector, got shape {arr.shape}")
     return [float(x) for x in arr]

@@ -134,15 +134,20 @@ pub fn check_result(what: &str, v: &[f64]) -> Result<()> {
     })
 }
 
+/// The first `NaN` or `+inf` of log-values (log-weights, log-densities), if any: a
+/// `-inf` (probability zero) is a value.
+pub fn nan_or_pos_inf(v: &[f64]) -> Option<(usize, f64)> {
+    v.iter()
+        .enumerate()
+        .find(|(_, v)| v.is_nan() || **v == f64::INFINITY)
+        .map(|(i, v)| (i, *v))
+}
+
 /// Log-densities must be defined: a `NaN` or `+inf` (the density of a point mass) at a
 /// degenerate point is an error naming `arg` and the row; `-inf` (probability zero)
 /// is a value.
 pub fn check_log_density(arg: &str, out: &[f64]) -> Result<()> {
-    if let Some((i, v)) = out
-        .iter()
-        .enumerate()
-        .find(|(_, v)| v.is_nan() || **v == f64::INFINITY)
-    {
+    if let Some((i, v)) = nan_or_pos_inf(out) {
         return Err(Error::invalid(
             arg,
             format!(

@@ -98,11 +98,7 @@ pub fn update_log_weights(logw: &mut [f64], loglik: &[f64]) -> Result<f64> {
             format!("{} values", loglik.len()),
         ));
     }
-    if let Some((i, v)) = loglik
-        .iter()
-        .enumerate()
-        .find(|(_, v)| v.is_nan() || **v == f64::INFINITY)
-    {
+    if let Some((i, v)) = crate::validate::nan_or_pos_inf(loglik) {
         return Err(Error::invalid(
             "log_likelihood",
             format!("expected log-likelihoods in [-inf, inf), got {v} at particle {i}"),
@@ -158,11 +154,7 @@ pub fn effective_sample_size_checked(logw: &[f64]) -> Result<f64> {
 }
 
 fn check_log_weights(arg: &str, logw: &[f64]) -> Result<()> {
-    if let Some((i, v)) = logw
-        .iter()
-        .enumerate()
-        .find(|(_, v)| v.is_nan() || **v == f64::INFINITY)
-    {
+    if let Some((i, v)) = crate::validate::nan_or_pos_inf(logw) {
         return Err(Error::invalid(
             arg,
             format!("expected finite log-weights, got {v} at particle {i}"),

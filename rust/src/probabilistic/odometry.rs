@@ -183,7 +183,7 @@ impl OdometryModel {
                 .with_min_len(1024)
                 .for_each(run);
         }
-        Ok(())
+        crate::validate::check_result("sample", out)
     }
 
     /// `out[i] = ln p(x_next_i | x_i, prev_i, now_i)`; `control_only` gives the book's

@@ -196,7 +196,7 @@ impl VelocityModel {
         check_args(&x, &u, n, dt, out.len(), 3 * n)?;
         if self.dist == ErrorDist::Normal {
             self.sample_lanes(x, u, n, dt, seed, out);
-            return Ok(());
+            return crate::validate::check_result("sample", out);
         }
         let run = |(i, o): (usize, &mut [f64])| {
             let mut rng = particle_rng(seed, i as u64);
@@ -210,7 +210,7 @@ impl VelocityModel {
                 .with_min_len(1024)
                 .for_each(run);
         }
-        Ok(())
+        crate::validate::check_result("sample", out)
     }
 
     /// The normal-error sampler on 8 particles at a time: Box–Muller normals from the 8

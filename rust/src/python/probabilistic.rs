@@ -645,8 +645,13 @@ fn pf_resample<'py>(
 
 /// The seed of step `stream` of a run (SplitMix64 mixing).
 #[pyfunction]
-fn stream_seed(seed: u64, stream: u64) -> u64 {
-    particle::stream_seed(seed, stream)
+fn stream_seed(seed: &Bound<'_, PyAny>, stream: &Bound<'_, PyAny>) -> PyResult<u64> {
+    guard(|| {
+        Ok(particle::stream_seed(
+            seed_arg(seed)?,
+            super::convert::uint_arg(stream, "stream", u64::MAX)?,
+        ))
+    })
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
