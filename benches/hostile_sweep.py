@@ -65,7 +65,7 @@ class Gen:
 
     def arr(self, shape, bad=True):
         shape = tuple(shape)
-        mode = self.choice(["ok"] * 6 + ["short", "long", "extra", "scalar", "empty"])
+        mode = self.choice(["ok"] * 12 + ["short", "long", "extra", "scalar", "empty"])
         if mode == "short" and shape and shape[-1] > 0:
             shape = shape[:-1] + (shape[-1] - 1,)
         elif mode == "long":
@@ -77,9 +77,9 @@ class Gen:
         elif mode == "empty":
             shape = (0,) + shape[1:] if shape else (0,)
         a = self.r.uniform(-1, 1, size=shape) * self.choice(MAGS[:7] * 3 + MAGS[7:])
-        if bad and a.size and self.r.integers(6) == 0:
+        if bad and a.size and self.r.integers(8) == 0:
             a.flat[int(self.r.integers(a.size))] = self.choice(BAD)
-        kind = self.choice(["f"] * 8 + ["f32", "i", "b", "c", "list", "str"])
+        kind = self.choice(["f"] * 14 + ["f32", "i", "b", "c", "list", "str"])
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if kind == "f32":
@@ -237,11 +237,16 @@ def _finite_inputs(args) -> bool:
     return True
 
 
-def _finite(r) -> bool:
+LOG_VALUED = {"log_density", "pf_ess/resample/update"}
+"""Entries whose results are log-values: -inf (probability zero) is a value there."""
+
+
+def _finite(r, log=False) -> bool:
     if isinstance(r, tuple):
-        return all(_finite(v) for v in r)
+        return all(_finite(v, log) for v in r)
     if isinstance(r, (float, np.floating, np.ndarray)):
-        return bool(np.all(np.isfinite(r)))
+        r = np.asarray(r, dtype=np.float64)
+        return bool(np.all(np.isfinite(r) | (log & (r == -np.inf))))
     return True
 
 
@@ -285,7 +290,7 @@ def child(batch: int, start: int, count: int, progress: str) -> None:
                 else:
                     raise
             else:
-                if _finite_inputs(args) and not _finite(r):
+                if _finite_inputs(args) and not _finite(r, name in LOG_VALUED):
                     counts["nonfinite"] += 1
                     examples.setdefault("nonfinite", []).append(name)
                 else:

@@ -78,16 +78,19 @@ def real_array(name: str, a: object) -> Any:
     return arr.astype(np.float64)
 
 
-def check_finite(name: str, a: object) -> None:
+def check_finite(name: str, a: object, result: bool = False) -> None:
     """Raise :class:`NonFiniteError` naming ``name`` (and the first bad flat index) when the
-    array-like ``a`` holds NaN or infinity: the message format of the core."""
+    array-like ``a`` holds NaN or infinity: the message format of the core. ``result``:
+    ``a`` was computed from finite inputs (so it overflowed)."""
     import numpy as np
 
     arr = np.asarray(a, dtype=np.float64)
     if not np.all(np.isfinite(arr)):
         i = int(np.flatnonzero(~np.isfinite(arr.ravel()))[0])
+        why = (" from finite inputs (the result overflowed float64; try smaller values)"
+               if result else "")
         raise NonFiniteError(
-            f"{name}: expected finite values, got {arr.ravel()[i]} at flat index {i}")
+            f"{name}: expected finite values, got {arr.ravel()[i]} at flat index {i}{why}")
 
 
 __all__ = [

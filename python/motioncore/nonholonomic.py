@@ -247,6 +247,7 @@ class _Chained:
         out[..., 0] = v[..., 0]
         out[..., 1] = v[..., 1]
         out[..., 2:] = z[..., 1:-1] * v[..., :1]
+        _errors.check_finite("chained_rhs", out, result=True)
         return out
 
 

@@ -187,6 +187,8 @@ pub fn null_space(a: &[f64], n: usize, k: usize, tol: Option<f64>) -> Result<Nul
     let svd = p.svd(true, false);
     let u = svd.u.as_ref().expect("u requested");
     let sv: Vec<f64> = svd.singular_values.iter().copied().collect();
+    crate::validate::check_result("null_space (singular values of A)", &sv)?;
+    crate::validate::check_result("null_space (basis)", u.as_slice())?;
     let smax = sv.iter().copied().fold(0.0, f64::max);
     let tol = tol.unwrap_or(cols as f64 * f64::EPSILON * smax);
     let mut order: Vec<usize> = (0..sv.len()).collect();

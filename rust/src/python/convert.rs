@@ -102,7 +102,12 @@ pub fn type_msg_err(msg: impl Into<String>) -> PyErr {
 
 /// A crate error as the Python exception of its class (see the module docs).
 pub fn to_py(e: Error) -> PyErr {
-    Python::attach(|py| PyErr::from_type(error_class(py, &e), (e.to_string(),)))
+    // An UnsupportedError says what it is: its message is the bare text.
+    let msg = match &e {
+        Error::Unsupported(m) => m.clone(),
+        other => other.to_string(),
+    };
+    Python::attach(|py| PyErr::from_type(error_class(py, &e), (msg,)))
 }
 
 impl From<Error> for PyErr {
@@ -447,10 +452,7 @@ pub fn write<F: FnOnce(&mut [f64]) -> PyResult<()>>(
 ) -> PyResult<()> {
     if given {
         let mut rw = arr.try_readwrite().map_err(|_| {
-            to_py(Error::invalid(
-                "out",
-                "expected a writeable array, got one that is read-only or aliases an input",
-            ))
+            value_err("out: the array is not writeable or aliases an input argument")
         })?;
         f(rw.as_slice_mut()?)
     } else {

@@ -811,10 +811,7 @@ impl PyModel {
                 None => out_array(py, &shape, size_arg)?,
             };
             let mut wguard = out.try_readwrite().map_err(|_| {
-                to_py(Error::invalid(
-                    "out",
-                    "expected a writeable array, got one that is read-only or borrowed elsewhere",
-                ))
+                value_err("out: the array is read-only or borrowed elsewhere")
             })?;
             let o = wguard.as_slice_mut()?;
             let args = RolloutArgs {

@@ -126,7 +126,7 @@ fn _nh_matrix<'py>(
         match which {
             "A" => run_rows(py, qs, n, rows, batched, &[n, k], |_, q, o| {
                 sys.a(q, o);
-                Ok(())
+                check_result("A(q)", o)
             }),
             "G" => {
                 let out = out_array(py, rows, batched, &[n, n - k]);
