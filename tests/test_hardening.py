@@ -194,6 +194,15 @@ def test_overflowing_results_raise_like_non_finite_inputs():
         filters.ukf_predict(p, np.array([0.1, 0.0]), np.eye(2), [0.0], 1e300, np.eye(1))
 
 
+def test_log_density_of_an_overflowing_step_is_an_error():
+    with pytest.raises(me.NonFiniteError, match="log_density: expected finite values"):
+        mm.Pendulum().log_density([1.7e-9, -7.4e-9], [-6.76e307, -6.37e307], [2.6e-9], 0.1,
+                                  Additive(np.eye(2) * 0.01))
+    m = mm.Unicycle()
+    # far in the tail is a value: ln p = -inf (probability zero), not an error
+    assert m.log_density([1e200, 0, 0], [0, 0, 0], [0, 0], 0.1, Additive(np.eye(3))) == -np.inf
+
+
 def test_nan_in_the_reduced_helpers_decompose_chained_and_ess():
     d = nh.UnicycleDynamics()
     with pytest.raises(ValueError, match="q: expected finite"):

@@ -20,7 +20,7 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-SETTINGS = settings(max_examples=25, deadline=None, derandomize=True,
+SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
 MAGNITUDES = [0.0, 5e-324, 1e-300, 1e-8, 0.3, 1.0, -2.5, 1e3, 1e150, -1e200, 1e308]
@@ -77,10 +77,14 @@ def finite(x, log=False):
     return True
 
 
-def inputs_finite(*args):
+def inputs_finite(*args, log=False):
+    """Whether every input is real and finite (`log`: log-values, where -inf is a value)."""
     for a in args:
         if isinstance(a, np.ndarray):
-            if a.dtype.kind == "c" or not np.all(np.isfinite(a.astype(np.complex128))):
+            if a.dtype.kind == "c":
+                return False
+            v = a.astype(np.float64)
+            if not np.all(np.isfinite(v) | (log & (v == -np.inf))):
                 return False
         elif isinstance(a, float) and not np.isfinite(a):
             return False
@@ -98,7 +102,7 @@ def check(f, *args, log=False):
         assert not isinstance(e, me.InternalError), e
         assert str(e), "an exception without a message"
         return None
-    if not inputs_finite(*args):
+    if not inputs_finite(*args, log=log):
         # a non-finite or complex input must never be accepted silently
         raise AssertionError(f"accepted non-finite/complex input: {args!r} -> {r!r}")
     assert finite(r, log), f"non-finite result {r!r} from finite inputs {args!r}"
@@ -175,12 +179,12 @@ def test_filters(data):
     parts = data.draw(arrays((5, m.nx)))
     check(lambda p, uu: _core.pf_predict(m, p, uu, 0.1, np.eye(m.nx) * 0.01, None, 1), parts, u)
     lw = data.draw(arrays((5,)))
-    check(_core.pf_ess, lw)
+    check(_core.pf_ess, lw, log=True)
     n = data.draw(st.sampled_from([None, 0, 3, 10**13, 2**61, 2**64]))
-    check(lambda w: _core.pf_resample(w, "systematic", 1, n), lw)
+    check(lambda w: _core.pf_resample(w, "systematic", 1, n), lw, log=True)
     ll = data.draw(arrays((5,)))
     w0 = np.log(np.full(5, 0.2))
-    check(lambda a: _core.pf_update(w0.copy(), a), ll)
+    check(lambda a: _core.pf_update(w0.copy(), a), ll, log=True)
 
 
 @SETTINGS

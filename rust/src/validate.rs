@@ -143,6 +143,20 @@ pub fn nan_or_pos_inf(v: &[f64]) -> Option<(usize, f64)> {
         .map(|(i, v)| (i, *v))
 }
 
+/// Log-values computed from finite inputs: a `NaN` or `+inf` means an intermediate
+/// result (e.g. the model's step) overflowed; reported like [`check_result`].
+pub fn check_log_result(what: &str, out: &[f64]) -> Result<()> {
+    match nan_or_pos_inf(out) {
+        None => Ok(()),
+        Some((i, x)) => Err(Error::NonFinite {
+            arg: what.to_string(),
+            got: format!(
+                "{x} at row {i} from finite inputs (an intermediate result, e.g. the model step, overflowed float64; try smaller values)"
+            ),
+        }),
+    }
+}
+
 /// Log-densities must be defined: a `NaN` or `+inf` (the density of a point mass) at a
 /// degenerate point is an error naming `arg` and the row; `-inf` (probability zero)
 /// is a value.

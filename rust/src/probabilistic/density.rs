@@ -189,7 +189,7 @@ pub fn log_density_additive<M: Model>(
             .with_min_len(512)
             .for_each_init(init, run);
     }
-    Ok(())
+    crate::validate::check_log_result("log_density", out)
 }
 
 /// Newton iterations for recovering `e` from `x_t`.
@@ -313,13 +313,14 @@ pub fn log_density_disturbance<M: Model>(
     };
     if n < PAR_MIN / 4 {
         let mut ws = init();
-        out.iter_mut().enumerate().try_for_each(|p| run(&mut ws, p))
+        out.iter_mut().enumerate().try_for_each(|p| run(&mut ws, p))?;
     } else {
         out.par_iter_mut()
             .enumerate()
             .with_min_len(256)
-            .try_for_each_init(init, run)
+            .try_for_each_init(init, run)?;
     }
+    crate::validate::check_log_result("log_density", out)
 }
 
 /// A covariance with its density, checked for `dim`.
