@@ -13,6 +13,8 @@ on the address space) and a time limit. The parent counts, over all calls:
   ``NotImplementedError``, or one without a message;
 - ``ok`` (finite result) and ``refused`` (a clear exception).
 
+``--seed k`` draws another set of inputs (batch ``b`` uses the seed ``1000 + 100000 k + b``).
+
 A crashed or hung batch is resumed after the call at fault, so one bad call costs one
 count. Run: ``python benches/hostile_sweep.py [--calls 12000] [--batch 400]``; the
 counts are printed as a table (copied into benches/RESULTS.md).
@@ -292,7 +294,9 @@ def child(batch: int, start: int, count: int, progress: str) -> None:
             else:
                 if _finite_inputs(args) and not _finite(r, name in LOG_VALUED):
                     counts["nonfinite"] += 1
-                    examples.setdefault("nonfinite", []).append(name)
+                    with np.printoptions(threshold=8, precision=3):
+                        examples.setdefault("nonfinite", []).append(
+                            f"{name}: {args!r}"[:400])
                 else:
                     counts["ok"] += 1
     print(json.dumps({"counts": counts, "examples": {k: v[:5] for k, v in examples.items()}}))
@@ -308,6 +312,7 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--calls", type=int, default=12000)
     p.add_argument("--batch", type=int, default=400)
+    p.add_argument("--seed", type=int, default=0, help="offset of the batches' seeds")
     p.add_argument("--child", nargs=4, metavar=("BATCH", "START", "COUNT", "PROGRESS"))
     a = p.parse_args()
     if a.child:
@@ -323,8 +328,8 @@ def main() -> int:
         start = 0
         while start < a.batch:
             with tempfile.NamedTemporaryFile("r", suffix=".progress") as prog:
-                cmd = [sys.executable, __file__, "--child", str(b), str(start), str(a.batch),
-                       prog.name]
+                cmd = [sys.executable, __file__, "--child", str(a.seed * 100_000 + b),
+                       str(start), str(a.batch), prog.name]
                 try:
                     r = subprocess.run(cmd, capture_output=True, text=True, env=env,
                                        timeout=BATCH_TIMEOUT, preexec_fn=_limit)

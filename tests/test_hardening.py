@@ -203,6 +203,14 @@ def test_log_density_of_an_overflowing_step_is_an_error():
     assert m.log_density([1e200, 0, 0], [0, 0, 0], [0, 0], 0.1, Additive(np.eye(3))) == -np.inf
 
 
+def test_discretize_reports_an_overflowed_result():
+    from motioncore.linear import discretize
+
+    for method in ("euler", "tustin", "zoh", "foh"):
+        with pytest.raises(ValueError, match="(Ad|Bd|A): "):
+            discretize([[-6.064e149]], [[0.375]], 1e300, method=method)
+
+
 def test_nan_in_the_reduced_helpers_decompose_chained_and_ess():
     d = nh.UnicycleDynamics()
     with pytest.raises(ValueError, match="q: expected finite"):
@@ -215,6 +223,11 @@ def test_nan_in_the_reduced_helpers_decompose_chained_and_ess():
         d.pseudo_velocities([0, 0, 0], [np.nan, 0, 0])
     with pytest.raises(ValueError, match="a: expected finite"):
         d.pfl([0, 0, 0], [1, 0], [np.nan, 0])
+    with pytest.raises(ValueError, match="pfl: expected finite values"):
+        nh.UnicycleDynamics().pfl(np.zeros((2, 3)), np.full((2, 2), -6e199),
+                                  np.full((2, 2), -6e199))
+    with pytest.raises(ValueError, match="pfl: expected finite values"):
+        nh.UnicycleDynamics().pfl(np.zeros(3), [-6e199, 7e199], [-6e199, 7e199])
     with pytest.raises(ValueError, match="odom_now: expected finite"):
         OdometryModel.decompose([0, 0, 0], [np.nan, 0, 0])
     with pytest.raises(ValueError, match="odom_prev: expected finite"):

@@ -155,7 +155,6 @@ pub fn discretize_full(
     }
     check_system(a, b, c, d)?;
     check_dt(dt)?;
-    let n = a.nrows();
     let m = b.ncols();
     let dz;
     let d = match (c, d) {
@@ -187,6 +186,31 @@ pub fn discretize_full(
         }
         dt_eff = 2.0 * (w * dt / 2.0).tan() / w;
     }
+    let out = discretize_unchecked(a, b, c, d, dt, dt_eff, method)?;
+    for (what, v) in [
+        ("Ad", Some(&out.ad)),
+        ("Bd", Some(&out.bd)),
+        ("Cd", out.cd.as_ref()),
+        ("Dd", out.dd.as_ref()),
+    ] {
+        if let Some(v) = v {
+            crate::validate::check_result(what, v.as_slice())?;
+        }
+    }
+    Ok(out)
+}
+
+/// The discretization by `method` of checked arguments (`dt_eff`: the prewarped step).
+fn discretize_unchecked(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: Option<&DMatrix<f64>>,
+    d: Option<&DMatrix<f64>>,
+    dt: f64,
+    dt_eff: f64,
+    method: Method,
+) -> Result<Discrete> {
+    let (n, m) = (a.nrows(), b.ncols());
     match method {
         Method::Euler => Ok(Discrete {
             ad: DMatrix::<f64>::identity(n, n) + a * dt,

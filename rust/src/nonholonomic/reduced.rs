@@ -279,6 +279,7 @@ pub fn pfl_torque<S: Constrained>(sys: &S, q: &[f64], v: &[f64], a: &[f64]) -> R
         .lu()
         .solve(&rhs)
         .ok_or_else(|| Error::Singular("G^T S".into()))?;
+    crate::validate::check_result("pfl", tau.as_slice())?;
     Ok(tau.as_slice().to_vec())
 }
 
@@ -296,6 +297,7 @@ pub fn pseudo_velocities<S: Constrained>(sys: &S, q: &[f64], qdot: &[f64]) -> Re
         .cholesky()
         .ok_or_else(|| Error::Singular(format!("G^T G is singular at q = {q:?}")))?
         .solve(&(&gt * DVector::from_row_slice(qdot)));
+    crate::validate::check_result("pseudo_velocities", v.as_slice())?;
     Ok(v.as_slice().to_vec())
 }
 

@@ -313,7 +313,9 @@ pub fn log_density_disturbance<M: Model>(
     };
     if n < PAR_MIN / 4 {
         let mut ws = init();
-        out.iter_mut().enumerate().try_for_each(|p| run(&mut ws, p))?;
+        out.iter_mut()
+            .enumerate()
+            .try_for_each(|p| run(&mut ws, p))?;
     } else {
         out.par_iter_mut()
             .enumerate()

@@ -810,9 +810,9 @@ impl PyModel {
                 }
                 None => out_array(py, &shape, size_arg)?,
             };
-            let mut wguard = out.try_readwrite().map_err(|_| {
-                value_err("out: the array is read-only or borrowed elsewhere")
-            })?;
+            let mut wguard = out
+                .try_readwrite()
+                .map_err(|_| value_err("out: the array is read-only or borrowed elsewhere"))?;
             let o = wguard.as_slice_mut()?;
             let args = RolloutArgs {
                 x0: x0rows,

@@ -451,11 +451,7 @@ fn terms<'py, S: Constrained>(
             );
             Ok(mats.into_pyobject(py)?.into_any())
         }
-        "pseudo" => {
-            let v = pseudo_velocities(s, x, y).map_err(to_py)?;
-            check_result("pseudo_velocities", &v).map_err(to_py)?;
-            Ok(vec_out(py, &v).into_any())
-        }
+        "pseudo" => Ok(vec_out(py, &pseudo_velocities(s, x, y).map_err(to_py)?).into_any()),
         "lagrange" => {
             need("x", x, 2 * n)?;
             need("tau", y, m)?;
@@ -497,7 +493,6 @@ fn _nh_reduced<'py>(
                 Dyn::Bike(s) => pfl_torque(&s, &x, &y, &a),
             }
             .map_err(to_py)?;
-            check_result("pfl", &tau).map_err(to_py)?;
             return Ok(vec_out(py, &tau).into_any());
         }
         match d {
