@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from motioncore import _core
+from motioncore import errors as _errors
 
 Array = NDArray[np.float64]
 
@@ -55,10 +56,10 @@ def _positive(name: str, v: Any) -> float:
     return f
 
 
-def _pair(a: ArrayLike, b: ArrayLike) -> tuple[Array, Array]:
+def _pair(a: ArrayLike, b: ArrayLike, na: str = "q", nb: str = "u") -> tuple[Array, Array]:
     """Broadcast two ``(len,)``/``(N, len)`` arguments to the same rows."""
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
+    a = _errors.real_array(na, a)
+    b = _errors.real_array(nb, b)
     if a.ndim == 2 and b.ndim == 1:
         b = np.ascontiguousarray(np.broadcast_to(b, (a.shape[0], b.shape[0])))
     elif a.ndim == 1 and b.ndim == 2:
@@ -155,7 +156,7 @@ def null_space(A: ArrayLike, tol: float | None = None, *, expect_rank: int | Non
     ``expect_rank``: if given (e.g. ``k`` for constraints assumed independent, as the notes
     do after 11.3), a different numerical rank raises a ``ValueError`` that reports it.
     """
-    arr = np.asarray(A, dtype=np.float64)
+    arr = _errors.real_array("A", A)
     if arr.ndim == 3:
         basis, rank, t, sv = _core._nh_null_space_batch(arr, tol)
         if expect_rank is not None and rank != expect_rank and len(arr):
@@ -231,16 +232,22 @@ class _Chained:
 
     def inputs_from_chained(self, z: ArrayLike, v: ArrayLike) -> Array:
         """Model inputs ``u`` from the chained inputs ``v`` at ``z``."""
-        z, v = _pair(z, v)
+        z, v = _pair(z, v, "z", "v")
         return _core._nh_chained(self._kind, self._l, "inputs_from", z, v)
 
     def chained_rhs(self, z: ArrayLike, v: ArrayLike) -> Array:
         """The chained system (11.20): ``z1' = v1, z2' = v2, z_k' = z_{k-1} v1``."""
-        z, v = _pair(z, v)
+        z, v = _pair(z, v, "z", "v")
+        _errors.check_finite("z", z)
+        _errors.check_finite("v", v)
+        if z.shape[-1:] != (self.n,) or v.shape[-1:] != (2,) or z.shape[:-1] != v.shape[:-1]:
+            raise _errors.ShapeError(f"z, v: expected shapes ({self.n},) and (2,) or (N, {self.n}) "
+                                     f"and (N, 2), got {z.shape} and {v.shape}")
         out = np.empty_like(z)
         out[..., 0] = v[..., 0]
         out[..., 1] = v[..., 1]
         out[..., 2:] = z[..., 1:-1] * v[..., :1]
+        _errors.check_finite("chained_rhs", out, result=True)
         return out
 
 
@@ -311,7 +318,9 @@ class _Dynamics:
     def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
         """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
         t = self.terms(q, v)
-        return np.linalg.solve(t.M, t.GtS @ np.asarray(tau, dtype=np.float64) - t.m)
+        tau = _errors.real_array("tau", tau)
+        _errors.check_finite("tau", tau)
+        return np.linalg.solve(t.M, t.GtS @ tau - t.m)
 
     def deriv(self, x: ArrayLike, tau: ArrayLike) -> Array:
         """State-space reduced model (11.33–11.34), ``x = [q, v]``."""
@@ -320,7 +329,9 @@ class _Dynamics:
             raise ValueError(f"x: expected shape ({self.n + self.m},), got {xa.shape}")
         q, v = xa[: self.n], xa[self.n:]
         t = self.terms(q, v)
-        return np.concatenate([t.G @ v, np.linalg.solve(t.M, t.GtS @ np.asarray(tau) - t.m)])
+        tau = _errors.real_array("tau", tau)
+        _errors.check_finite("tau", tau)
+        return np.concatenate([t.G @ v, np.linalg.solve(t.M, t.GtS @ tau - t.m)])
 
     def pfl(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
         """Partial feedback linearization (11.35): ``tau = (G^T S)^{-1} (M a + m)``, which
@@ -344,7 +355,7 @@ class _Dynamics:
 
 
 def _vec(a: ArrayLike) -> list[float]:
-    arr = np.asarray(a, dtype=np.float64)
+    arr = _errors.real_array("argument", a)
     if arr.ndim != 1:
         raise ValueError(f"expected a 1-D vector, got shape {arr.shape}")
     return [float(x) for x in arr]

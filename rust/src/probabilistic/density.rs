@@ -122,7 +122,7 @@ fn check_common<M: Model>(
     out: &[f64],
 ) -> Result<()> {
     let (nx, nu) = (model.nx(), model.nu());
-    crate::error::check_positive("dt", dt)?;
+    crate::validate::check_model_dt(model, dt)?;
     check_rows("x_next", x_next, n, nx)?;
     check_rows("x", x, n, nx)?;
     check_rows("u", u, n, nu)?;
@@ -189,7 +189,7 @@ pub fn log_density_additive<M: Model>(
             .with_min_len(512)
             .for_each_init(init, run);
     }
-    Ok(())
+    crate::validate::check_log_result("log_density", out)
 }
 
 /// Newton iterations for recovering `e` from `x_t`.
@@ -313,13 +313,16 @@ pub fn log_density_disturbance<M: Model>(
     };
     if n < PAR_MIN / 4 {
         let mut ws = init();
-        out.iter_mut().enumerate().try_for_each(|p| run(&mut ws, p))
+        out.iter_mut()
+            .enumerate()
+            .try_for_each(|p| run(&mut ws, p))?;
     } else {
         out.par_iter_mut()
             .enumerate()
             .with_min_len(256)
-            .try_for_each_init(init, run)
+            .try_for_each_init(init, run)?;
     }
+    crate::validate::check_log_result("log_density", out)
 }
 
 /// A covariance with its density, checked for `dim`.
