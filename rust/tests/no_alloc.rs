@@ -3,7 +3,8 @@
 
 use motioncore::multibody::derivatives::{self, DerivativesData};
 use motioncore::multibody::{
-    aba, centroidal, configuration, coriolis, crba, energy, kinematics, rnea, urdf, Data, Model,
+    aba, centroidal, configuration, coriolis, crba, energy, frames, kinematics, rnea, urdf, Data,
+    Model,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -92,6 +93,12 @@ fn run_all(model: &Model, data: &mut Data, deriv: &mut DerivativesData, q: &[f64
     centroidal::centroidal_momentum_rate(model, data, q, v, a).unwrap();
     configuration::integrate(model, q, v, 0.1, q1).unwrap();
     configuration::difference(model, q, q1, tau).unwrap();
+    let f = model.frames().len() - 1;
+    let mut j6 = [0.0; 6];
+    frames::frame_jacobian(model, data, q, f, frames::Reference::World, ag).unwrap();
+    frames::frame_velocity(model, data, q, v, f, frames::Reference::Local, &mut j6).unwrap();
+    let r = frames::Reference::LocalWorldAligned;
+    frames::frame_acceleration(model, data, q, v, Some(a), f, r, true, &mut j6, false).unwrap();
     derivatives::rnea_derivatives(model, deriv, q, v, a, d1, d2, m).unwrap();
     derivatives::aba_derivatives(model, deriv, q, v, a, d1, d2, m).unwrap();
 }

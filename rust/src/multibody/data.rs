@@ -44,6 +44,8 @@ pub struct Data<T: Num = f64> {
     pub c: Vec<Motion<T>>,
     /// A zero velocity-like vector (for `gravity` and `nonlinear_effects`).
     pub zeros: Vec<T>,
+    /// The bodies supporting one body (kinematics of one frame).
+    pub(crate) chain: Vec<usize>,
     /// A velocity-like scratch vector.
     pub tau: Vec<T>,
     /// External forces unpacked from a flat `(nb, 6)` array ([`super::rnea::rnea_flat`]).
@@ -79,6 +81,7 @@ impl<T: Num> Data<T> {
             uu: vec![T::zero(); nv],
             c: vec![Motion::zero(); nb],
             zeros: vec![T::zero(); nv],
+            chain: Vec::with_capacity(nb),
             tau: vec![T::zero(); nv],
             fext: vec![Force::zero(); nb],
             s_w: vec![Vector6::zeros(); nv],

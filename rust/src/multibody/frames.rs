@@ -16,7 +16,7 @@
 //! `a = 0` the acceleration is the `dJ/dt v` term.
 
 use super::data::Data;
-use super::kinematics::body_poses;
+use super::kinematics::{body_poses, support_poses};
 use super::model::Model;
 use super::num::Num;
 use super::rnea::rnea_unchecked;
@@ -105,7 +105,7 @@ pub fn frame_jacobian<T: Num>(
     check_frame(model, frame)?;
     let nv = model.nv();
     model.check_rows_nv("out", 6, out)?;
-    body_poses(model, data, q);
+    support_poses(model, data, q, model.frames()[frame].body);
     out.iter_mut().for_each(|x| *x = T::zero());
     let o_m_f = frame_pose(model, data, frame);
     let mut j = model.frames()[frame].body;

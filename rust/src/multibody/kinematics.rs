@@ -10,16 +10,43 @@ use super::num::Num;
 use super::spatial::Se3;
 use crate::error::{Error, Result};
 
+/// The pose of body `i` from its parent's: `parent_M_i` and `world_M_i` into `data`.
+#[inline(always)]
+fn pose_from_parent<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T], i: usize) {
+    let x = model.joint_placement(i, q);
+    data.li_m_i[i] = x;
+    data.o_m_i[i] = match model.parent[i] {
+        Some(p) => data.o_m_i[p].mul(&x),
+        None => x,
+    };
+}
+
 /// Body poses `world_M_i` into `data.o_m_i` (and `data.li_m_i`).
 #[inline]
 pub(crate) fn body_poses<T: Num>(model: &Model<T>, data: &mut Data<T>, q: &[T]) {
     for i in 0..model.nb() {
-        let x = model.joint_placement(i, q);
-        data.li_m_i[i] = x;
-        data.o_m_i[i] = match model.parent[i] {
-            Some(p) => data.o_m_i[p].mul(&x),
-            None => x,
-        };
+        pose_from_parent(model, data, q, i);
+    }
+}
+
+/// The poses `world_M_i` (and `parent_M_i`) of `body` and its ancestors only, root first
+/// (the same operations as [`body_poses`] for those bodies).
+#[inline]
+pub(crate) fn support_poses<T: Num>(
+    model: &Model<T>,
+    data: &mut Data<T>,
+    q: &[T],
+    body: Option<usize>,
+) {
+    data.chain.clear();
+    let mut j = body;
+    while let Some(b) = j {
+        data.chain.push(b);
+        j = model.parent[b];
+    }
+    for k in (0..data.chain.len()).rev() {
+        let i = data.chain[k];
+        pose_from_parent(model, data, q, i);
     }
 }
 
