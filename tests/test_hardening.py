@@ -267,6 +267,15 @@ def test_densities_at_degenerate_points_are_defined_or_errors():
                     assert not np.isnan(v) and v != np.inf
 
 
+def test_a_density_beyond_float64_is_an_error_its_log_is_finite():
+    om = OdometryModel([0.1] * 4)
+    x, xn = [5e-324, -5e-324, 5e-324], [0.0, 0.0, -5e-324]
+    prev, now = [0.125, -0.292, -0.196], [1.195, -1.98, 0.993]
+    assert np.isfinite(om.log_density(xn, x, prev, now))
+    with pytest.raises(me.NonFiniteError, match="density: expected finite values"):
+        om.density(xn, x, prev, now)
+
+
 # --- 6. wrong answers -------------------------------------------------------------------
 
 

@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from motioncore import _core
+from motioncore import errors as _errors
 
 __all__ = ["OdometryModel", "VelocityModel"]
 
@@ -66,6 +67,15 @@ def _dt(dt: Any) -> float:
     except (TypeError, ValueError):
         raise TypeError(f"dt: expected a number, got {type(dt).__name__}") from None
     return v
+
+
+def _density(log_p: Any) -> Any:
+    """``exp(ln p)``, or a ``NonFiniteError`` where the density exceeds float64 (close to
+    its singularity at no motion); ``log_density`` stays finite there."""
+    with np.errstate(over="ignore"):
+        p = np.exp(log_p)
+    _errors.check_finite("density", p, result=True)
+    return float(p) if np.ndim(p) == 0 else p
 
 
 def _same(a: Any, b: object) -> bool:
@@ -95,7 +105,7 @@ class VelocityModel(_core.VelocityModel):
     def density(self, x_next: ArrayLike, x: ArrayLike, u: ArrayLike, dt: float,
                 control_only: bool = False) -> Any:
         """``p(x_next | x, u)``: a float, or ``(N,)`` for batched arguments."""
-        return np.exp(self.log_density(x_next, x, u, _dt(dt), control_only))
+        return _density(self.log_density(x_next, x, u, _dt(dt), control_only))
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.alphas, self.distribution, self.parameterization))
@@ -126,7 +136,7 @@ class OdometryModel(_core.OdometryModel):
     def density(self, x_next: ArrayLike, x: ArrayLike, odom_prev: ArrayLike,
                 odom_now: ArrayLike, control_only: bool = False) -> Any:
         """``p(x_next | x, odom_prev, odom_now)``: a float, or ``(N,)``."""
-        return np.exp(self.log_density(x_next, x, odom_prev, odom_now, control_only))
+        return _density(self.log_density(x_next, x, odom_prev, odom_now, control_only))
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (type(self), (self.alphas, self.distribution, self.parameterization))
