@@ -172,6 +172,15 @@ def test_discrete_linear_system_checks_its_period_at_construction():
             LinearSystem(A=[[1.0]], B=[[1.0]], discrete=True, dt=dt)
     with pytest.raises(ValueError, match="dt"):
         LinearSystem(A=[[1.0]], B=[[1.0]], discrete=True)
+    # the period is checked in the core by every method that takes dt, not only step/rollout
+    s = LinearSystem(A=[[0.9]], B=[[0.1]], discrete=True, dt=0.1)
+    for f in (lambda: s.step([1.0], [0.0], 0.2), lambda: s.rollout([1.0], [[0.0]], 0.2),
+              lambda: s.jacobians([1.0], [0.0], 0.2),
+              lambda: s.log_density([1.0], [1.0], [0.0], 0.2, Additive([[0.1]])),
+              lambda: filters.ekf_predict(s, np.ones(1), np.eye(1), [0.0], 0.2, np.eye(1))):
+        with pytest.raises(ValueError, match="sample period 0.1, got dt = 0.2"):
+            f()
+    np.testing.assert_allclose(s.step([1.0], [1.0], 0.1), [1.0])
 
 
 # --- 5. silent NaN/inf ------------------------------------------------------------------
