@@ -172,6 +172,15 @@ def test_discrete_linear_system_checks_its_period_at_construction():
             LinearSystem(A=[[1.0]], B=[[1.0]], discrete=True, dt=dt)
     with pytest.raises(ValueError, match="dt"):
         LinearSystem(A=[[1.0]], B=[[1.0]], discrete=True)
+    # the period is checked in the core by every method that takes dt, not only step/rollout
+    s = LinearSystem(A=[[0.9]], B=[[0.1]], discrete=True, dt=0.1)
+    for f in (lambda: s.step([1.0], [0.0], 0.2), lambda: s.rollout([1.0], [[0.0]], 0.2),
+              lambda: s.jacobians([1.0], [0.0], 0.2),
+              lambda: s.log_density([1.0], [1.0], [0.0], 0.2, Additive([[0.1]])),
+              lambda: filters.ekf_predict(s, np.ones(1), np.eye(1), [0.0], 0.2, np.eye(1))):
+        with pytest.raises(ValueError, match="sample period 0.1, got dt = 0.2"):
+            f()
+    np.testing.assert_allclose(s.step([1.0], [1.0], 0.1), [1.0])
 
 
 # --- 5. silent NaN/inf ------------------------------------------------------------------
@@ -265,6 +274,15 @@ def test_densities_at_degenerate_points_are_defined_or_errors():
                     assert "x_next: " in str(e)
                 else:
                     assert not np.isnan(v) and v != np.inf
+
+
+def test_a_density_beyond_float64_is_an_error_its_log_is_finite():
+    om = OdometryModel([0.1] * 4)
+    x, xn = [5e-324, -5e-324, 5e-324], [0.0, 0.0, -5e-324]
+    prev, now = [0.125, -0.292, -0.196], [1.195, -1.98, 0.993]
+    assert np.isfinite(om.log_density(xn, x, prev, now))
+    with pytest.raises(me.NonFiniteError, match="density: expected finite values"):
+        om.density(xn, x, prev, now)
 
 
 # --- 6. wrong answers -------------------------------------------------------------------
