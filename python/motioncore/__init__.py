@@ -24,5 +24,19 @@ def get_num_threads() -> int:
     return _core.get_num_threads()
 
 
+def simd_level() -> str:
+    """The vector instructions the batched kernels use in this process: ``"avx512"``
+    (x86-64-v4), ``"avx2"`` (x86-64-v3: AVX2 and FMA) or ``"scalar"`` (the baseline
+    instructions: SSE2 on x86-64, and every CPU that is not x86-64).
+
+    Chosen once per process as the widest the CPU supports; the environment variable
+    ``MOTIONCORE_SIMD`` (``scalar``, ``avx2`` or ``avx512``), read once at the first
+    batched call or call of this function, caps it, e.g. for benchmarks. Results are the same bits at every level. An
+    invalid ``MOTIONCORE_SIMD`` raises ``ValueError`` here (the kernels then use
+    ``"scalar"``).
+    """
+    return _core.simd_level()
+
+
 __all__ = ["DHRow", "FloatingRobot", "Robot", "__version__", "discretize", "get_num_threads",
-           "set_num_threads"]
+           "set_num_threads", "simd_level"]

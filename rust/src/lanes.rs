@@ -11,6 +11,12 @@
 //! the tests check. `atan` / `atan2` on lanes are this module's own (within 1 ulp of
 //! libm, which the scalar `f64` path calls), so code that uses them (the nonholonomic
 //! chained maps) agrees with its single rows to 4e-16 relative, not bitwise.
+//!
+//! The crate is compiled for the target's baseline; the kernels built on these lanes run
+//! through [`crate::simd_dispatch::run`], which compiles them a second and third time for
+//! AVX2+FMA and AVX-512 and picks the widest the CPU has. Every operation here is
+//! `#[inline(always)]` so that it is compiled into those kernels, and the results are the
+//! same bits at every level.
 
 use crate::scalar::Arith;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -66,67 +72,7 @@ macro_rules! binop {
 binop!(Add, add, AddAssign, add_assign, +);
 binop!(Sub, sub, SubAssign, sub_assign, -);
 binop!(Mul, mul, MulAssign, mul_assign, *);
-// Division: on AVX-512 one `vdivpd` through the intrinsic. LLVM's cost model for these
-// cores rates the 512-bit division above eight scalar ones and scalarizes the lane loop;
-// measured in the chained-form kernels, the vector instruction is faster (IEEE division
-// either way, so the results are the same bits).
-impl Div for F64x8 {
-    type Output = F64x8;
-    #[inline(always)]
-    fn div(self, r: F64x8) -> F64x8 {
-        #[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
-        {
-            avx512::div(self, r)
-        }
-        #[cfg(not(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f")))]
-        {
-            let mut o = [0.0; LANES];
-            for i in 0..LANES {
-                o[i] = self.0[i] / r.0[i];
-            }
-            F64x8(o)
-        }
-    }
-}
-impl DivAssign for F64x8 {
-    #[inline(always)]
-    fn div_assign(&mut self, r: F64x8) {
-        *self = *self / r;
-    }
-}
-
-/// The AVX-512F versions of lane operations that LLVM does not vectorize by itself.
-/// `cfg(motioncore_avx512)` (set by `build.rs`) means Rust 1.89 or newer, where these
-/// intrinsics are stable.
-#[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
-#[allow(clippy::incompatible_msrv)]
-mod avx512 {
-    use super::F64x8;
-    use core::arch::x86_64::*;
-
-    #[inline(always)]
-    fn v(x: F64x8) -> __m512d {
-        // SAFETY: `F64x8` is 64 bytes of `f64` lanes, the layout of `__m512d`.
-        unsafe { std::mem::transmute::<F64x8, __m512d>(x) }
-    }
-    #[inline(always)]
-    fn f(x: __m512d) -> F64x8 {
-        // SAFETY: as above.
-        unsafe { std::mem::transmute::<__m512d, F64x8>(x) }
-    }
-    /// Lane-wise `a / b`.
-    #[inline(always)]
-    pub fn div(a: F64x8, b: F64x8) -> F64x8 {
-        // SAFETY: compiled only when the target has AVX-512F.
-        f(unsafe { _mm512_div_pd(v(a), v(b)) })
-    }
-    /// Lane-wise `sqrt a`.
-    #[inline(always)]
-    pub fn sqrt(a: F64x8) -> F64x8 {
-        // SAFETY: compiled only when the target has AVX-512F.
-        f(unsafe { _mm512_sqrt_pd(v(a)) })
-    }
-}
+binop!(Div, div, DivAssign, div_assign, /);
 
 impl Neg for F64x8 {
     type Output = F64x8;
@@ -302,70 +248,9 @@ pub fn atan2_f64(y: f64, x: f64) -> f64 {
 }
 
 /// `atan x` lane by lane: bitwise [`atan_f64`] on every lane.
-///
-/// With AVX-512F (the `target-cpu=native` build on this machine) and Rust >= 1.89, written
-/// with the vector intrinsics: inlined into larger kernels, LLVM otherwise turns the selects of the
-/// reduction into per-lane branches and scalar divisions (measured: 3x slower in
-/// the chained-form maps). Elsewhere the portable lane loop.
 #[inline(always)]
 pub fn atan(x: F64x8) -> F64x8 {
-    #[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
-    {
-        atan_avx512(x)
-    }
-    #[cfg(not(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f")))]
-    {
-        x.map(atan_f64)
-    }
-}
-
-/// [`atan_f64`] on 8 lanes with AVX-512F intrinsics: the same operations in the same order
-/// (blends for the selects, `vfmadd` where [`mad`] fuses, which it does on AVX-512
-/// machines), so the results are bitwise equal (tested). `cfg(motioncore_avx512)` (set by
-/// `build.rs`) means the compiler is 1.89 or newer, where these intrinsics are stable.
-#[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
-#[allow(clippy::incompatible_msrv)]
-#[inline(always)]
-fn atan_avx512(x: F64x8) -> F64x8 {
-    use core::arch::x86_64::*;
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
-    // SAFETY: compiled only when the target has AVX-512F; `F64x8` is 64 bytes of `f64`
-    // lanes, the layout of `__m512d`.
-    unsafe {
-        let xv = std::mem::transmute::<F64x8, __m512d>(x);
-        let sign = _mm512_set1_epi64(i64::MIN);
-        let a = _mm512_castsi512_pd(_mm512_andnot_si512(sign, _mm512_castpd_si512(xv)));
-        let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, _mm512_set1_pd(T3P8));
-        let mid = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, _mm512_set1_pd(0.66));
-        let one = _mm512_set1_pd(1.0);
-        let zero = _mm512_setzero_pd();
-        let num = _mm512_mask_blend_pd(mid, a, _mm512_sub_pd(a, one));
-        let num = _mm512_mask_blend_pd(big, num, _mm512_set1_pd(-1.0));
-        let den = _mm512_mask_blend_pd(mid, one, _mm512_add_pd(a, one));
-        let den = _mm512_mask_blend_pd(big, den, a);
-        let y0 = _mm512_mask_blend_pd(mid, zero, _mm512_set1_pd(FRAC_PI_4));
-        let y0 = _mm512_mask_blend_pd(big, y0, _mm512_set1_pd(FRAC_PI_2));
-        let lo = _mm512_mask_blend_pd(mid, zero, _mm512_set1_pd(0.5 * PIO2_LO));
-        let lo = _mm512_mask_blend_pd(big, lo, _mm512_set1_pd(PIO2_LO));
-        let t = _mm512_div_pd(num, den);
-        let z = _mm512_mul_pd(t, t);
-        let mut p = _mm512_set1_pd(AP[0]);
-        for c in &AP[1..] {
-            p = _mm512_fmadd_pd(p, z, _mm512_set1_pd(*c));
-        }
-        let mut q = _mm512_add_pd(z, _mm512_set1_pd(AQ[0]));
-        for c in &AQ[1..] {
-            q = _mm512_fmadd_pd(q, z, _mm512_set1_pd(*c));
-        }
-        let r = _mm512_fmadd_pd(_mm512_mul_pd(t, z), _mm512_div_pd(p, q), t);
-        let y = _mm512_add_pd(y0, _mm512_add_pd(r, lo));
-        // `y >= 0` (or NaN): or-ing in the sign of `x` is `copysign`.
-        let y = _mm512_or_si512(
-            _mm512_castpd_si512(y),
-            _mm512_and_si512(sign, _mm512_castpd_si512(xv)),
-        );
-        std::mem::transmute::<__m512i, F64x8>(y)
-    }
+    x.map(atan_f64)
 }
 
 /// `atan2(y, x)` lane by lane ([`atan2_f64`]).
@@ -398,14 +283,7 @@ impl Arith for F64x8 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        #[cfg(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f"))]
-        {
-            avx512::sqrt(self)
-        }
-        #[cfg(not(all(motioncore_avx512, target_arch = "x86_64", target_feature = "avx512f")))]
-        {
-            self.map(f64::sqrt)
-        }
+        self.map(f64::sqrt)
     }
     #[inline(always)]
     fn exp(self) -> Self {

@@ -32,6 +32,7 @@ pub mod nonholonomic;
 pub mod probabilistic;
 pub mod rollout;
 pub mod scalar;
+pub mod simd_dispatch;
 #[cfg(test)]
 pub(crate) mod testing;
 pub mod threads;

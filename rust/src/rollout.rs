@@ -13,6 +13,7 @@ use crate::lanes::{F64x8, LANES};
 use crate::model::{step, step_lanes, workspace_len, Model};
 use crate::noise::{lane_rng, particle_rng, Gaussian, ParticleRng};
 use crate::scalar::Dual8;
+use crate::simd_dispatch;
 use rayon::prelude::*;
 
 /// Below this many rows, batched calls run on the calling thread.
@@ -302,62 +303,70 @@ fn rollout_lanes<M: Model>(
     let wlen = workspace_len(nx, nu);
     let zero = F64x8::splat(0.0);
     let scratch = || vec![zero; wlen + 2 * nx + nu + ne + nx.max(ne).max(1)];
+    // SIMD dispatch: each group of 8 particles runs with the CPU's widest vector
+    // instructions (the kernel is inlined into `simd_dispatch::run`'s variants).
     let run = |ws: &mut Vec<F64x8>, (c, chunk): (usize, &mut [f64])| {
-        let np = chunk.len() / block;
-        let first = c * LANES;
-        let (wstep, rest) = ws.split_at_mut(wlen);
-        let (xs, rest) = rest.split_at_mut(nx);
-        let (xn, rest) = rest.split_at_mut(nx);
-        let (us, rest) = rest.split_at_mut(nu);
-        let (es, z) = rest.split_at_mut(ne);
-        let mut rng = lane_rng(args.seed, args.first_particle + first as u64);
-        // Lanes beyond the last particle repeat it (and are not written out).
-        let p_of = |l: usize| first + l.min(np - 1);
-        for (i, x) in xs.iter_mut().enumerate() {
-            *x = F64x8(std::array::from_fn(|l| args.x0.row(p_of(l), nx)[i]));
-        }
-        for p in 0..np {
-            chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
-        }
-        es.fill(zero);
-        for k in 0..t {
-            match args.inputs {
-                Rows::Shared(u) => {
-                    for (j, v) in us.iter_mut().enumerate() {
-                        *v = F64x8::splat(u[k * nu + j]);
+        simd_dispatch::run(
+            #[inline(always)]
+            || {
+                let np = chunk.len() / block;
+                let first = c * LANES;
+                let (wstep, rest) = ws.split_at_mut(wlen);
+                let (xs, rest) = rest.split_at_mut(nx);
+                let (xn, rest) = rest.split_at_mut(nx);
+                let (us, rest) = rest.split_at_mut(nu);
+                let (es, z) = rest.split_at_mut(ne);
+                let mut rng = lane_rng(args.seed, args.first_particle + first as u64);
+                // Lanes beyond the last particle repeat it (and are not written out).
+                let p_of = |l: usize| first + l.min(np - 1);
+                for (i, x) in xs.iter_mut().enumerate() {
+                    *x = F64x8(std::array::from_fn(|l| args.x0.row(p_of(l), nx)[i]));
+                }
+                for p in 0..np {
+                    chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
+                }
+                es.fill(zero);
+                for k in 0..t {
+                    match args.inputs {
+                        Rows::Shared(u) => {
+                            for (j, v) in us.iter_mut().enumerate() {
+                                *v = F64x8::splat(u[k * nu + j]);
+                            }
+                        }
+                        Rows::PerParticle(_) => {
+                            for (j, v) in us.iter_mut().enumerate() {
+                                *v = F64x8(std::array::from_fn(|l| {
+                                    args.inputs.row(p_of(l), t * nu)[k * nu + j]
+                                }));
+                            }
+                        }
                     }
-                }
-                Rows::PerParticle(_) => {
-                    for (j, v) in us.iter_mut().enumerate() {
-                        *v = F64x8(std::array::from_fn(|l| {
-                            args.inputs.row(p_of(l), t * nu)[k * nu + j]
-                        }));
+                    if let Some(g) = args.disturbance {
+                        g.sample_lanes(&mut rng, z, es);
+                    } else if let Some(r) = given.disturbance {
+                        for (j, v) in es.iter_mut().enumerate() {
+                            *v = F64x8(std::array::from_fn(|l| r.row(p_of(l), t * ne)[k * ne + j]));
+                        }
                     }
+                    step_lanes(model, integrator, xs, us, es, dt, xn, wstep);
+                    if let Some(g) = args.additive {
+                        g.add_sample_lanes(&mut rng, z, xn);
+                    } else if let Some(r) = given.additive {
+                        for (i, v) in xn.iter_mut().enumerate() {
+                            *v +=
+                                F64x8(std::array::from_fn(|l| r.row(p_of(l), t * nx)[k * nx + i]));
+                        }
+                    }
+                    for p in 0..np {
+                        let row = &mut chunk[p * block + (k + 1) * nx..p * block + (k + 2) * nx];
+                        for (i, r) in row.iter_mut().enumerate() {
+                            *r = xn[i].0[p];
+                        }
+                    }
+                    xs.copy_from_slice(xn);
                 }
-            }
-            if let Some(g) = args.disturbance {
-                g.sample_lanes(&mut rng, z, es);
-            } else if let Some(r) = given.disturbance {
-                for (j, v) in es.iter_mut().enumerate() {
-                    *v = F64x8(std::array::from_fn(|l| r.row(p_of(l), t * ne)[k * ne + j]));
-                }
-            }
-            step_lanes(model, integrator, xs, us, es, dt, xn, wstep);
-            if let Some(g) = args.additive {
-                g.add_sample_lanes(&mut rng, z, xn);
-            } else if let Some(r) = given.additive {
-                for (i, v) in xn.iter_mut().enumerate() {
-                    *v += F64x8(std::array::from_fn(|l| r.row(p_of(l), t * nx)[k * nx + i]));
-                }
-            }
-            for p in 0..np {
-                let row = &mut chunk[p * block + (k + 1) * nx..p * block + (k + 2) * nx];
-                for (i, r) in row.iter_mut().enumerate() {
-                    *r = xn[i].0[p];
-                }
-            }
-            xs.copy_from_slice(xn);
-        }
+            },
+        )
     };
     if n * (t + 1) < PAR_MIN {
         let mut ws = scratch();

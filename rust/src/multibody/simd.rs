@@ -581,6 +581,7 @@ fn fext_of(fe: &[L], i: usize) -> LForce {
 }
 
 /// Fixed-base RNEA on lanes (as `rnea::rnea_unchecked`).
+#[inline(always)] // (SIMD dispatch)
 fn rnea_lanes(
     m: &Model<f64>,
     w: &mut LaneData,
@@ -677,6 +678,7 @@ fn aba_backward(
 }
 
 /// Fixed-base ABA on lanes (as `aba::aba_unchecked`); `false` if a lane fails.
+#[inline(always)] // (SIMD dispatch)
 fn aba_lanes(
     m: &Model<f64>,
     w: &mut LaneData,
@@ -773,6 +775,7 @@ fn base_rotation(q: &[L]) -> Option<M3> {
 
 /// Floating-base RNEA on lanes (as `FloatingModel::rnea`); `false` if a lane fails.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)] // (SIMD dispatch)
 fn floating_rnea_lanes(
     fm: &super::floating::FloatingModel,
     w: &mut LaneData,
@@ -885,6 +888,7 @@ fn cholesky_solve6(ia: &LArt, b: &mut [L; 6]) -> Option<()> {
 }
 
 /// Floating-base ABA on lanes (as `FloatingModel::aba`); `false` if a lane fails.
+#[inline(always)] // (SIMD dispatch)
 fn floating_aba_lanes(
     fm: &super::floating::FloatingModel,
     w: &mut LaneData,
@@ -1020,6 +1024,14 @@ fn par_groups<F>(m: &Model<f64>, n: usize, out: &mut [f64], out_len: usize, f: F
 where
     F: Fn(&mut LaneData, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
+    // SIMD dispatch: each group runs with the CPU's widest vector instructions (`f` and
+    // the `*_lanes` kernels are `#[inline(always)]`, compiled into the dispatched code).
+    let f = |w: &mut LaneData, k0: usize, o: &mut [f64]| {
+        crate::simd_dispatch::run(
+            #[inline(always)]
+            || f(w, k0, o),
+        )
+    };
     super::batch::par_blocks(n, out, out_len, LANES, || LaneData::new(m), f)
 }
 
@@ -1035,25 +1047,32 @@ pub(crate) fn rnea_batch(
     tau: &mut [f64],
 ) -> Result<()> {
     let nb = m.nb();
-    par_groups(m, n, tau, nb, |w, k0, o| {
-        let cnt = o.len() / nb;
-        let mut ins = std::mem::take(&mut w.ins);
-        gather(q, nb, k0, cnt, &mut ins[0]);
-        gather(qd, nb, k0, cnt, &mut ins[1]);
-        gather(qdd, nb, k0, cnt, &mut ins[2]);
-        if let Some(fe) = f_ext {
-            gather(fe, 6 * nb, k0, cnt, &mut ins[3]);
-        }
-        let mut out = std::mem::take(&mut w.out);
-        out.clear();
-        out.resize(nb, zero());
-        let fe = f_ext.map(|_| &ins[3][..]);
-        rnea_lanes(m, w, &ins[0], &ins[1], &ins[2], fe, &mut out);
-        scatter(&out, cnt, o);
-        w.ins = ins;
-        w.out = out;
-        Ok(())
-    })
+    par_groups(
+        m,
+        n,
+        tau,
+        nb,
+        #[inline(always)]
+        |w, k0, o| {
+            let cnt = o.len() / nb;
+            let mut ins = std::mem::take(&mut w.ins);
+            gather(q, nb, k0, cnt, &mut ins[0]);
+            gather(qd, nb, k0, cnt, &mut ins[1]);
+            gather(qdd, nb, k0, cnt, &mut ins[2]);
+            if let Some(fe) = f_ext {
+                gather(fe, 6 * nb, k0, cnt, &mut ins[3]);
+            }
+            let mut out = std::mem::take(&mut w.out);
+            out.clear();
+            out.resize(nb, zero());
+            let fe = f_ext.map(|_| &ins[3][..]);
+            rnea_lanes(m, w, &ins[0], &ins[1], &ins[2], fe, &mut out);
+            scatter(&out, cnt, o);
+            w.ins = ins;
+            w.out = out;
+            Ok(())
+        },
+    )
 }
 
 /// Batched fixed-base ABA on lanes (a failing group is redone by `scalar(ws, k, row)`).
@@ -1072,32 +1091,39 @@ where
     S: Fn(&mut Data<f64>, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
     let nb = m.nb();
-    par_groups(m, n, qdd, nb, |w, k0, o| {
-        let cnt = o.len() / nb;
-        let mut ins = std::mem::take(&mut w.ins);
-        gather(q, nb, k0, cnt, &mut ins[0]);
-        gather(qd, nb, k0, cnt, &mut ins[1]);
-        gather(tau, nb, k0, cnt, &mut ins[2]);
-        if let Some(fe) = f_ext {
-            gather(fe, 6 * nb, k0, cnt, &mut ins[3]);
-        }
-        let mut out = std::mem::take(&mut w.out);
-        out.clear();
-        out.resize(nb, zero());
-        let fe = f_ext.map(|_| &ins[3][..]);
-        let ok = aba_lanes(m, w, &ins[0], &ins[1], &ins[2], fe, &mut out);
-        w.ins = ins;
-        if ok {
-            scatter(&out, cnt, o);
-        }
-        w.out = out;
-        if !ok {
-            for (j, row) in o.chunks_mut(nb).enumerate() {
-                scalar(&mut w.scalar, k0 + j, row).map_err(|e| at_row(e, k0 + j))?;
+    par_groups(
+        m,
+        n,
+        qdd,
+        nb,
+        #[inline(always)]
+        |w, k0, o| {
+            let cnt = o.len() / nb;
+            let mut ins = std::mem::take(&mut w.ins);
+            gather(q, nb, k0, cnt, &mut ins[0]);
+            gather(qd, nb, k0, cnt, &mut ins[1]);
+            gather(tau, nb, k0, cnt, &mut ins[2]);
+            if let Some(fe) = f_ext {
+                gather(fe, 6 * nb, k0, cnt, &mut ins[3]);
             }
-        }
-        Ok(())
-    })
+            let mut out = std::mem::take(&mut w.out);
+            out.clear();
+            out.resize(nb, zero());
+            let fe = f_ext.map(|_| &ins[3][..]);
+            let ok = aba_lanes(m, w, &ins[0], &ins[1], &ins[2], fe, &mut out);
+            w.ins = ins;
+            if ok {
+                scatter(&out, cnt, o);
+            }
+            w.out = out;
+            if !ok {
+                for (j, row) in o.chunks_mut(nb).enumerate() {
+                    scalar(&mut w.scalar, k0 + j, row).map_err(|e| at_row(e, k0 + j))?;
+                }
+            }
+            Ok(())
+        },
+    )
 }
 
 /// Batched floating-base RNEA / ABA on lanes: `args` are `q` (rows of `nq`) and two
@@ -1119,34 +1145,41 @@ where
     S: Fn(&mut Data<f64>, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
     let (nq, nv) = (fm.nq(), fm.nv());
-    par_groups(&fm.tree, n, out, nv, |w, k0, o| {
-        let cnt = o.len() / nv;
-        let mut ins = std::mem::take(&mut w.ins);
-        gather(args[0], nq, k0, cnt, &mut ins[0]);
-        gather(args[1], nv, k0, cnt, &mut ins[1]);
-        gather(args[2], nv, k0, cnt, &mut ins[2]);
-        if let Some(fe) = fext {
-            gather(fe, 6 * (fm.nb() + 1), k0, cnt, &mut ins[3]);
-        }
-        let fe = fext.map(|_| &ins[3][..]);
-        let mut res = std::mem::take(&mut w.out);
-        res.clear();
-        res.resize(nv, zero());
-        let ok = if aba {
-            floating_aba_lanes(fm, w, &ins[0], &ins[1], &ins[2], fe, &mut res)
-        } else {
-            floating_rnea_lanes(fm, w, &ins[0], &ins[1], &ins[2], fe, gravity, &mut res)
-        };
-        w.ins = ins;
-        if ok {
-            scatter(&res, cnt, o);
-        }
-        w.out = res;
-        if !ok {
-            for (j, row) in o.chunks_mut(nv).enumerate() {
-                scalar(&mut w.scalar, k0 + j, row).map_err(|e| at_row(e, k0 + j))?;
+    par_groups(
+        &fm.tree,
+        n,
+        out,
+        nv,
+        #[inline(always)]
+        |w, k0, o| {
+            let cnt = o.len() / nv;
+            let mut ins = std::mem::take(&mut w.ins);
+            gather(args[0], nq, k0, cnt, &mut ins[0]);
+            gather(args[1], nv, k0, cnt, &mut ins[1]);
+            gather(args[2], nv, k0, cnt, &mut ins[2]);
+            if let Some(fe) = fext {
+                gather(fe, 6 * (fm.nb() + 1), k0, cnt, &mut ins[3]);
             }
-        }
-        Ok(())
-    })
+            let fe = fext.map(|_| &ins[3][..]);
+            let mut res = std::mem::take(&mut w.out);
+            res.clear();
+            res.resize(nv, zero());
+            let ok = if aba {
+                floating_aba_lanes(fm, w, &ins[0], &ins[1], &ins[2], fe, &mut res)
+            } else {
+                floating_rnea_lanes(fm, w, &ins[0], &ins[1], &ins[2], fe, gravity, &mut res)
+            };
+            w.ins = ins;
+            if ok {
+                scatter(&res, cnt, o);
+            }
+            w.out = res;
+            if !ok {
+                for (j, row) in o.chunks_mut(nv).enumerate() {
+                    scalar(&mut w.scalar, k0 + j, row).map_err(|e| at_row(e, k0 + j))?;
+                }
+            }
+            Ok(())
+        },
+    )
 }

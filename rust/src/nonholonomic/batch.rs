@@ -1,10 +1,10 @@
 //! The chained-form maps and the input fields `G(q)` over many configurations at once:
-//! rows are taken 8 at a time into structure-of-arrays [`F64x8`] lanes (AVX-512 with
-//! `target-cpu=native`), the equations — written once over [`Arith`] in
-//! [`super::chained`] and [`super::constraints`] — run on the lanes (vector `sin_cos`,
-//! `atan`, `sqrt`), and the finiteness of the inputs and the singularity guards
-//! (`|cos th|`, `|cos phi|` against [`SINGULAR_COS`]) are checked in the same pass as a lane
-//! mask. Blocks of rows run in parallel on rayon. A block with a bad lane is rescanned row by
+//! rows are taken 8 at a time into structure-of-arrays [`F64x8`] lanes (run with the
+//! CPU's widest vector instructions by [`crate::simd_dispatch`]), the equations — written
+//! once over [`Arith`] in [`super::chained`] and [`super::constraints`] — run on the lanes
+//! (vector `sin_cos`, `atan`, `sqrt`), and the finiteness of the inputs and the
+//! singularity guards (`|cos th|`, `|cos phi|` against [`SINGULAR_COS`]) are checked in the
+//! same pass as a lane mask. Blocks of rows run in parallel on rayon. A block with a bad lane is rescanned row by
 //! row with the scalar checks, so the error names the first bad row and what was expected.
 //!
 //! Results equal the single-row `f64` functions bitwise where those use the same
@@ -16,6 +16,7 @@ use super::chained::{BicycleChained, UnicycleChained};
 use super::constraints::{Bicycle, Unicycle, SINGULAR_COS};
 use crate::error::{Error, Result};
 use crate::lanes::{F64x8, LANES};
+use crate::simd_dispatch;
 use rayon::prelude::*;
 
 /// Rows per parallel task (a multiple of [`LANES`]).
@@ -162,39 +163,46 @@ where
     let res: Vec<Result<()>> = out
         .par_chunks_mut(BLOCK * NO)
         .enumerate()
+        // SIMD dispatch: each block runs with the CPU's widest vector instructions (`kern`
+        // is an `#[inline(always)]` closure, compiled into `simd_dispatch::run`'s variants).
         .map(|(t, o)| {
-            let r0 = t * BLOCK;
-            let rows = o.len() / NO;
-            let mut i = 0;
-            while i < rows {
-                let k = (rows - i).min(LANES);
-                let row = r0 + i;
-                let (x, y) = if k == LANES {
-                    (
-                        load::<NA>(&inp.a[row * NA..]),
-                        load::<NB>(&inp.b[row * NB..]),
-                    )
-                } else {
-                    (
-                        load_tail::<NA>(&inp.a[row * NA..], k),
-                        load_tail::<NB>(&inp.b[row * NB..], k),
-                    )
-                };
-                let mut z = [F64x8::splat(0.0); NO];
-                let g = kern(&x, &y, &mut z);
-                let mut ok = all_finite(&x) & all_finite(&y) & all_finite(&z);
-                for v in &g {
-                    for l in v.0 {
-                        ok &= l.abs() >= SINGULAR_COS;
+            simd_dispatch::run(
+                #[inline(always)]
+                || {
+                    let r0 = t * BLOCK;
+                    let rows = o.len() / NO;
+                    let mut i = 0;
+                    while i < rows {
+                        let k = (rows - i).min(LANES);
+                        let row = r0 + i;
+                        let (x, y) = if k == LANES {
+                            (
+                                load::<NA>(&inp.a[row * NA..]),
+                                load::<NB>(&inp.b[row * NB..]),
+                            )
+                        } else {
+                            (
+                                load_tail::<NA>(&inp.a[row * NA..], k),
+                                load_tail::<NB>(&inp.b[row * NB..], k),
+                            )
+                        };
+                        let mut z = [F64x8::splat(0.0); NO];
+                        let g = kern(&x, &y, &mut z);
+                        let mut ok = all_finite(&x) & all_finite(&y) & all_finite(&z);
+                        for v in &g {
+                            for l in v.0 {
+                                ok &= l.abs() >= SINGULAR_COS;
+                            }
+                        }
+                        if !ok {
+                            scan::<NA, NB, NO, _>(&inp, &scalar, row, k, &z)?;
+                        }
+                        store(&z, &mut o[i * NO..], k);
+                        i += LANES;
                     }
-                }
-                if !ok {
-                    scan::<NA, NB, NO, _>(&inp, &scalar, row, k, &z)?;
-                }
-                store(&z, &mut o[i * NO..], k);
-                i += LANES;
-            }
-            Ok(())
+                    Ok(())
+                },
+            )
         })
         .collect();
     res.into_iter().collect()
@@ -226,6 +234,7 @@ pub fn unicycle_chained_rows(op: ChainedOp, inp: Rows<'_>, out: &mut [f64]) -> R
         ChainedOp::To => map_lanes::<3, 0, 3, 0, _, _>(
             inp,
             out,
+            #[inline(always)]
             |q, _, z| {
                 *z = UnicycleChained::to_eq(q);
                 []
@@ -235,6 +244,7 @@ pub fn unicycle_chained_rows(op: ChainedOp, inp: Rows<'_>, out: &mut [f64]) -> R
         ChainedOp::From => map_lanes::<3, 0, 3, 0, _, _>(
             inp,
             out,
+            #[inline(always)]
             |z, _, q| {
                 *q = UnicycleChained::from_eq(z);
                 []
@@ -244,6 +254,7 @@ pub fn unicycle_chained_rows(op: ChainedOp, inp: Rows<'_>, out: &mut [f64]) -> R
         ChainedOp::InputsTo => map_lanes::<3, 2, 2, 0, _, _>(
             inp,
             out,
+            #[inline(always)]
             |q, w, v| {
                 *v = UnicycleChained::inputs_to_eq(q, w);
                 []
@@ -253,6 +264,7 @@ pub fn unicycle_chained_rows(op: ChainedOp, inp: Rows<'_>, out: &mut [f64]) -> R
         ChainedOp::InputsFrom => map_lanes::<3, 2, 2, 0, _, _>(
             inp,
             out,
+            #[inline(always)]
             |z, w, v| {
                 *v = UnicycleChained::inputs_from_eq(z, w);
                 []
@@ -274,6 +286,7 @@ pub fn bicycle_chained_rows(
         ChainedOp::To => map_lanes::<4, 0, 4, 2, _, _>(
             inp,
             out,
+            #[inline(always)]
             |q, _, z| {
                 let (zz, g) = bc.to_eq(q);
                 *z = zz;
@@ -284,6 +297,7 @@ pub fn bicycle_chained_rows(
         ChainedOp::From => map_lanes::<4, 0, 4, 0, _, _>(
             inp,
             out,
+            #[inline(always)]
             |z, _, q| {
                 *q = bc.from_eq(z);
                 []
@@ -293,6 +307,7 @@ pub fn bicycle_chained_rows(
         ChainedOp::InputsTo => map_lanes::<4, 2, 2, 2, _, _>(
             inp,
             out,
+            #[inline(always)]
             |q, u, v| {
                 let (vv, g) = bc.inputs_to_eq(q, u);
                 *v = vv;
@@ -303,6 +318,7 @@ pub fn bicycle_chained_rows(
         ChainedOp::InputsFrom => map_lanes::<4, 2, 2, 0, _, _>(
             inp,
             out,
+            #[inline(always)]
             |z, v, u| {
                 *u = bc.inputs_from_eq(z, v);
                 []
@@ -323,6 +339,7 @@ pub fn unicycle_g_rows(q: &[f64], out: &mut [f64]) -> Result<()> {
     map_lanes::<3, 0, 6, 0, _, _>(
         inp,
         out,
+        #[inline(always)]
         |q, _, g| {
             *g = Unicycle::g_eq(q);
             []
@@ -342,6 +359,7 @@ pub fn bicycle_g_rows(b: &Bicycle, q: &[f64], out: &mut [f64]) -> Result<()> {
     map_lanes::<4, 0, 8, 1, _, _>(
         inp,
         out,
+        #[inline(always)]
         |q, _, g| {
             let (gg, guard) = b.g_eq(q);
             *g = gg;

@@ -39,6 +39,7 @@ use crate::probabilistic::{
     check_alphas, check_rows, row, sinc, wrap_angle, ErrorDist, Parameterization, PAR_MIN,
 };
 use crate::rollout::Rows;
+use crate::simd_dispatch;
 use rayon::prelude::*;
 
 /// The velocity motion model with its six alphas.
@@ -238,59 +239,68 @@ impl VelocityModel {
             }
             Rows::PerParticle(_) => None,
         };
+        // SIMD dispatch: each group of 8 particles runs with the CPU's widest vector
+        // instructions (the body is inlined into `simd_dispatch::run`'s variants).
         let run = |(ch, o): (usize, &mut [f64])| {
-            let first = ch * LANES;
-            let np = o.len() / 3;
-            let mut rng = crate::noise::lane_rng(seed, first as u64);
-            let p_of = |l: usize| first + l.min(np - 1);
-            let gather = |rows: &Rows, len: usize, k: usize| match *rows {
-                Rows::Shared(r) => F64x8::splat(r[k]),
-                Rows::PerParticle(_) => F64x8(std::array::from_fn(|l| row(rows, p_of(l), len)[k])),
-            };
-            let (x0, x1, x2) = (gather(&x, 3, 0), gather(&x, 3, 1), gather(&x, 3, 2));
-            let (v, w) = (gather(&u, 2, 0), gather(&u, 2, 1));
-            let (b0, b1, b2) = match shared_sd {
-                Some(b) => b,
-                None => {
-                    let sd = |p: f64, q: f64| -> F64x8 {
-                        F64x8(std::array::from_fn(|l| {
-                            param.var(p, q, v.0[l], w.0[l]).sqrt()
-                        }))
+            simd_dispatch::run(
+                #[inline(always)]
+                || {
+                    let first = ch * LANES;
+                    let np = o.len() / 3;
+                    let mut rng = crate::noise::lane_rng(seed, first as u64);
+                    let p_of = |l: usize| first + l.min(np - 1);
+                    let gather = |rows: &Rows, len: usize, k: usize| match *rows {
+                        Rows::Shared(r) => F64x8::splat(r[k]),
+                        Rows::PerParticle(_) => {
+                            F64x8(std::array::from_fn(|l| row(rows, p_of(l), len)[k]))
+                        }
                     };
-                    (sd(a[0], a[1]), sd(a[2], a[3]), sd(a[4], a[5]))
-                }
-            };
-            let (n0, n1, n2) = (rng.normal(), rng.normal(), rng.normal());
-            let vh = v + b0 * n0;
-            let wh = w + b1 * n1;
-            let gh = b2 * n2;
-            let dtv = F64x8::splat(dt);
-            let phi = wh * dtv;
-            let half = phi * F64x8::splat(0.5);
-            let (sh, ch) = sin_cos(half);
-            let sc = F64x8(std::array::from_fn(|l| {
-                let h = half.0[l];
-                if h.abs() < 1e-4 {
-                    let h2 = h * h;
-                    1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)
-                } else {
-                    sh.0[l] / h
-                }
-            }));
-            let m = vh * dtv * sc;
-            // sin/cos(th + phi/2) by the addition formulas when th is shared.
-            let (s, c) = match shared_th {
-                Some((s0, c0)) => (s0 * ch + c0 * sh, c0 * ch - s0 * sh),
-                None => sin_cos(x2 + half),
-            };
-            let ox = x0 + m * c;
-            let oy = x1 + m * s;
-            let th = x2 + phi + gh * dtv;
-            for p in 0..np {
-                o[3 * p] = ox.0[p];
-                o[3 * p + 1] = oy.0[p];
-                o[3 * p + 2] = wrap_fast(th.0[p]);
-            }
+                    let (x0, x1, x2) = (gather(&x, 3, 0), gather(&x, 3, 1), gather(&x, 3, 2));
+                    let (v, w) = (gather(&u, 2, 0), gather(&u, 2, 1));
+                    let (b0, b1, b2) = match shared_sd {
+                        Some(b) => b,
+                        None => {
+                            let sd = |p: f64, q: f64| -> F64x8 {
+                                F64x8(std::array::from_fn(|l| {
+                                    param.var(p, q, v.0[l], w.0[l]).sqrt()
+                                }))
+                            };
+                            (sd(a[0], a[1]), sd(a[2], a[3]), sd(a[4], a[5]))
+                        }
+                    };
+                    let (n0, n1, n2) = (rng.normal(), rng.normal(), rng.normal());
+                    let vh = v + b0 * n0;
+                    let wh = w + b1 * n1;
+                    let gh = b2 * n2;
+                    let dtv = F64x8::splat(dt);
+                    let phi = wh * dtv;
+                    let half = phi * F64x8::splat(0.5);
+                    let (sh, ch) = sin_cos(half);
+                    let sc = F64x8(std::array::from_fn(|l| {
+                        let h = half.0[l];
+                        if h.abs() < 1e-4 {
+                            let h2 = h * h;
+                            1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)
+                        } else {
+                            sh.0[l] / h
+                        }
+                    }));
+                    let m = vh * dtv * sc;
+                    // sin/cos(th + phi/2) by the addition formulas when th is shared.
+                    let (s, c) = match shared_th {
+                        Some((s0, c0)) => (s0 * ch + c0 * sh, c0 * ch - s0 * sh),
+                        None => sin_cos(x2 + half),
+                    };
+                    let ox = x0 + m * c;
+                    let oy = x1 + m * s;
+                    let th = x2 + phi + gh * dtv;
+                    for p in 0..np {
+                        o[3 * p] = ox.0[p];
+                        o[3 * p + 1] = oy.0[p];
+                        o[3 * p + 2] = wrap_fast(th.0[p]);
+                    }
+                },
+            )
         };
         if n < PAR_MIN {
             out.chunks_mut(3 * LANES).enumerate().for_each(run);
@@ -316,34 +326,40 @@ impl VelocityModel {
         out: &mut [f64],
     ) {
         use crate::lanes::{ln, F64x8, LANES};
+        // SIMD dispatch, as in `sample_lanes`.
         let run = |(ch, o): (usize, &mut [f64])| {
-            let first = ch * LANES;
-            let mut arg = [1.0; LANES];
-            let mut rest = [0.0; LANES];
-            for l in 0..o.len() {
-                let i = first + l;
-                let (a, b) = (row(&x_next, i, 3), row(&x, i, 3));
-                let (s, c) = shared_x.unwrap_or_else(|| crate::fastmath::sin_cos(b[2]));
-                let (vh, phi, sc) = Self::invert_sc(a, b, s, c, dt);
-                let gh = wrap_fast(a[2] - b[2] - phi) / dt;
-                let e = [vh - k.u[0], phi / dt - k.u[1], gh];
-                let mut lp = -k.log_half_dt4;
-                for j in 0..3 {
-                    lp -= e[j] * e[j] * k.half_inv_var[j] + k.log_norm[j];
-                }
-                rest[l] = lp;
-                arg[l] = vh.abs() * sc * sc;
-            }
-            let lg = ln(F64x8(arg)).0;
-            for (l, ol) in o.iter_mut().enumerate() {
-                let a = arg[l];
-                let lv = if a.is_normal() && a > 0.0 {
-                    lg[l]
-                } else {
-                    a.ln()
-                };
-                *ol = rest[l] - lv;
-            }
+            simd_dispatch::run(
+                #[inline(always)]
+                || {
+                    let first = ch * LANES;
+                    let mut arg = [1.0; LANES];
+                    let mut rest = [0.0; LANES];
+                    for l in 0..o.len() {
+                        let i = first + l;
+                        let (a, b) = (row(&x_next, i, 3), row(&x, i, 3));
+                        let (s, c) = shared_x.unwrap_or_else(|| crate::fastmath::sin_cos(b[2]));
+                        let (vh, phi, sc) = Self::invert_sc(a, b, s, c, dt);
+                        let gh = wrap_fast(a[2] - b[2] - phi) / dt;
+                        let e = [vh - k.u[0], phi / dt - k.u[1], gh];
+                        let mut lp = -k.log_half_dt4;
+                        for j in 0..3 {
+                            lp -= e[j] * e[j] * k.half_inv_var[j] + k.log_norm[j];
+                        }
+                        rest[l] = lp;
+                        arg[l] = vh.abs() * sc * sc;
+                    }
+                    let lg = ln(F64x8(arg)).0;
+                    for (l, ol) in o.iter_mut().enumerate() {
+                        let a = arg[l];
+                        let lv = if a.is_normal() && a > 0.0 {
+                            lg[l]
+                        } else {
+                            a.ln()
+                        };
+                        *ol = rest[l] - lv;
+                    }
+                },
+            )
         };
         if n < PAR_MIN {
             out.chunks_mut(LANES).enumerate().for_each(run);

@@ -27,6 +27,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     nonholonomic::register(m)?;
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     Ok(())
 }
 
@@ -46,4 +47,14 @@ fn set_num_threads(n: i64) -> PyResult<()> {
 #[pyfunction]
 fn get_num_threads() -> usize {
     crate::threads::num_threads()
+}
+
+/// The vector instructions of this process's batched kernels: `"avx512"`, `"avx2"` or
+/// `"scalar"` (see `crate::simd_dispatch`); a `ValueError` if `MOTIONCORE_SIMD` is invalid.
+#[pyfunction]
+fn simd_level() -> PyResult<&'static str> {
+    match crate::simd_dispatch::configured() {
+        Ok(l) => Ok(l.name()),
+        Err(e) => Err(pyo3::exceptions::PyValueError::new_err(e.clone())),
+    }
 }

@@ -487,6 +487,8 @@ impl Model for SingleTrack {
     /// branch on vectors when every lane is above the kinematic switch and there are no
     /// resistance terms; otherwise lane by lane.
     const SIMD: bool = true;
+    // Always inlined: compiled into the dispatched rollout kernel (`crate::simd_dispatch`).
+    #[inline(always)]
     fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], f: &mut [F64x8]) {
         let all_dynamic = x[3].0.iter().all(|v| v.abs() >= KINEMATIC_SWITCH);
         if all_dynamic && self.air_drag == 0.0 && self.rolling_resistance == 0.0 {
@@ -511,6 +513,7 @@ impl Model for SingleTrack {
             }
         }
     }
+    #[inline(always)]
     fn perturb_lanes(&self, _x: &mut [F64x8], u: &mut [F64x8], e: &[F64x8]) {
         u[0] += e[0];
         u[1] += e[1];

@@ -1,0 +1,129 @@
+"""Run-time SIMD dispatch: the level is reported, capped by MOTIONCORE_SIMD, and every
+batched kernel gives the same bits at every level (each level in its own process, since
+the level is chosen once per process)."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import motioncore as mc
+
+LEVELS = ["scalar", "avx2", "avx512"]
+
+# Every kernel that runs on lanes, on inputs with a remainder group (not a multiple of 8).
+KERNELS = r"""
+import sys
+import numpy as np
+import motioncore as mc
+import motioncore.models as mm
+from motioncore import nonholonomic as nh
+from motioncore import probabilistic
+from motioncore.noise import Additive, Disturbance
+
+rng = np.random.default_rng(11)
+res = {"level": np.array(mc.simd_level())}
+uni = mm.Unicycle(integrator="rk4")
+U = np.tile([1.0, 0.3], (30, 1))
+res["uni_add"] = uni.rollout([0, 0, 0], U, 0.1, noise=Additive.diag([0.05, 0.05, 0.1]),
+                             n=1003, seed=3)
+res["uni_dist"] = uni.rollout([0, 0, 0], U, 0.1, noise=Disturbance.diag([0.001, 0.0005]),
+                              n=1003, seed=3)
+quad = mm.Quadrotor.preset("crazyflie")
+x0 = np.tile(quad.hover_state(), (37, 1))
+x0[:, 10:13] = rng.normal(scale=0.5, size=(37, 3))
+res["quad"] = quad.rollout(x0, np.tile(quad.hover_input(), (40, 1)), 0.002)
+car = mm.SingleTrack.preset("bmw_320i")
+xc = np.zeros((45, 7))
+xc[:, 3] = rng.uniform(5.0, 30.0, 45)
+res["car"] = car.rollout(xc, np.tile([0.02, 0.5], (30, 1)), 0.01, seed=0)
+arm = mc.Robot.from_urdf(sys.argv[1])
+q, qd, qdd = rng.uniform(-1, 1, (3, 203, arm.nv))
+res["rnea"] = arm.rnea(q, qd, qdd)
+res["aba"] = arm.forward_dynamics(q, qd, res["rnea"])
+body = mc.Robot.from_urdf(sys.argv[1], floating_base=True)
+qf = np.tile(body.neutral(), (29, 1))
+qf[:, 7:] = rng.uniform(-1, 1, (29, body.nq - 7))
+vf = rng.uniform(-1, 1, (29, body.nv))
+res["f_rnea"] = body.rnea(qf, vf, vf)
+res["f_aba"] = body.forward_dynamics(qf, vf, res["f_rnea"])
+qs = np.column_stack([rng.uniform(-5, 5, (1001, 2)), rng.uniform(-1, 1, (1001, 2))])
+bc = nh.BicycleChained(wheelbase=2.5)
+res["chained_to"] = bc.to_chained(qs)
+res["chained_from"] = bc.from_chained(res["chained_to"])
+res["g"] = nh.Bicycle(wheelbase=2.5).G(qs)
+vm = probabilistic.VelocityModel([0.1, 0.01, 0.01, 0.1, 0.01, 0.01])
+res["vm_sample"] = vm.sample([0, 0, 0.2], [1.0, 0.5], 0.1, n=1001, seed=1)
+res["vm_density"] = vm.density(res["vm_sample"], [0, 0, 0.2], [1.0, 0.5], 0.1)
+np.savez(sys.argv[2], **res)
+"""
+
+
+def _run(env_level, path, tmp_path):
+    env = dict(os.environ)
+    env.pop("MOTIONCORE_SIMD", None)
+    if env_level is not None:
+        env["MOTIONCORE_SIMD"] = env_level
+    out = tmp_path / f"{env_level}.npz"
+    subprocess.run([sys.executable, "-c", KERNELS, str(path), str(out)], env=env, check=True)
+    return np.load(out)
+
+
+def test_every_level_gives_the_same_bits(tmp_path):
+    from pathlib import Path
+
+    urdf = Path(__file__).parent / "data" / "two_link.urdf"
+    auto = _run(None, urdf, tmp_path)
+    assert str(auto["level"]) == mc.simd_level() or "MOTIONCORE_SIMD" in os.environ
+    seen = set()
+    for level in LEVELS:
+        got = _run(level, urdf, tmp_path)
+        seen.add(str(got["level"]))
+        # A cap above the CPU's level runs at the CPU's level.
+        assert LEVELS.index(str(got["level"])) <= LEVELS.index(level)
+        for k in auto.files:
+            if k == "level":
+                continue
+            a, b = auto[k], got[k]
+            assert a.shape == b.shape and np.isfinite(a).all(), k
+            assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (
+                f"{k} at {level} differs from automatic dispatch by {np.abs(a - b).max():e}")
+    assert "scalar" in seen
+
+
+def test_level_is_reported_and_capped():
+    assert mc.simd_level() in LEVELS
+    code = "import motioncore as mc; print(mc.simd_level())"
+    env = dict(os.environ, MOTIONCORE_SIMD="scalar")
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       check=True)
+    assert r.stdout.strip() == "scalar"
+
+
+def test_invalid_level_is_a_clear_error():
+    code = (
+        "import motioncore as mc\n"
+        "try:\n    mc.simd_level()\nexcept ValueError as e:\n    print(e)\n"
+    )
+    env = dict(os.environ, MOTIONCORE_SIMD="sse9")
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       check=True)
+    assert "MOTIONCORE_SIMD" in r.stdout and "'sse9'" not in r.stdout
+    assert '"sse9"' in r.stdout and "avx2" in r.stdout
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/cpuinfo")
+def test_detected_level_matches_the_cpu():
+    if "MOTIONCORE_SIMD" in os.environ:
+        pytest.skip("capped by MOTIONCORE_SIMD")
+    flags = set()
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("flags"):
+            flags = set(line.split(":", 1)[1].split())
+            break
+    v3 = {"avx", "avx2", "fma", "bmi1", "bmi2", "f16c", "abm", "movbe"} <= flags
+    v4 = v3 and {"avx512f", "avx512cd", "avx512bw", "avx512dq", "avx512vl"} <= flags
+    want = "avx512" if v4 else "avx2" if v3 else "scalar"
+    assert mc.simd_level() == want
