@@ -13,8 +13,8 @@ made for this comparison only, e.g.::
 
 Each configuration runs in its own process (the SIMD level is chosen once per process);
 the processes take turns, ``--rounds`` times, and each figure is the best over rounds of
-the best of a few calls, so that a busy machine slows all three alike. Workloads (the
-issue's): the noisy unicycle rollout (1e6 particles x 100 steps, additive and
+the median of a few calls (after one untimed call), so that a busy machine slows all three
+alike. Workloads: the noisy unicycle rollout (1e6 particles x 100 steps, additive and
 speed/heading noise, into a preallocated output), batched Panda RNEA and ABA (10,000
 rows), 10,000 quadrotors x 1,000 RK4 steps (10 calls of 100 steps) and 100,000
 single-track cars x 200 RK4 steps (10 calls of 20 steps).
@@ -27,7 +27,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -42,27 +41,16 @@ WORKLOADS = [
 ]
 
 
-def best(f, repeat: int) -> float:
-    f()
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t0)
-    return min(ts)
-
-
 def worker(quick: bool) -> None:
-    import numpy as np
-
     import motioncore as mc
     import motioncore.models as mm
-    from motioncore import config as cfg
+    import numpy as np
+    from _harness import erd_path, once_ms
+    from bench_vehicles6dof import batch_case
     from motioncore.noise import Additive, Disturbance
 
-    from _harness import erd_path
-
     res: dict[str, float] = {"level": mc.simd_level()}  # type: ignore[dict-item]
+    rng = np.random.default_rng(0)
     scale = 10 if quick else 1
 
     n, t, dt = 1_000_000 // scale, 100, 0.1
@@ -72,39 +60,23 @@ def worker(quick: bool) -> None:
     for name, noise in (("unicycle additive 1e6 x 100", Additive.diag([0.05, 0.05, 0.1])),
                         ("unicycle speed/heading 1e6 x 100",
                          Disturbance.diag([0.001, 0.0005]))):
-        res[name] = best(lambda: uni.rollout(np.zeros(3), U, dt, noise=noise, n=n, seed=1,
-                                             out=out), 3)
-    del out
+        res[name] = once_ms(lambda: uni.rollout(np.zeros(3), U, dt, noise=noise, n=n, seed=1,
+                                                out=out), 3)
+    out = np.empty(0)  # frees the 2.4 GB
 
     panda = erd_path("panda_description/urdf/panda.urdf")
     if panda is not None:
         robot = mc.Robot.from_urdf(str(panda))
         rows = 10_000
-        rng = np.random.default_rng(0)
         Q, QD, QDD = rng.uniform(-1, 1, (3, rows, robot.nv))
         tau = np.empty((rows, robot.nv))
         qdd = np.empty((rows, robot.nv))
-        res["Panda rnea 10,000 rows"] = best(lambda: robot.rnea(Q, QD, QDD, out=tau), 20)
-        res["Panda aba 10,000 rows"] = best(
-            lambda: robot.forward_dynamics(Q, QD, tau, out=qdd), 20)
+        res["Panda rnea 10,000 rows"] = once_ms(lambda: robot.rnea(Q, QD, QDD, out=tau), 21)
+        res["Panda aba 10,000 rows"] = once_ms(
+            lambda: robot.forward_dynamics(Q, QD, tau, out=qdd), 21)
 
-    base = mm.Quadrotor.preset("crazyflie")
-    quad = mm.Quadrotor(cfg.replace(base.config, rotor_drag=0.0), integrator="rk4")
-    nq, steps, chunk = 10_000 // scale, 1000, 100
-    rng = np.random.default_rng(0)
-    x0 = np.tile(quad.hover_state(), (nq, 1))
-    x0[:, 10:13] = rng.normal(scale=0.5, size=(nq, 3))
-    u = np.full((nq, 4), quad.hover_thrust) * (1 + 0.02 * rng.normal(size=(nq, 4)))
-    uc = np.ascontiguousarray(np.repeat(u[:, None, :], chunk, axis=1))
-    qout = np.empty((nq, chunk + 1, 13))
-
-    def quad_run() -> None:
-        x = x0
-        for _ in range(steps // chunk):
-            quad.rollout(x, uc, 0.002, out=qout)
-            x = qout[:, -1].copy()
-
-    res["quadrotor 10,000 x 1,000 RK4"] = best(quad_run, 3)
+    _, _, _, quad_run = batch_case(n=10_000 // scale)
+    res["quadrotor 10,000 x 1,000 RK4"] = once_ms(quad_run, 3)
 
     st = mm.SingleTrack.preset("bmw_320i")
     nc, steps, block = 100_000 // scale, 200, 20
@@ -120,7 +92,7 @@ def worker(quick: bool) -> None:
             st.rollout(x, Ub, 0.01, seed=0, out=sout)
             x = sout[:, -1].copy()
 
-    res["single-track 100,000 x 200 RK4"] = best(cars, 3)
+    res["single-track 100,000 x 200 RK4"] = once_ms(cars, 3)
     print(json.dumps(res))
 
 
@@ -162,7 +134,7 @@ def main() -> None:
     for w in WORKLOADS:
         if w not in best_s[names[0]]:
             continue
-        t = [best_s[c][w] * 1e3 for c in names]
+        t = [best_s[c][w] for c in names]
         print(f"| {w} | " + " | ".join(f"{v:.1f} ms" for v in t)
               + f" | {t[0] / t[2]:.2f} | {t[1] / t[0]:.2f} |")
 

@@ -95,12 +95,15 @@ def numpy_rk4(x: np.ndarray, u: np.ndarray, dt: float, steps: int, quad: Quadrot
     return x
 
 
-def bench_batch() -> None:
+def batch_case(n: int = 10_000, steps: int = 1000, chunk: int = 100):
+    """The batch workload: ``n`` quadrotors (RK4, no drag, tumbling, thrusts 2 % off
+    hover); returns the model, the start states, the thrusts and ``run()``, which rolls
+    them out for ``steps`` steps in chunks of ``chunk`` into a reused output."""
     from motioncore import config as cfg
 
     base = Quadrotor.preset("crazyflie")
     quad = Quadrotor(cfg.replace(base.config, rotor_drag=0.0), integrator="rk4")
-    n, steps, dt, chunk = 10_000, 1000, 0.002, 100
+    dt = 0.002
     rng = np.random.default_rng(0)
     x0 = np.tile(quad.hover_state(), (n, 1))
     x0[:, 10:13] = rng.normal(scale=0.5, size=(n, 3))
@@ -108,12 +111,19 @@ def bench_batch() -> None:
     uc = np.ascontiguousarray(np.repeat(u[:, None, :], chunk, axis=1))
     out = np.empty((n, chunk + 1, 13))
 
-    def ours_run() -> np.ndarray:
+    def run() -> np.ndarray:
         x = x0
         for _ in range(steps // chunk):
             quad.rollout(x, uc, dt, out=out)
             x = out[:, -1].copy()
         return x
+
+    return quad, x0, u, run
+
+
+def bench_batch() -> None:
+    steps, dt = 1000, 0.002
+    quad, x0, u, ours_run = batch_case(steps=steps)
 
     ours = min(timeit.repeat(ours_run, number=1, repeat=3))
     t0 = time.perf_counter()

@@ -6,10 +6,9 @@ import os
 import subprocess
 import sys
 
+import motioncore as mc
 import numpy as np
 import pytest
-
-import motioncore as mc
 
 LEVELS = ["scalar", "avx2", "avx512"]
 
