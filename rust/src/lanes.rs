@@ -459,7 +459,7 @@ mod tests {
             -5e-324,
         ]);
         xs.extend([f64::MAX, f64::MIN_POSITIVE, 1e-8, 1e8]);
-        while xs.len() % LANES != 0 {
+        while !xs.len().is_multiple_of(LANES) {
             xs.push(0.5);
         }
         let (mut worst, mut worst_rel, mut off) = (0u64, 0f64, 0usize);
@@ -513,7 +513,7 @@ mod tests {
             pairs.push((0.0, x));
             pairs.push((y, -0.0));
         }
-        while pairs.len() % LANES != 0 {
+        while !pairs.len().is_multiple_of(LANES) {
             pairs.push((1.0, 2.0));
         }
         let (mut worst, mut worst_rel, mut off) = (0u64, 0f64, 0usize);

@@ -401,7 +401,7 @@ pub fn step_batch<M: Model>(
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
     check_finite("dt", &[dt])?;
-    if nx == 0 || x.len() % nx != 0 {
+    if nx == 0 || !x.len().is_multiple_of(nx) {
         return Err(Error::shape(
             "x",
             format!("rows of length nx = {nx}"),
@@ -462,7 +462,7 @@ pub fn rhs_batch<M: Model>(
     out: &mut [f64],
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
-    if nx == 0 || x.len() % nx != 0 {
+    if nx == 0 || !x.len().is_multiple_of(nx) {
         return Err(Error::shape(
             "x",
             format!("rows of length nx = {nx}"),
@@ -512,7 +512,7 @@ pub fn jacobians_batch<M: Model>(
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
     check_finite("dt", &[dt])?;
-    if nx == 0 || x.len() % nx != 0 {
+    if nx == 0 || !x.len().is_multiple_of(nx) {
         return Err(Error::shape(
             "x",
             format!("rows of length nx = {nx}"),

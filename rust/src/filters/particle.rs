@@ -61,7 +61,7 @@ pub fn predict<M: Model>(
     seed: u64,
 ) -> Result<()> {
     let nx = model.nx();
-    if nx == 0 || particles.len() % nx != 0 {
+    if nx == 0 || !particles.len().is_multiple_of(nx) {
         return Err(Error::shape(
             "particles",
             format!("(N, {nx})"),

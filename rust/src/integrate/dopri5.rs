@@ -501,7 +501,7 @@ pub fn solve_batch<M: Model + ?Sized>(
     let (nx, nu) = (model.nx(), model.nu());
     opts.check()?;
     check_times(t_span, Some(t_eval))?;
-    if nx == 0 || x0.len() % nx != 0 {
+    if nx == 0 || !x0.len().is_multiple_of(nx) {
         return Err(Error::shape(
             "x0",
             format!("rows of length nx = {nx}"),

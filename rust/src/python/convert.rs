@@ -19,7 +19,7 @@ pub fn f64_array<'py>(
     name: &str,
 ) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        let aligned = (a.data() as usize) % std::mem::align_of::<f64>() == 0;
+        let aligned = (a.data() as usize).is_multiple_of(std::mem::align_of::<f64>());
         if a.is_c_contiguous() && aligned {
             return Ok(a.readonly());
         }
