@@ -49,7 +49,9 @@ def worker(quick: bool) -> None:
     from bench_vehicles6dof import batch_case
     from motioncore.noise import Additive, Disturbance
 
-    res: dict[str, float] = {"level": mc.simd_level()}  # type: ignore[dict-item]
+    # A build from before the run-time dispatch has no simd_level().
+    level = getattr(mc, "simd_level", lambda: "compile-time")()
+    res: dict[str, float] = {"level": level}  # type: ignore[dict-item]
     rng = np.random.default_rng(0)
     scale = 10 if quick else 1
 
