@@ -16,8 +16,12 @@ if sys.version_info >= (3, 11):
 else:
     import tomli as tomllib
 
+import motioncore  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGE = ROOT / "python" / "motioncore"
+# The package as installed: the files of python/motioncore, also when the tests run from a
+# copy outside the source tree (.ci/run).
+PACKAGE = Path(motioncore.__file__).resolve().parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 
 
@@ -76,7 +80,8 @@ def offending_imports(source: str, filename: str = "<string>") -> list[str]:
 def test_package_imports_only_runtime_dependencies():
     files = sorted(PACKAGE.rglob("*.py"))
     assert len(files) > 15, files
-    bad = [b for f in files for b in offending_imports(f.read_text(), str(f.relative_to(ROOT)))]
+    bad = [b for f in files
+           for b in offending_imports(f.read_text(), str(f.relative_to(PACKAGE.parent)))]
     assert not bad, "imports outside the runtime dependencies, unguarded:\n" + "\n".join(bad)
 
 

@@ -42,7 +42,13 @@ arm = mc.Robot.from_urdf(sys.argv[1])
 q, qd, qdd = rng.uniform(-1, 1, (3, 203, arm.nv))
 res["rnea"] = arm.rnea(q, qd, qdd)
 res["aba"] = arm.forward_dynamics(q, qd, res["rnea"])
-body = mc.Robot.from_urdf(sys.argv[1], floating_base=True)
+body = mc.Robot.from_urdf_string(
+    '<robot name="b"><link name="torso"><inertial><mass value="5"/>'
+    '<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial></link>'
+    '<link name="arm"><inertial><origin xyz="0 0 0.2"/><mass value="1"/>'
+    '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.002"/></inertial></link>'
+    '<joint name="j" type="revolute"><parent link="torso"/><child link="arm"/>'
+    '<axis xyz="0 1 0"/></joint></robot>', floating_base=True)
 qf = np.tile(body.neutral(), (29, 1))
 qf[:, 7:] = rng.uniform(-1, 1, (29, body.nq - 7))
 vf = rng.uniform(-1, 1, (29, body.nv))

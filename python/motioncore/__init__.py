@@ -31,9 +31,9 @@ def simd_level() -> str:
 
     Chosen once per process as the widest the CPU supports; the environment variable
     ``MOTIONCORE_SIMD`` (``scalar``, ``avx2`` or ``avx512``), read once at the first
-    batched call or call of this function, caps it, e.g. for benchmarks. Results are the same bits at every level. An
-    invalid ``MOTIONCORE_SIMD`` raises ``ValueError`` here (the kernels then use
-    ``"scalar"``).
+    batched call or call of this function, caps it, e.g. for benchmarks. Results are the
+    same bits at every level. An invalid ``MOTIONCORE_SIMD`` raises ``ValueError`` here
+    (the kernels then use ``"scalar"``).
     """
     return _core.simd_level()
 
