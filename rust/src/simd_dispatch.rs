@@ -11,6 +11,13 @@
 //! | `avx2` | x86-64-v3: AVX, AVX2, FMA, BMI1/2, F16C, LZCNT, MOVBE | two 256-bit registers |
 //! | `scalar` | the target's baseline (x86-64: SSE2; every other architecture) | four 128-bit registers |
 //!
+//! The dispatched kernels: the lane rollouts of every model with `Model::SIMD`
+//! ([`crate::rollout`], both noise forms), the fixed- and floating-base RNEA and ABA
+//! batches ([`crate::multibody`]), the chained-form maps and `G(q)` over rows
+//! ([`crate::nonholonomic::batch`]), and the velocity model's sampler and density
+//! ([`crate::probabilistic`]). Each gives the same bits at every level (per kernel in
+//! `tests/test_simd.py`, and for the lane functions in this file's tests).
+//!
 //! The environment variable `MOTIONCORE_SIMD` (`scalar`, `avx2` or `avx512`, read once)
 //! caps the level, for tests and benchmarks; a level above the CPU's is lowered to the
 //! CPU's. Results are the same bits at every level: the kernels contain no fused
