@@ -154,8 +154,11 @@ struct Work<T: Num> {
     acc: Vec<T>,
 }
 
+/// One cached workspace: the model's id, the scalar's type and the [`Work`] itself.
+type Cached = (u64, TypeId, Box<dyn Any>);
+
 thread_local! {
-    static WORK: RefCell<Vec<(u64, TypeId, Box<dyn Any>)>> = const { RefCell::new(Vec::new()) };
+    static WORK: RefCell<Vec<Cached>> = const { RefCell::new(Vec::new()) };
 }
 
 /// Workspaces kept per thread (the least recently created is dropped first).
