@@ -7,8 +7,9 @@ Imports the package, runs a noisy unicycle rollout (additive and disturbance noi
 RNEA + ABA batch (example-robot-data's URDF when installed, else tests/data/two_link.urdf
 next to this script's checkout), and `motioncore demo --quick`; checks each against an
 oracle (closed-form Euler steps, ABA(RNEA(qdd)) = qdd) and saves the arrays to OUT.npz.
-With --compare, every array must equal REF.npz's bit for bit (a run at another SIMD level
-or under an emulator gives the same bits); with --level, `motioncore.simd_level()` must be
+With --compare, every array must equal REF.npz's bit for bit (the arm's arrays when both
+runs used the same arm; a run at another SIMD level, under an emulator or from the sdist
+gives the same bits); with --level, `motioncore.simd_level()` must be
 LEVEL. Run under `qemu-x86_64 -cpu Westmere` by .ci/run, where an AVX instruction outside
 the dispatched kernels would stop the process with SIGILL.
 """
@@ -97,7 +98,8 @@ def main() -> int:
     back = arm.forward_dynamics(q, qd, tau)
     err = np.abs(back - qdd).max()
     assert err < 1e-8, f"ABA(RNEA(qdd)) differs from qdd by {err:e}"
-    res["rnea"], res["aba"] = tau, back
+    which = "panda" if is_panda else "two_link"
+    res[f"rnea_{which}"], res[f"aba_{which}"] = tau, back
     print(f"rollouts, quadrotor, {'Panda' if is_panda else 'two-link'} rnea/aba: ok")
 
     if not a.no_demo:
@@ -113,12 +115,15 @@ def main() -> int:
     np.savez(a.out, **res)
     if a.compare:
         ref = np.load(a.compare)
-        for k, v in res.items():
+        # The arm's arrays are compared when both runs used the same arm.
+        common = [k for k in res if k in ref.files]
+        for k in common:
+            v = res[k]
             if not np.array_equal(v.view(np.uint64), ref[k].view(np.uint64)):
                 d = np.abs(v - ref[k]).max()
                 print(f"smoke: {k} differs from {a.compare} (max {d:e})", file=sys.stderr)
                 return 1
-        print(f"bitwise equal to {a.compare}")
+        print(f"bitwise equal to {a.compare}: {', '.join(common)}")
     return 0
 
 
