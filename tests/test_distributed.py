@@ -167,7 +167,8 @@ def test_models_noise_and_robots_pickle():
     from motioncore.models import MODELS
 
     for cls in MODELS.values():
-        m = cls()
+        # a RobotDynamics needs its robot
+        m = cls(mc.Robot.from_urdf(DATA / "two_link.urdf")) if cls.needs_arguments else cls()
         m2 = pickle.loads(pickle.dumps(m))
         assert type(m2) is type(m) and m2.config == m.config
     for nz in (Additive.diag([1.0, 2.0]), Disturbance([[1.0, 0.5], [0.5, 1.0]])):

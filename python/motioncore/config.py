@@ -784,7 +784,8 @@ class RobotDynamicsConfig(ModelConfig):
         (see the class docstring)."""
         d = dict(d)
         given = [k for k in _ROBOT_SOURCES if k in d]
-        spec = {k: d.pop(k) for k in ("floating_base", "base", "tool", "gravity") if k in d}
+        spec = {k: d.pop(k) for k in ("floating_base", "allow_indefinite_inertia", "base",
+                                      "tool", "gravity") if k in d}
         if given:
             if "robot" in d or len(given) > 1:
                 got = sorted(given + ["robot"] * ("robot" in d))
@@ -799,7 +800,8 @@ class RobotDynamicsConfig(ModelConfig):
                 d["robot"] = build(src, base=spec.get("base"), tool=spec.get("tool"), gravity=g)
             else:
                 d["robot"] = Robot(src, kind=k, gravity=g,
-                                   floating_base=bool(spec.get("floating_base", False)))
+                                   floating_base=bool(spec.get("floating_base", False)),
+                                   allow_indefinite_inertia=spec.get("allow_indefinite_inertia"))
         elif spec:
             raise ValueError(f"RobotDynamicsConfig: {sorted(spec)} need a robot source, one of "
                              f"{list(_ROBOT_SOURCES)}")
@@ -809,10 +811,12 @@ class RobotDynamicsConfig(ModelConfig):
         """The robot as its source (``urdf_string`` or ``dh`` / ``mdh`` rows)."""
         out = self.params()
         robot = out.pop("robot")
-        source, kind, base, tool, floating = robot._spec
+        source, kind, base, tool, floating, allow = robot._spec
         out[kind] = source
         if floating:
             out["floating_base"] = True
+        if allow is not None:
+            out["allow_indefinite_inertia"] = allow
         for k, v in (("base", base), ("tool", tool)):
             if v is not None:
                 out[k] = [list(map(float, r)) for r in v]

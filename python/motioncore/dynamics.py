@@ -146,6 +146,16 @@ class Robot(_core.Robot):
         obj._spec = (source, kind, base, tool, bool(floating_base), allow_indefinite_inertia)
         return obj
 
+    def __eq__(self, other: object) -> bool:
+        """Robots built from the same source, options and gravity are equal."""
+        if not isinstance(other, Robot):
+            return NotImplemented
+        return (type(self) is type(other) and self._spec == other._spec
+                and list(self.gravity_vector) == list(other.gravity_vector))
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, self._spec[1], repr(self._spec[0])))
+
     def __reduce__(self) -> tuple[Any, ...]:
         source, kind, base, tool, floating, allow = self._spec
         return (_rebuild_robot, (type(self), source, kind, base, tool,

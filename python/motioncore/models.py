@@ -41,6 +41,8 @@ class MotionModel(_core.Model):
     """Base class of the models (see the module docstring for the methods)."""
 
     config_class: ClassVar[type[_cfg.ModelConfig]] = _cfg.ModelConfig
+    #: Whether the model needs constructor arguments (a robot) rather than defaults.
+    needs_arguments: ClassVar[bool] = False
     _config: _cfg.ModelConfig
 
     def __new__(cls, config: _cfg.ModelConfig | None = None, /, *, integrator: str = "euler",
