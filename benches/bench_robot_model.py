@@ -14,11 +14,10 @@ from __future__ import annotations
 import argparse
 import os
 import re
-import time
 
 import motioncore as mc
 import numpy as np
-from _harness import erd_path
+from _harness import erd_path, once_ms
 from motioncore.models import RobotDynamics
 
 
@@ -38,15 +37,6 @@ def mujoco_model(path):
     m.opt.timestep = 1e-3
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
     return m
-
-
-def best(f, repeat):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t0)
-    return min(ts)
 
 
 def main() -> None:
@@ -71,7 +61,7 @@ def main() -> None:
     for integ in ("semi_implicit_euler", "rk4"):
         model = RobotDynamics(robot, integrator=integ)
         out = np.empty((n, steps + 1, 2 * robot.nv))
-        t = best(lambda: model.rollout(x0, U, 1e-3, out=out), repeat)  # noqa: B023
+        t = once_ms(lambda: model.rollout(x0, U, 1e-3, out=out), repeat) / 1e3  # noqa: B023
         rows[f"motioncore {integ}"] = total / t
     try:
         import mujoco
@@ -89,8 +79,8 @@ def main() -> None:
             mujoco.mj_getState(mj, d, init[i], spec)
         ctrl_spec = mujoco.mjtState.mjSTATE_QFRC_APPLIED
         state = np.empty((n, steps, nstate))
-        t = best(lambda: mjr.rollout(mj, datas, init, U, control_spec=ctrl_spec,  # noqa: B023
-                                     state=state, persistent_pool=True), repeat)
+        t = once_ms(lambda: mjr.rollout(mj, datas, init, U, control_spec=ctrl_spec,
+                                        state=state, persistent_pool=True), repeat) / 1e3
         rows[f"mujoco.rollout ({nthread} threads)"] = total / t
         # the same numbers? (MuJoCo's state starts after the first step)
         X = RobotDynamics(robot).rollout(x0[:4], U[:4], 1e-3)
@@ -114,7 +104,7 @@ def main() -> None:
                     v = v + 1e-3 * a
                     q = q + 1e-3 * v
 
-        rows["Python loop over pin.aba"] = m_loop * steps / best(loop, 1)
+        rows["Python loop over pin.aba"] = m_loop * steps / (once_ms(loop, 1) / 1e3)
     except ImportError:
         print("  (pinocchio not installed)")
     base = rows["motioncore semi_implicit_euler"]
