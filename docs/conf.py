@@ -164,6 +164,10 @@ GALLERY = {
     "parking": "Parallel parking of the rear-wheel-drive bicycle, planned in chained form with "
                "the sinusoidal steering of Murray & Sastry (1993) and mapped back to the car "
                "(see [chained forms](../theory/chained-forms.md)).",
+    "puma": "A Puma 560 (Armstrong, Khatib & Burdick 1986) tracking a joint trajectory by "
+            "computed torque under joint-torque noise: the end-effector cloud of the particles "
+            "at four instants and the joint tracking error over time (see "
+            "[robots as motion models](../models/multibody.md)).",
 }
 
 

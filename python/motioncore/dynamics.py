@@ -6,41 +6,26 @@ root fixed to the world or, with ``floating_base=True``, on a free-flying base; 
 algorithms of Featherstone's *Rigid Body Dynamics Algorithms* (2008) run in Rust, one
 implementation each for both kinds of base. Names and arguments are Pinocchio's:
 
-method                            what                                        one / batch
-================================  ==========================================  ==================
-``rnea(q, qd, qdd)``              inverse dynamics ``tau`` (N m or N)         (n,) / (N, n)
-``gravity(q)``                    generalized gravity ``g(q)``                (n,) / (N, n)
-``nonlinear_effects(q, qd)``      ``C(q, qd) qd + g(q)``                      (n,) / (N, n)
-``coriolis_matrix(q, qd)``        ``C(q, qd)``, ``Mdot - 2C`` skew-symmetric  (n, n) / (N, n, n)
-``mass_matrix(q)``                ``M(q)`` (CRBA)                             (n, n) / (N, n, n)
-``forward_dynamics(q, qd, tau)``  ``qdd`` (ABA)                               (n,) / (N, n)
-``forward_kinematics(q)``         world-from-frame 4x4 poses                  (F, 4, 4) /
-                                                                              (N, F, 4, 4)
-``kinetic_energy(q, qd)``         ``1/2 qd^T M qd`` (J)                       float / (N,)
-``potential_energy(q)``           ``-sum m_i g . c_i`` (J)                    float / (N,)
-================================  ==========================================  ==================
-=======
-======================================  ====================================  ==============
-method                                  what                                  one / batch
-======================================  ====================================  ==============
-``rnea(q, v, a)``                       inverse dynamics ``tau``              (nv,)/(N, nv)
-``gravity(q)``                          generalized gravity ``g(q)``          (nv,)/(N, nv)
-``nonlinear_effects(q, v)``             ``C(q, v) v + g(q)``                  (nv,)/(N, nv)
-``coriolis_matrix(q, v)``               ``C(q, v)``, ``Mdot - 2C`` skew       (nv, nv)/(N..)
-``mass_matrix(q)``                      ``M(q)`` (CRBA)                       (nv, nv)/(N..)
-``forward_dynamics(q, v, tau)``         ``a`` (ABA)                           (nv,)/(N, nv)
-``forward_kinematics(q)``               world-from-frame 4x4 poses            (F, 4, 4)/(N..)
-``kinetic_energy(q, v)``                ``1/2 v^T M v`` (J)                   float/(N,)
-``potential_energy(q)``                 ``-sum m_i g . c_i`` (J)              float/(N,)
-``integrate(q, v, dt)``                 ``q (+) v dt`` on the manifold        (nq,)/(N, nq)
-``difference(q0, q1)``                  ``q1 (-) q0``                         (nv,)/(N, nv)
-``center_of_mass(q)``                   centre of mass (world)                (3,)/(N, 3)
-``centroidal_momentum_matrix(q)``       ``A_G`` (Pinocchio's ``ccrba``)        (6, nv)/(N..)
-``centroidal_momentum_rate(q, v, a)``   ``dh_G/dt``                           (6,)/(N, 6)
-``rnea_derivatives(q, v, a)``           ``dtau/dq``, ``dtau/dv``, ``M``         3 x (nv, nv)
-``forward_dynamics_derivatives(q, v,    ``da/dq``, ``da/dv``, ``M^-1``          3 x (nv, nv)
-tau)``
-======================================  ====================================  ==============
+===========================================  ===============================  ===============
+method                                       what                             one / batch
+===========================================  ===============================  ===============
+``rnea(q, v, a)``                            inverse dynamics ``tau``         (nv,)/(N, nv)
+``gravity(q)``                               generalized gravity ``g(q)``     (nv,)/(N, nv)
+``nonlinear_effects(q, v)``                  ``C(q, v) v + g(q)``             (nv,)/(N, nv)
+``coriolis_matrix(q, v)``                    ``C(q, v)``, ``Mdot - 2C`` skew  (nv, nv)/(N..)
+``mass_matrix(q)``                           ``M(q)`` (CRBA)                  (nv, nv)/(N..)
+``forward_dynamics(q, v, tau)``              ``a`` (ABA)                      (nv,)/(N, nv)
+``forward_kinematics(q)``                    world-from-frame 4x4 poses       (F, 4, 4)/(N..)
+``kinetic_energy(q, v)``                     ``1/2 v^T M v`` (J)              float/(N,)
+``potential_energy(q)``                      ``-sum m_i g . c_i`` (J)         float/(N,)
+``integrate(q, v, dt)``                      ``q (+) v dt`` on the manifold   (nq,)/(N, nq)
+``difference(q0, q1)``                       ``q1 (-) q0``                    (nv,)/(N, nv)
+``center_of_mass(q)``                        centre of mass (world)           (3,)/(N, 3)
+``centroidal_momentum_matrix(q)``            ``A_G`` (Pinocchio's ``ccrba``)  (6, nv)/(N..)
+``centroidal_momentum_rate(q, v, a)``        ``dh_G/dt``                      (6,)/(N, 6)
+``rnea_derivatives(q, v, a)``                ``dtau/dq``, ``dtau/dv``, ``M``  3 x (nv, nv)
+``forward_dynamics_derivatives(q, v, tau)``  ``da/dq``, ``da/dv``, ``M^-1``   3 x (nv, nv)
+===========================================  ===============================  ===============
 
 Conventions: SI units, radians, float64; world z up, gravity ``(0, 0, -9.81)`` by default
 (:attr:`Robot.gravity_vector`, settable); ``q`` (``nq``), ``v``, ``a``, ``tau`` (``nv``) in
