@@ -329,6 +329,36 @@ def test_complex_and_string_arrays_are_type_errors_naming_the_argument():
         m.rollout([0, 0, 0], np.zeros((3, 2)), 0.1, Additive(np.eye(3) + 0j), seed=1)
 
 
+@pytest.mark.parametrize("bad", [True, np.bool_(True), 0.1 + 0j, np.complex64(0.1), "0.1", None])
+def test_real_arguments_are_not_coerced(bad):
+    """A bool, a complex number or a string where a real number is due is a TypeError that
+    names the argument, in every method that takes it (a float conversion would turn True
+    into 1.0 and drop an imaginary part)."""
+    m = mm.Unicycle()
+    calls = [
+        lambda: m.step([0, 0, 0], [1, 0], bad),
+        lambda: m.jacobians([0, 0, 0], [1, 0], bad),
+        lambda: m.rollout([0, 0, 0], np.zeros((3, 2)), bad),
+        lambda: filters.ekf_predict(m, np.zeros(3), np.eye(3), [1, 0], bad, np.eye(2)),
+    ]
+    for call in calls:
+        with pytest.raises(TypeError, match="dt"):
+            call()
+    # the same values as real numbers are accepted
+    assert np.isfinite(m.step([0, 0, 0], [1, 0], np.float32(0.1))).all()
+    assert np.isfinite(m.step([0, 0, 0], [1, 0], 1)).all()
+
+
+@pytest.mark.parametrize("shape", [(5_000, 1), (3, 5_000, 1)])
+def test_a_null_space_too_large_for_a_dense_svd_is_refused(shape):
+    """The null space of an n x k constraint matrix costs a dense n x n SVD (n^3 time, 8 n^2
+    bytes, the output of a batch (count, n, n - rank)): an n far beyond a configuration
+    dimension is refused before anything is allocated, not a hang or an abort."""
+    a = np.zeros(shape)
+    with pytest.raises(me.TooLargeError, match=r"A: .*5000 rows.*at most 1024"):
+        nh.null_space(a)
+
+
 def _sim(tmp_path, body):
     p = tmp_path / "sim.toml"
     p.write_text("model = 'unicycle'\n" + textwrap.dedent(body))

@@ -69,7 +69,7 @@ pub fn jacobians<M: Model + ?Sized>(
         }
         match target {
             Target::Step(integ) => step(model, integ, xd, ud, ed, Dual8::c(dt), outd, ws),
-            Target::Rhs => model.rhs(xd, ud, ed, outd),
+            Target::Rhs => crate::integrate::rhs(model, xd, ud, ed, outd),
         }
         for (r, o) in outd.iter().enumerate() {
             if c == 0 {

@@ -297,7 +297,7 @@ fn integrate<M: Model + ?Sized>(
     let rc = [r0, r1, r2, r3, r4];
     y.copy_from_slice(x0);
     let f = |x: &[f64], out: &mut [f64], st: &mut Stats| {
-        model.rhs(x, u, e, out);
+        super::rhs(model, x, u, e, out);
         st.n_rhs += 1;
     };
     f(y, k1, &mut stats);

@@ -49,12 +49,38 @@ pub struct ModelRhs<'a, M: ?Sized, T> {
 impl<M: Model + ?Sized, T: Real> Rhs<T> for ModelRhs<'_, M, T> {
     #[inline(always)]
     fn eval(&mut self, x: &[T], xdot: &mut [T]) {
-        self.model.rhs(x, self.u, self.e, xdot)
+        rhs(self.model, x, self.u, self.e, xdot)
     }
     #[inline(always)]
     fn eval_positions(&mut self, x: &[T], xdot: &mut [T]) {
-        self.model.rhs_positions(x, self.u, self.e, xdot)
+        rhs_positions(self.model, x, self.u, self.e, xdot)
     }
+}
+
+/// `model.rhs(x, u, e, xdot)` as an ordinary function of its own for each model and scalar
+/// (`f64`, duals), which the optimizer inlines where it is small and calls where it is not.
+///
+/// The models write their equations `#[inline(always)]`, because the lane kernels need
+/// them compiled *into* the dispatched clones ([`crate::simd_dispatch`]); the scalar and
+/// dual paths, which need no such thing, go through here, so that an integrator with four
+/// stages (and the Jacobians, which step in dual numbers) holds one copy of a large
+/// right-hand side, not one per stage: most of the release compile time was spent
+/// optimizing those copies.
+#[inline]
+pub fn rhs<M: Model + ?Sized, T: Real>(model: &M, x: &[T], u: &[T], e: &[T], xdot: &mut [T]) {
+    model.rhs(x, u, e, xdot)
+}
+
+/// [`Model::rhs_positions`] as an ordinary function, for the reason given at [`rhs`].
+#[inline]
+pub fn rhs_positions<M: Model + ?Sized, T: Real>(
+    model: &M,
+    x: &[T],
+    u: &[T],
+    e: &[T],
+    xdot: &mut [T],
+) {
+    model.rhs_positions(x, u, e, xdot)
 }
 
 /// The lane version of [`ModelRhs`] (8 particles at once).

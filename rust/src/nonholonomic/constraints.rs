@@ -158,6 +158,24 @@ pub struct NullSpace {
 /// Orthonormal basis of the null space of `A^T` for an `n x k` matrix `A` (row-major), by a
 /// full SVD. Singular values `<= tol` count as zero; the default `tol` is
 /// `max(n, k) * eps * sigma_max` (as numpy's `matrix_rank`).
+/// The largest number of rows (configuration coordinates) of a constraint matrix whose null
+/// space [`null_space`] computes: it pads `A` to `n x n` and takes a dense SVD, `O(n^3)` time
+/// and `8 n^2` bytes, so a larger `n` would hang or exhaust memory instead of answering.
+pub const MAX_NULL_SPACE_ROWS: usize = 1024;
+
+fn check_null_space_rows(n: usize) -> Result<()> {
+    if n > MAX_NULL_SPACE_ROWS {
+        return Err(Error::TooLarge {
+            arg: "A".to_string(),
+            got: format!(
+                "{n} rows (configuration coordinates); at most {MAX_NULL_SPACE_ROWS} are \
+                 supported (a dense n x n SVD)"
+            ),
+        });
+    }
+    Ok(())
+}
+
 pub fn null_space(a: &[f64], n: usize, k: usize, tol: Option<f64>) -> Result<NullSpace> {
     if n == 0 || k == 0 {
         return Err(Error::shape(
@@ -167,6 +185,7 @@ pub fn null_space(a: &[f64], n: usize, k: usize, tol: Option<f64>) -> Result<Nul
         ));
     }
     check_len("A", a, n * k)?;
+    check_null_space_rows(n)?;
     check_finite("A", a)?;
     if let Some(t) = tol {
         if !(t.is_finite() && t >= 0.0) {
@@ -234,6 +253,7 @@ pub fn null_space_batch(
         ));
     }
     check_len("A", a, count * n * k)?;
+    check_null_space_rows(n)?;
     let all: Vec<NullSpace> = a
         .par_chunks(n * k)
         .enumerate()

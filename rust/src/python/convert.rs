@@ -39,7 +39,7 @@ use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethod
 use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyBool, PyInt, PyType};
+use pyo3::types::{PyBool, PyComplex, PyFloat, PyInt, PyType};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// The class `name` of `motioncore.errors`, or the built-in `fallback` when the package
@@ -156,6 +156,43 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
         .name()
         .map(|n| n.to_string())
         .unwrap_or_default()
+}
+
+/// A real-number argument: a Python `float` or `int`, or a numpy real scalar. A `bool`, a
+/// complex number (whose imaginary part a plain float conversion would drop) or anything
+/// else is a `TypeError` naming `arg`; the value itself is checked by the core.
+pub fn real_arg(obj: &Bound<'_, PyAny>, arg: &str) -> PyResult<f64> {
+    if let Ok(f) = obj.cast::<PyFloat>() {
+        return Ok(f.value());
+    }
+    let name = type_name(obj);
+    if obj.is_instance_of::<PyBool>()
+        || obj.is_instance_of::<PyComplex>()
+        || name.starts_with("complex")
+        || name.starts_with("bool")
+    {
+        return Err(type_err(arg, "a real number (float or int)", obj));
+    }
+    obj.extract::<f64>()
+        .map_err(|_| type_err(arg, "a real number (float or int)", obj))
+}
+
+/// [`real_arg`] for each real-valued keyword of the bindings, as the converters that
+/// `#[pyo3(from_py_with = ...)]` takes (one function per argument name).
+pub mod real {
+    use pyo3::prelude::*;
+
+    macro_rules! real_args {
+        ($($f:ident),* $(,)?) => {
+            $(
+                #[doc = concat!("The argument `", stringify!($f), "` (see [`super::real_arg`]).")]
+                pub fn $f(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+                    super::real_arg(obj, stringify!($f))
+                }
+            )*
+        };
+    }
+    real_args!(dt, rtol, atol, wheelbase, alpha, beta, kappa);
 }
 
 /// A non-negative integer argument (a count or a seed) at most `max`: a `bool`, a
@@ -514,8 +551,9 @@ pub fn out_array<'py>(
     }
 }
 
-/// A new, uninitialized float64 array of `shape`. The caller writes every element.
-pub fn new_array<'py>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+/// A new, uninitialized float64 array of `shape`, unchecked: only for [`out_array`]'s
+/// small sizes. The caller writes every element.
+fn new_array<'py>(py: Python<'py>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
     // SAFETY: every caller writes every element before handing the array to Python.
     unsafe { PyArrayDyn::<f64>::new(py, IxDyn(shape), false) }
 }
@@ -563,7 +601,7 @@ pub fn output<'py>(
     shape: &[usize],
 ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, bool)> {
     match out {
-        None => Ok((new_array(py, shape), false)),
+        None => Ok((out_array(py, shape, "out")?, false)),
         Some(o) => {
             let a = o.cast::<PyArrayDyn<f64>>().map_err(|_| {
                 type_err(

@@ -2,7 +2,7 @@
 //! out, errors as `ValueError`s naming the argument.
 
 use super::convert::{
-    detached, f64_array, guard, new_array, shape_err, slice_mut, to_py, type_msg_err, value_err,
+    detached, f64_array, guard, out_array, shape_err, slice_mut, to_py, type_msg_err, value_err,
 };
 use crate::integrate::dopri5::{self, Options};
 use crate::linear::{self, discretize::Method, LinearSystem};
@@ -23,16 +23,16 @@ pub fn matrix(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<DM
 }
 
 /// A matrix as a new `(rows, columns)` float64 array.
-pub fn to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
+pub fn to_array<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (r, c) = m.shape();
-    let out = new_array(py, &[r, c]);
+    let out = out_array(py, &[r, c], "the result")?;
     let o = slice_mut(&out);
     for i in 0..r {
         for j in 0..c {
             o[i * c + j] = m[(i, j)];
         }
     }
-    out
+    Ok(out)
 }
 
 fn method_of(method: &str) -> PyResult<Method> {
@@ -51,7 +51,7 @@ fn expm_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>) -> PyResult<Bound<'py, P
         } else {
             linear::expm(&a).map_err(to_py)?
         };
-        Ok(to_array(py, &e))
+        Ok(to_array(py, &e)?)
     })
 }
 
@@ -64,7 +64,7 @@ fn discretize_py<'py>(
     py: Python<'py>,
     A: &Bound<'py, PyAny>,
     B: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
     method: &str,
     C: Option<&Bound<'py, PyAny>>,
     D: Option<&Bound<'py, PyAny>>,
@@ -82,13 +82,13 @@ fn discretize_py<'py>(
             (Some(cd), Some(dd)) => PyTuple::new(
                 py,
                 [
-                    to_array(py, &r.ad),
-                    to_array(py, &r.bd),
-                    to_array(py, &cd),
-                    to_array(py, &dd),
+                    to_array(py, &r.ad)?,
+                    to_array(py, &r.bd)?,
+                    to_array(py, &cd)?,
+                    to_array(py, &dd)?,
                 ],
             ),
-            _ => PyTuple::new(py, [to_array(py, &r.ad), to_array(py, &r.bd)]),
+            _ => PyTuple::new(py, [to_array(py, &r.ad)?, to_array(py, &r.bd)?]),
         }
     })
 }
@@ -102,7 +102,7 @@ fn van_loan_py<'py>(
     py: Python<'py>,
     A: &Bound<'py, PyAny>,
     Q: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
     G: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     guard(|| {
@@ -110,7 +110,7 @@ fn van_loan_py<'py>(
         let q = matrix(py, Q, "Q")?;
         let g = G.map(|g| matrix(py, g, "G")).transpose()?;
         let (ad, qd) = linear::van_loan(&a, g.as_ref(), &q, dt).map_err(to_py)?;
-        PyTuple::new(py, [to_array(py, &ad), to_array(py, &qd)])
+        PyTuple::new(py, [to_array(py, &ad)?, to_array(py, &qd)?])
     })
 }
 
@@ -139,17 +139,17 @@ pub fn linearize_py<'py, M: Model>(
     let q = q.map(|q| matrix(py, q, "Q")).transpose()?;
     let lin = linear::linearize(model, &x, &u, dt, m, q.as_ref()).map_err(to_py)?;
     let qd = match &lin.qd {
-        Some(q) => to_array(py, q).into_any(),
+        Some(q) => to_array(py, q)?.into_any(),
         None => py.None().into_bound(py),
     };
     let items: Vec<Bound<'py, PyAny>> = vec![
-        to_array(py, &lin.a).into_any(),
-        to_array(py, &lin.b).into_any(),
-        to_array(py, &lin.g).into_any(),
-        to_array(py, &lin.f0).into_any(),
-        to_array(py, &lin.ad).into_any(),
-        to_array(py, &lin.bd).into_any(),
-        to_array(py, &lin.fd).into_any(),
+        to_array(py, &lin.a)?.into_any(),
+        to_array(py, &lin.b)?.into_any(),
+        to_array(py, &lin.g)?.into_any(),
+        to_array(py, &lin.f0)?.into_any(),
+        to_array(py, &lin.ad)?.into_any(),
+        to_array(py, &lin.bd)?.into_any(),
+        to_array(py, &lin.fd)?.into_any(),
         qd,
     ];
     PyTuple::new(py, items)
@@ -187,9 +187,9 @@ pub fn solve_adaptive_py<'py, M: Model>(
             let (xs, us) = (xa.as_slice()?, ua.as_slice()?);
             let sol = detached(py, || dopri5::solve(model, xs, us, t_span, te_s, &opts))?;
             let nt = sol.t.len();
-            let t = new_array(py, &[nt]);
+            let t = out_array(py, &[nt], "t_eval")?;
             slice_mut(&t).copy_from_slice(&sol.t);
-            let x = new_array(py, &[nt, nx]);
+            let x = out_array(py, &[nt, nx], "t_eval")?;
             slice_mut(&x).copy_from_slice(&sol.x);
             let s = sol.stats;
             (t, x, s.n_steps, s.n_rejected, s.n_rhs).into_pyobject(py)
@@ -206,12 +206,12 @@ pub fn solve_adaptive_py<'py, M: Model>(
             }
             let (xs, us) = (xa.as_slice()?, ua.as_slice()?);
             let nt = te_s.len();
-            let x = new_array(py, &[n, nt, nx]);
+            let x = out_array(py, &[n, nt, nx], "t_eval")?;
             let o = slice_mut(&x);
             let stats = detached(py, || {
                 dopri5::solve_batch(model, xs, us, t_span, te_s, &opts, o)
             })?;
-            let t = new_array(py, &[nt]);
+            let t = out_array(py, &[nt], "t_eval")?;
             slice_mut(&t).copy_from_slice(te_s);
             let ns: Vec<usize> = stats.iter().map(|s| s.n_steps).collect();
             let nr: Vec<usize> = stats.iter().map(|s| s.n_rejected).collect();

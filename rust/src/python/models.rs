@@ -613,7 +613,7 @@ impl PyModel {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         e: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
@@ -648,7 +648,7 @@ impl PyModel {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         e: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
         guard(|| self.jac_impl(py, Target::Step(self.integrator), x, u, dt, e))
@@ -676,7 +676,7 @@ impl PyModel {
         py: Python<'py>,
         x0: &Bound<'py, PyAny>,
         inputs: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         additive: Option<&Bound<'py, PyAny>>,
         disturbance: Option<&Bound<'py, PyAny>>,
         n: Option<&Bound<'py, PyAny>>,
@@ -835,7 +835,7 @@ impl PyModel {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         method: &str,
         q: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyTuple>> {
@@ -855,8 +855,8 @@ impl PyModel {
         u: &Bound<'py, PyAny>,
         t_span: (f64, f64),
         t_eval: Option<&Bound<'py, PyAny>>,
-        rtol: f64,
-        atol: f64,
+        #[pyo3(from_py_with = super::convert::real::rtol)] rtol: f64,
+        #[pyo3(from_py_with = super::convert::real::atol)] atol: f64,
         max_steps: usize,
         max_step: Option<f64>,
         first_step: Option<f64>,

@@ -839,7 +839,7 @@ impl PyRobot {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {

@@ -1,6 +1,6 @@
 //! Noise helpers: covariance validation and factors (`_core.gaussian_factor`).
 
-use super::convert::{f64_array, guard, new_array, shape_err, slice_mut, to_py};
+use super::convert::{f64_array, guard, out_array, shape_err, slice_mut, to_py};
 use crate::noise::Gaussian;
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -21,7 +21,7 @@ fn gaussian_factor<'py>(
             s => return Err(shape_err(name, "(d, d)", s)),
         };
         let g = Gaussian::new(name, a.as_slice()?, d).map_err(to_py)?;
-        let out = new_array(py, &[d, d]);
+        let out = out_array(py, &[d, d], name)?;
         slice_mut(&out).copy_from_slice(g.factor());
         Ok(out)
     })

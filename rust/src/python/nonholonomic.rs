@@ -3,7 +3,7 @@
 //! arrays out (`(len,)` or `(N, len)`), errors as `ValueError`.
 
 use super::convert::{
-    detached, f64_array, guard, new_array, shape_err, slice_mut, to_py, value_err, BatchArgs,
+    self, detached, f64_array, guard, shape_err, slice_mut, to_py, value_err, BatchArgs,
 };
 use crate::error::{check_finite, Error, Result};
 use crate::nonholonomic::batch::{
@@ -78,15 +78,16 @@ fn lead<'py>(
     Ok((a, args.n(), args.rows.is_some()))
 }
 
-fn out_array<'py>(
+/// The result of a row map: `tail` per row, `(n, *tail)` for a batch.
+fn rows_out<'py>(
     py: Python<'py>,
     n: usize,
     batched: bool,
     tail: &[usize],
-) -> Bound<'py, PyArrayDyn<f64>> {
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let mut shape = if batched { vec![n] } else { vec![] };
     shape.extend_from_slice(tail);
-    new_array(py, &shape)
+    convert::out_array(py, &shape, "q")
 }
 
 /// Run a row map, releasing the GIL; `inp` has `ni` per row, `out` `no` per row.
@@ -102,7 +103,7 @@ fn run_rows<'py, F>(
 where
     F: Fn(usize, &[f64], &mut [f64]) -> Result<()> + Sync + Send,
 {
-    let out = out_array(py, n, batched, tail);
+    let out = rows_out(py, n, batched, tail)?;
     let no: usize = tail.iter().product();
     {
         let o = slice_mut(&out);
@@ -119,7 +120,7 @@ where
 fn _nh_matrix<'py>(
     py: Python<'py>,
     kind: &str,
-    wheelbase: f64,
+    #[pyo3(from_py_with = super::convert::real::wheelbase)] wheelbase: f64,
     drive: &str,
     which: &str,
     q: &Bound<'py, PyAny>,
@@ -135,7 +136,7 @@ fn _nh_matrix<'py>(
                 check_result("A(q)", o)
             }),
             "G" => {
-                let out = out_array(py, rows, batched, &[n, n - k]);
+                let out = rows_out(py, rows, batched, &[n, n - k])?;
                 {
                     let o = slice_mut(&out);
                     detached(py, || match sys {
@@ -157,7 +158,7 @@ fn _nh_matrix<'py>(
 fn _nh_qdot<'py>(
     py: Python<'py>,
     kind: &str,
-    wheelbase: f64,
+    #[pyo3(from_py_with = super::convert::real::wheelbase)] wheelbase: f64,
     drive: &str,
     q: &Bound<'py, PyAny>,
     u: &Bound<'py, PyAny>,
@@ -211,7 +212,7 @@ fn _nh_null_space<'py>(
             s => return Err(shape_err("A", "(n, k)", s)),
         };
         let ns = null_space(a.as_slice()?, n, k, tol).map_err(to_py)?;
-        let basis = new_array(py, &[n, ns.dim]);
+        let basis = convert::out_array(py, &[n, ns.dim], "A")?;
         slice_mut(&basis).copy_from_slice(&ns.basis);
         (basis, ns.rank, ns.tol, ns.singular_values).into_pyobject(py)
     })
@@ -241,9 +242,9 @@ fn _nh_null_space_batch<'py>(
             .first()
             .map(|x| (x.dim, x.rank, x.singular_values.len()))
             .unwrap_or((n, 0, k.min(n)));
-        let bases = new_array(py, &[count, n, dim]);
-        let tols = new_array(py, &[count]);
-        let svs = new_array(py, &[count, nsv]);
+        let bases = convert::out_array(py, &[count, n, dim], "A")?;
+        let tols = convert::out_array(py, &[count], "A")?;
+        let svs = convert::out_array(py, &[count, nsv], "A")?;
         {
             let (b, t, v) = (slice_mut(&bases), slice_mut(&tols), slice_mut(&svs));
             for (j, x) in all.iter().enumerate() {
@@ -302,7 +303,7 @@ enum Chain {
 fn _nh_chained<'py>(
     py: Python<'py>,
     kind: &str,
-    wheelbase: f64,
+    #[pyo3(from_py_with = super::convert::real::wheelbase)] wheelbase: f64,
     op: &str,
     a: &Bound<'py, PyAny>,
     b: Option<&Bound<'py, PyAny>>,
@@ -370,7 +371,7 @@ fn _nh_chained<'py>(
             b_name: bn.unwrap_or(""),
         };
         let no = if bn.is_some() { 2 } else { n };
-        let out = out_array(py, rows, batched, &[no]);
+        let out = rows_out(py, rows, batched, &[no])?;
         {
             let o = slice_mut(&out);
             detached(py, || match ch {
@@ -399,21 +400,24 @@ fn dyn_of(kind: &str, p: &[f64]) -> Result<Dyn> {
     }
 }
 
-fn vec_out<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArrayDyn<f64>> {
-    let a = new_array(py, &[v.len()]);
+fn vec_out<'py>(py: Python<'py>, v: &[f64]) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let a = convert::out_array(py, &[v.len()], "the result")?;
     slice_mut(&a).copy_from_slice(v);
-    a
+    Ok(a)
 }
 
-fn mat_out<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArrayDyn<f64>> {
-    let a = new_array(py, &[m.nrows(), m.ncols()]);
+fn mat_out<'py>(
+    py: Python<'py>,
+    m: &nalgebra::DMatrix<f64>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let a = convert::out_array(py, &[m.nrows(), m.ncols()], "the result")?;
     let s = slice_mut(&a);
     for i in 0..m.nrows() {
         for j in 0..m.ncols() {
             s[i * m.ncols() + j] = m[(i, j)];
         }
     }
-    a
+    Ok(a)
 }
 
 fn terms<'py, S: Constrained>(
@@ -443,17 +447,17 @@ fn terms<'py, S: Constrained>(
                 check_result("terms", r).map_err(to_py)?;
             }
             let mats = (
-                mat_out(py, &mm),
-                vec_out(py, mv.as_slice()),
-                mat_out(py, &gts),
-                mat_out(py, &s.b(x)),
-                mat_out(py, &s.s(x)),
-                mat_out(py, &s.g(x)),
-                mat_out(py, &s.a(x)),
+                mat_out(py, &mm)?,
+                vec_out(py, mv.as_slice())?,
+                mat_out(py, &gts)?,
+                mat_out(py, &s.b(x))?,
+                mat_out(py, &s.s(x))?,
+                mat_out(py, &s.g(x))?,
+                mat_out(py, &s.a(x))?,
             );
             Ok(mats.into_pyobject(py)?.into_any())
         }
-        "pseudo" => Ok(vec_out(py, &pseudo_velocities(s, x, y).map_err(to_py)?).into_any()),
+        "pseudo" => Ok(vec_out(py, &pseudo_velocities(s, x, y).map_err(to_py)?)?.into_any()),
         "lagrange" => {
             need("x", x, 2 * n)?;
             need("tau", y, m)?;
@@ -462,7 +466,7 @@ fn terms<'py, S: Constrained>(
             })?;
             check_result("lagrange_accel", qdd.as_slice()).map_err(to_py)?;
             check_result("lagrange_accel", lam.as_slice()).map_err(to_py)?;
-            Ok((vec_out(py, qdd.as_slice()), vec_out(py, lam.as_slice()))
+            Ok((vec_out(py, qdd.as_slice())?, vec_out(py, lam.as_slice())?)
                 .into_pyobject(py)?
                 .into_any())
         }
@@ -495,7 +499,7 @@ fn _nh_reduced<'py>(
                 Dyn::Bike(s) => pfl_torque(&s, &x, &y, &a),
             }
             .map_err(to_py)?;
-            return Ok(vec_out(py, &tau).into_any());
+            return Ok(vec_out(py, &tau)?.into_any());
         }
         match d {
             Dyn::Uni(s) => terms(py, &s, op, &x, &y),
@@ -551,7 +555,7 @@ fn _nh_reduced_batch<'py>(
             },
             _ => ReducedOp::Pseudo { qdot: yr },
         };
-        let out = new_array(py, &[rows, m]);
+        let out = convert::out_array(py, &[rows, m], "q")?;
         {
             let o = slice_mut(&out);
             detached(py, || match &d {

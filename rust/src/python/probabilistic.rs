@@ -4,8 +4,8 @@
 //! (a density that does not exist for the model).
 
 use super::convert::{
-    block_rows, count_opt, detached, f64_array, guard, new_array, out_array, run_rows, seed_arg,
-    shape_err, slice_mut, value_err, BatchArgs,
+    block_rows, count_opt, detached, f64_array, guard, out_array, run_rows, seed_arg, shape_err,
+    slice_mut, value_err, BatchArgs,
 };
 use super::models::{with_model, AnyModel, PyModel};
 use crate::batch::{work, Rows};
@@ -47,7 +47,7 @@ fn ld_out<'py>(
     f: impl FnOnce(&mut [f64]) -> PyResult<()>,
 ) -> PyResult<Bound<'py, PyAny>> {
     if batched {
-        let out = new_array(py, &[n]);
+        let out = out_array(py, &[n], "x")?;
         f(slice_mut(&out))?;
         Ok(out.into_any())
     } else {
@@ -98,7 +98,7 @@ impl PyVelocityModel {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         n: Option<&Bound<'py, PyAny>>,
         seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
@@ -126,7 +126,7 @@ impl PyVelocityModel {
         x_next: &Bound<'py, PyAny>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
         control_only: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         guard(|| {
@@ -307,7 +307,7 @@ fn model_log_density<'py>(
     x_next: &Bound<'py, PyAny>,
     x: &Bound<'py, PyAny>,
     u: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
     additive: Option<&Bound<'py, PyAny>>,
     disturbance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
@@ -375,7 +375,7 @@ fn ekf_predict<'py>(
     x: &Bound<'py, PyAny>,
     P: &Bound<'py, PyAny>,
     u: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
     Q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     guard(|| kf_predict(py, model, x, P, u, dt, Q, None))
@@ -393,11 +393,11 @@ fn ukf_predict<'py>(
     x: &Bound<'py, PyAny>,
     P: &Bound<'py, PyAny>,
     u: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
     Q: &Bound<'py, PyAny>,
-    alpha: f64,
-    beta: f64,
-    kappa: f64,
+    #[pyo3(from_py_with = super::convert::real::alpha)] alpha: f64,
+    #[pyo3(from_py_with = super::convert::real::beta)] beta: f64,
+    #[pyo3(from_py_with = super::convert::real::kappa)] kappa: f64,
 ) -> PyResult<Bound<'py, PyTuple>> {
     guard(|| {
         kf_predict(
@@ -447,8 +447,8 @@ fn kf_predict<'py>(
             qa.shape(),
         ));
     }
-    let xo = new_array(py, &[nx]);
-    let po = new_array(py, &[nx, nx]);
+    let xo = out_array(py, &[nx], "x")?;
+    let po = out_array(py, &[nx, nx], "P")?;
     let (xs, ps, us, qs) = (
         xa.as_slice()?,
         pa.as_slice()?,
@@ -487,7 +487,7 @@ fn pf_predict<'py>(
     model: &Bound<'py, PyModel>,
     particles: &Bound<'py, PyAny>,
     u: &Bound<'py, PyAny>,
-    dt: f64,
+    #[pyo3(from_py_with = super::convert::real::dt)] dt: f64,
     additive: Option<&Bound<'py, PyAny>>,
     disturbance: Option<&Bound<'py, PyAny>>,
     seed: Option<&Bound<'py, PyAny>>,
@@ -508,7 +508,7 @@ fn pf_predict<'py>(
         })?;
         let add = gaussian_opt(py, additive, "additive covariance, nx x nx", nx)?;
         let dist = gaussian_opt(py, disturbance, "disturbance covariance, ne x ne", ne)?;
-        let out = new_array(py, &[n, nx]);
+        let out = out_array(py, &[n, nx], "particles")?;
         let o = slice_mut(&out);
         o.copy_from_slice(pa.as_slice()?);
         detached(
