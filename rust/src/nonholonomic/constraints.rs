@@ -155,9 +155,6 @@ pub struct NullSpace {
     pub singular_values: Vec<f64>,
 }
 
-/// Orthonormal basis of the null space of `A^T` for an `n x k` matrix `A` (row-major), by a
-/// full SVD. Singular values `<= tol` count as zero; the default `tol` is
-/// `max(n, k) * eps * sigma_max` (as numpy's `matrix_rank`).
 /// The largest number of rows (configuration coordinates) of a constraint matrix whose null
 /// space [`null_space`] computes: it pads `A` to `n x n` and takes a dense SVD, `O(n^3)` time
 /// and `8 n^2` bytes, so a larger `n` would hang or exhaust memory instead of answering.
@@ -176,6 +173,10 @@ fn check_null_space_rows(n: usize) -> Result<()> {
     Ok(())
 }
 
+/// Orthonormal basis of the null space of `A^T` for an `n x k` matrix `A` (row-major), by a
+/// full SVD. Singular values `<= tol` count as zero; the default `tol` is
+/// `max(n, k) * eps * sigma_max` (as numpy's `matrix_rank`).
+/// At most [`MAX_NULL_SPACE_ROWS`] rows.
 pub fn null_space(a: &[f64], n: usize, k: usize, tol: Option<f64>) -> Result<NullSpace> {
     if n == 0 || k == 0 {
         return Err(Error::shape(

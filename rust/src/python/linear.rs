@@ -51,7 +51,7 @@ fn expm_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>) -> PyResult<Bound<'py, P
         } else {
             linear::expm(&a).map_err(to_py)?
         };
-        Ok(to_array(py, &e)?)
+        to_array(py, &e)
     })
 }
 
