@@ -1,6 +1,7 @@
 //! The one batch layer: how an argument is given for a batch ([`Rows`]: one row shared by
 //! every row of the batch, or one row per row), its checks, the one parallel driver
-//! ([`for_each_row`], [`for_each_group`]) and the one table of thresholds ([`work`]) that
+//! ([`for_each_row`], [`for_each_group`], with the lane transposes [`gather_lanes`] and
+//! [`scatter_lanes`] for kernels on 8 rows at a time) and the one table of thresholds ([`work`]) that
 //! decides when a batch runs in parallel and when the bindings release the GIL.
 //!
 //! Errors of a row carry the row ([`Error::at_row`]; `err.row` in Python), and their
@@ -10,6 +11,7 @@
 //! models, nonholonomic maps, multibody batches) and the bindings above.
 
 use crate::error::{check_finite, Error, Result};
+use crate::lanes::{F64x8, LANES};
 use rayon::prelude::*;
 
 /// An array that is either one row shared by every row of the batch, or one row per row
@@ -59,6 +61,19 @@ impl<'a> Rows<'a> {
     /// Check the length (`len`, or `n * len` per row) and the finiteness of the values;
     /// `what()` describes one row in the error (e.g. `"(3,)"`).
     pub fn check<W: Fn() -> String>(&self, arg: &str, n: usize, len: usize, what: W) -> Result<()> {
+        self.check_shape(arg, n, len, what)?;
+        check_finite(arg, self.data())
+    }
+
+    /// The length check of [`Rows::check`] alone, for work whose rows check their own
+    /// values (and name the row of a bad one).
+    pub fn check_shape<W: Fn() -> String>(
+        &self,
+        arg: &str,
+        n: usize,
+        len: usize,
+        what: W,
+    ) -> Result<()> {
         let want = match self {
             Rows::Shared(_) => Some(len),
             Rows::PerRow(_) => n.checked_mul(len),
@@ -75,12 +90,37 @@ impl<'a> Rows<'a> {
                 format!("{} values", self.data().len()),
             ));
         }
-        check_finite(arg, self.data())
+        Ok(())
     }
 
     /// [`Rows::check`] with a row described as `(len,)`.
     pub fn check_len(&self, arg: &str, n: usize, len: usize) -> Result<()> {
         self.check(arg, n, len, || format!("({len},)"))
+    }
+}
+
+/// Transpose rows `k0 .. k0 + cnt` of `rows` (rows of `len` values) into `dst`, `len`
+/// lanes in structure-of-arrays form (lane `l` = row `k0 + l`): the gather of a lane
+/// kernel run by [`for_each_group`] with `group = LANES`. Lanes past `cnt` repeat the last
+/// row (they compute, and are not scattered); a shared row is splat on every lane.
+pub fn gather_lanes(rows: Rows, len: usize, k0: usize, cnt: usize, dst: &mut Vec<F64x8>) {
+    dst.clear();
+    match rows {
+        Rows::Shared(s) => dst.extend(s[..len].iter().map(|&x| F64x8::splat(x))),
+        Rows::PerRow(_) => {
+            let r: [&[f64]; LANES] = std::array::from_fn(|l| rows.row(k0 + l.min(cnt - 1), len));
+            dst.extend((0..len).map(|j| F64x8(std::array::from_fn(|l| r[l][j]))));
+        }
+    }
+}
+
+/// Write the first `cnt` lanes of `src` as rows of `out` (rows of `src.len()` values): the
+/// scatter that follows [`gather_lanes`].
+pub fn scatter_lanes(src: &[F64x8], cnt: usize, out: &mut [f64]) {
+    for (l, row) in out.chunks_exact_mut(src.len().max(1)).take(cnt).enumerate() {
+        for (o, s) in row.iter_mut().zip(src) {
+            *o = s.0[l];
+        }
     }
 }
 
@@ -133,6 +173,9 @@ pub mod work {
     pub const ROLLOUT: Work = Work::new(2048, 0, 16);
     /// Sampling and log-densities of the probabilistic models, per particle.
     pub const SAMPLE: Work = Work::new(4096, 2048, 1024);
+    /// A log-density by Newton iterations on the disturbance (about 4 times a
+    /// [`SAMPLE`] row), per particle.
+    pub const NEWTON_DENSITY: Work = Work::new(1024, 2048, 256);
     /// The nonholonomic maps (chained forms, input fields, reduced dynamics), per row.
     pub const NONHOLONOMIC: Work = Work::new(4096, 0, 4096);
     /// Rigid-body algorithms per row (RNEA, ABA, ...: each row costs microseconds).
@@ -407,5 +450,27 @@ mod tests {
         .at_row(9);
         assert_eq!(e.row(), Some(2));
         assert_eq!(e.to_string(), "q: expected finite values, got nan in row 2");
+        let e = Error::Singular("joint \"b\"".into()).at_batch_row(7);
+        assert_eq!(e.row(), Some(7));
+        assert_eq!(e.to_string(), "singular: row 7 of the batch: joint \"b\"");
+        let e = Error::invalid("q", "zero norm").at_batch_row(1);
+        assert_eq!(e.to_string(), "q: row 1 of the batch: zero norm");
+    }
+
+    #[test]
+    fn lanes_gather_and_scatter_rows() {
+        let a: Vec<f64> = (0..30).map(f64::from).collect();
+        let mut v = vec![];
+        gather_lanes(Rows::PerRow(&a), 3, 4, 5, &mut v);
+        assert_eq!(v.len(), 3);
+        // lanes 0..5 are rows 4..9, the last ones repeat row 8
+        assert_eq!(v[1].0, [13.0, 16.0, 19.0, 22.0, 25.0, 25.0, 25.0, 25.0]);
+        gather_lanes(Rows::Shared(&a[..3]), 3, 4, 5, &mut v);
+        assert_eq!(v[2].0, [2.0; LANES]);
+        let mut out = vec![-1.0; 3 * LANES];
+        gather_lanes(Rows::PerRow(&a), 3, 0, 5, &mut v);
+        scatter_lanes(&v, 5, &mut out);
+        assert_eq!(&out[..15], &a[..15]);
+        assert!(out[15..].iter().all(|&x| x == -1.0));
     }
 }

@@ -67,30 +67,51 @@ pub enum Error {
     #[error("internal error, please report: {0}")]
     Internal(String),
     /// `error` at row `row` of a batch: the row context of every batched entry (the
-    /// message: see [`Error::at_row`]).
-    #[error("{}", row_text(*row, error))]
+    /// message: see [`Error::at_row`] and [`Error::at_batch_row`]).
+    #[error("{}", row_text(*row, error, *named))]
     AtRow {
         /// The row of the batch (0-based).
         row: usize,
         /// What went wrong in that row.
         error: Box<Error>,
+        /// How the message names the row.
+        named: RowNamed,
     },
+}
+
+/// How the message of an [`Error::AtRow`] names its row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowNamed {
+    /// `row k` (the rows of an argument: `"U: row 3: ..."`).
+    Row,
+    /// `row k of the batch` (the rigid-body batches, whose rows are configurations).
+    OfTheBatch,
 }
 
 /// The message of `e` at row `row`: the row follows what came for an error that names
 /// it (`"x: expected finite values, got nan in row 3"`), leads the message of an
 /// [`Error::Invalid`] (`"U: row 3: delta must satisfy ..."`), and is appended in
 /// parentheses to any other (`"singular: ... (row 3)"`).
-fn row_text(row: usize, e: &Error) -> String {
+///
+/// With [`RowNamed::OfTheBatch`] the row is `row 3 of the batch` and leads the message of
+/// an [`Error::Invalid`] or [`Error::Singular`] (`"singular: row 3 of the batch: ..."`).
+fn row_text(row: usize, e: &Error, named: RowNamed) -> String {
+    let of = match named {
+        RowNamed::Row => "",
+        RowNamed::OfTheBatch => " of the batch",
+    };
     match e {
-        Error::Invalid { arg, msg } => format!("{arg}: row {row}: {msg}"),
+        Error::Invalid { arg, msg } => format!("{arg}: row {row}{of}: {msg}"),
+        Error::Singular(msg) if named == RowNamed::OfTheBatch => {
+            format!("singular: row {row}{of}: {msg}")
+        }
         Error::Shape { .. }
         | Error::NonFinite { .. }
         | Error::Type { .. }
         | Error::TooLarge { .. } => {
-            format!("{e} in row {row}")
+            format!("{e} in row {row}{of}")
         }
-        _ => format!("{e} (row {row})"),
+        _ => format!("{e} (row {row}{of})"),
     }
 }
 
@@ -100,11 +121,23 @@ impl Error {
     /// `"x: expected finite values, got nan in row 3"`, `"U: row 3: {msg}"` for an
     /// [`Error::Invalid`], `"singular: {msg} (row 3)"` otherwise.
     pub fn at_row(self, row: usize) -> Self {
+        self.at(row, RowNamed::Row)
+    }
+
+    /// [`Error::at_row`] with the row named `row k of the batch`, leading the message of
+    /// an [`Error::Invalid`] or [`Error::Singular`]: `"q: row 3 of the batch: {msg}"`,
+    /// `"singular: row 3 of the batch: {msg}"` (the rigid-body batches).
+    pub fn at_batch_row(self, row: usize) -> Self {
+        self.at(row, RowNamed::OfTheBatch)
+    }
+
+    fn at(self, row: usize, named: RowNamed) -> Self {
         match self {
             e @ Error::AtRow { .. } => e,
             e => Error::AtRow {
                 row,
                 error: Box::new(e),
+                named,
             },
         }
     }

@@ -1,16 +1,16 @@
-//! Batched forms of the algorithms over `(N, n)` row-major arrays, run in parallel with
-//! rayon: the rows are cut into a few blocks per thread, each block with one workspace
-//! (allocated once per block, never per row).
-//!
-//! Every input is either a full batch (`N * len` values) or a single row (`len` values)
-//! shared by every row of the batch.
+//! Batched forms of the algorithms over `(N, n)` row-major arrays, on the one batch layer
+//! ([`crate::batch`]): every input is a [`Rows`] (a full batch of `N * len` values, or one
+//! row of `len` values shared by every row of the batch), the rows run on the shared
+//! driver with the thresholds of [`work::MULTIBODY`], one workspace per task (never per
+//! row), and an error of a row names it (`row k of the batch`, [`Error::at_batch_row`]).
 //!
 //! RNEA, gravity, nonlinear effects and ABA run 8 rows per vector: each group of
-//! [`LANES`] rows is transposed into structure-of-arrays form (one [`F64x8`] per scalar,
-//! lane `l` = row `k0 + l`) and runs the one generic implementation over `F64x8` on the
-//! model cast to lanes (see [`super::num`]: a lane equals its single row bit for bit). A
-//! group whose lanes fail (a singular joint, a zero quaternion, NaN) is redone row by row
-//! over `f64`, which reports the error of a single call with the row named.
+//! [`LANES`] rows is transposed into structure-of-arrays form ([`batch::gather_lanes`]:
+//! one [`F64x8`] per scalar, lane `l` = row `k0 + l`) and runs the one generic
+//! implementation over `F64x8` on the model cast to lanes (see [`super::num`]: a lane
+//! equals its single row bit for bit). A group whose lanes fail (a singular joint, a zero
+//! quaternion, NaN) is redone row by row over `f64`, which reports the error of a single
+//! call with the row named.
 
 use super::aba::aba_flat;
 use super::coriolis::coriolis_matrix;
@@ -21,144 +21,18 @@ use super::energy::{kinetic_energy, potential_energy};
 use super::kinematics::frame_poses;
 use super::model::Model;
 use super::rnea::{gravity, nonlinear_effects, rnea_flat};
-use crate::error::{Error, Result};
+use crate::batch::{self, work, Rows};
+use crate::error::Result;
 use crate::lanes::{F64x8, LANES};
-use rayon::prelude::*;
 
 type L = F64x8;
 
-/// Rows below which a batch runs on the calling thread.
-const SERIAL_BELOW: usize = 32;
-
-/// Row `k` of `a`: a batch of rows of length `len`, or one shared row.
-#[inline(always)]
-pub(crate) fn row(a: &[f64], k: usize, len: usize) -> &[f64] {
-    if a.len() == len {
-        a
-    } else {
-        &a[k * len..(k + 1) * len]
-    }
-}
-
-pub(crate) fn check_rows(name: &str, a: &[f64], n: usize, len: usize) -> Result<()> {
-    if a.len() == len || a.len() == n * len {
-        Ok(())
-    } else {
-        Err(Error::shape(
-            name,
-            format!("{len} values (one row) or {} ({n} rows x {len})", n * len),
-            format!("{} values", a.len()),
-        ))
-    }
-}
-
-/// Run `f(data, k, out_row)` for every row `k` of `out` (rows of `out_len`), in parallel.
-pub fn par_rows<F>(
-    model: &Model<f64>,
-    n: usize,
-    out: &mut [f64],
-    out_len: usize,
-    f: F,
-) -> Result<()>
-where
-    F: Fn(&mut Data<f64>, usize, &mut [f64]) -> Result<()> + Sync + Send,
-{
-    par_blocks(n, out, out_len, 1, || Data::new(model), f)
-}
-
-/// Run `f(ws, k0, out_rows)` for every group of up to `group` consecutive rows of `out`
-/// (rows of `out_len`; `k0` the group's first row), in parallel: the groups are cut into a
-/// few blocks per thread (serially below [`SERIAL_BELOW`] rows), one workspace `ws` from
-/// `make_ws` per block, never per row.
-pub(crate) fn par_blocks<W, M, F>(
-    n: usize,
-    out: &mut [f64],
-    out_len: usize,
-    group: usize,
-    make_ws: M,
-    f: F,
-) -> Result<()>
-where
-    M: Fn() -> W + Sync,
-    F: Fn(&mut W, usize, &mut [f64]) -> Result<()> + Sync + Send,
-{
-    if out.len() != n * out_len {
-        return Err(Error::shape(
-            "out",
-            format!("{} values", n * out_len),
-            format!("{} values", out.len()),
-        ));
-    }
-    if out_len == 0 || n == 0 {
-        return Ok(());
-    }
-    let run_block = |k0: usize, chunk: &mut [f64]| -> Result<()> {
-        let mut ws = make_ws();
-        for (g, o) in chunk.chunks_mut(group * out_len).enumerate() {
-            f(&mut ws, k0 + g * group, o)?;
-        }
-        Ok(())
-    };
-    if n < SERIAL_BELOW {
-        return run_block(0, out);
-    }
-    let block = n
-        .div_ceil(4 * rayon::current_num_threads())
-        .max(SERIAL_BELOW)
-        .next_multiple_of(group);
-    out.par_chunks_mut(block * out_len)
-        .enumerate()
-        .try_for_each(|(b, chunk)| run_block(b * block, chunk))
-}
-
-/// Transpose rows `k0 .. k0 + cnt` of `src` (rows of `len`, or one shared row) into
-/// `dst` (`len` lanes); lanes past `cnt` repeat the last row.
-#[inline]
-fn gather(src: &[f64], len: usize, k0: usize, cnt: usize, dst: &mut Vec<L>) {
-    dst.clear();
-    dst.resize(len, L::splat(0.0));
-    if src.len() == len {
-        for (d, &s) in dst.iter_mut().zip(src) {
-            *d = L::splat(s);
-        }
-        return;
-    }
-    let mut rows: [&[f64]; LANES] = [&[]; LANES];
-    for (l, r) in rows.iter_mut().enumerate() {
-        let k = k0 + l.min(cnt - 1);
-        *r = &src[k * len..(k + 1) * len];
-    }
-    for (j, d) in dst.iter_mut().enumerate() {
-        let mut v = [0.0; LANES];
-        for l in 0..LANES {
-            v[l] = rows[l][j];
-        }
-        *d = F64x8(v);
-    }
-}
-
-/// Write the first `cnt` lanes of `src` as rows of `out` (rows of `src.len()`).
-#[inline]
-fn scatter(src: &[L], cnt: usize, out: &mut [f64]) {
-    let len = src.len();
-    for l in 0..cnt {
-        let row = &mut out[l * len..(l + 1) * len];
-        for (o, s) in row.iter_mut().zip(src) {
-            *o = s.0[l];
-        }
-    }
-}
-
-/// The single-row error `e` of row `k` of a batch, with the row named.
-pub(crate) fn at_row(e: Error, k: usize) -> Error {
-    match e {
-        Error::Singular(s) => Error::Singular(format!("row {k} of the batch: {s}")),
-        Error::Invalid { arg, msg } => Error::Invalid {
-            arg,
-            msg: format!("row {k} of the batch: {msg}"),
-        },
-        e => e,
-    }
+/// The input `a` of a batch of `n` rows of `len` values ([`Rows::infer`]), its length
+/// checked (its values are checked by the algorithm, per row).
+fn rows<'a>(name: &str, a: &'a [f64], n: usize, len: usize) -> Result<Rows<'a>> {
+    let r = Rows::infer(a, len);
+    r.check_shape(name, n, len, || format!("({len},)"))?;
+    Ok(r)
 }
 
 /// A lane kernel: `(model, data, inputs, out)` over [`F64x8`].
@@ -174,46 +48,59 @@ struct LaneWs {
     out: Vec<L>,
 }
 
-/// Run a kernel on `n` rows 8 per vector: `ins` are `(values, row length)` (each a batch
-/// or one shared row), `out` has rows of `out_len`. A failing group is redone by `row_fn`
-/// row by row (its error names the row).
-fn par_lanes(
+/// Run a kernel on `n` rows 8 per vector: `ins` are `(name, values, row length)` (each a
+/// batch or one shared row), `out` has rows of `out_len`. A failing group is redone by
+/// `row_fn` row by row (its error names the row).
+fn lanes_batch(
     model: &Model<f64>,
     n: usize,
-    ins: &[(&[f64], usize)],
+    ins: &[(&str, &[f64], usize)],
     out: &mut [f64],
     out_len: usize,
     lane_fn: &LaneFn<'_>,
     row_fn: &RowFn<'_>,
 ) -> Result<()> {
+    let mut rs: [(Rows, usize); 4] = [(Rows::Shared(&[]), 0); 4];
+    for (j, &(name, src, len)) in ins.iter().enumerate() {
+        rs[j] = (rows(name, src, n, len)?, len);
+    }
+    let rs = &rs[..ins.len()];
     let ml: Model<L> = model.cast();
     let make = || LaneWs {
         dl: Data::new(&ml),
         d: Data::new(model),
-        ins: vec![vec![]; ins.len()],
+        ins: vec![vec![]; rs.len()],
         out: vec![],
     };
-    par_blocks(n, out, out_len, LANES, make, |w, k0, o| {
-        let cnt = o.len() / out_len;
-        for (j, (src, len)) in ins.iter().enumerate() {
-            gather(src, *len, k0, cnt, &mut w.ins[j]);
-        }
-        w.out.clear();
-        w.out.resize(out_len, L::splat(0.0));
-        if lane_fn(&ml, &mut w.dl, &w.ins, &mut w.out).is_ok() {
-            scatter(&w.out, cnt, o);
-            return Ok(());
-        }
-        for (j, r) in o.chunks_mut(out_len).enumerate() {
-            let k = k0 + j;
-            let mut rs: [&[f64]; 4] = [&[]; 4];
-            for (t, (src, len)) in ins.iter().enumerate() {
-                rs[t] = row(src, k, *len);
+    batch::for_each_group(
+        &work::MULTIBODY,
+        n,
+        out,
+        out_len,
+        LANES,
+        make,
+        |w, k0, o| {
+            let cnt = o.len() / out_len;
+            for (dst, &(src, len)) in w.ins.iter_mut().zip(rs) {
+                batch::gather_lanes(src, len, k0, cnt, dst);
             }
-            row_fn(model, &mut w.d, &rs[..ins.len()], r).map_err(|e| at_row(e, k))?;
-        }
-        Ok(())
-    })
+            w.out.clear();
+            w.out.resize(out_len, L::splat(0.0));
+            if lane_fn(&ml, &mut w.dl, &w.ins, &mut w.out).is_ok() {
+                batch::scatter_lanes(&w.out, cnt, o);
+                return Ok(());
+            }
+            for (j, r) in o.chunks_mut(out_len).enumerate() {
+                let k = k0 + j;
+                let mut one: [&[f64]; 4] = [&[]; 4];
+                for (t, &(src, len)) in rs.iter().enumerate() {
+                    one[t] = src.row(k, len);
+                }
+                row_fn(model, &mut w.d, &one[..rs.len()], r).map_err(|e| e.at_batch_row(k))?;
+            }
+            Ok(())
+        },
+    )
 }
 
 /// `tau` for `N` rows of `(q, v, a)` and optional `f_ext` (`(N, nb, 6)` or `(nb, 6)`).
@@ -227,15 +114,11 @@ pub fn rnea_batch(
     tau: &mut [f64],
 ) -> Result<()> {
     let (nq, nv, nb) = (model.nq(), model.nv(), model.nb());
-    check_rows("q", q, n, nq)?;
-    check_rows("v", v, n, nv)?;
-    check_rows("a", a, n, nv)?;
-    let mut ins = vec![(q, nq), (v, nv), (a, nv)];
+    let mut ins = vec![("q", q, nq), ("v", v, nv), ("a", a, nv)];
     if let Some(fe) = f_ext {
-        check_rows("f_ext", fe, n, 6 * nb)?;
-        ins.push((fe, 6 * nb));
+        ins.push(("f_ext", fe, 6 * nb));
     }
-    par_lanes(
+    lanes_batch(
         model,
         n,
         &ins,
@@ -251,11 +134,10 @@ pub fn rnea_batch(
 
 /// `g(q)` for `N` rows.
 pub fn gravity_batch(model: &Model<f64>, n: usize, q: &[f64], tau: &mut [f64]) -> Result<()> {
-    check_rows("q", q, n, model.nq())?;
-    par_lanes(
+    lanes_batch(
         model,
         n,
-        &[(q, model.nq())],
+        &[("q", q, model.nq())],
         tau,
         model.nv(),
         &|m, d, s, o| gravity(m, d, &s[0], o),
@@ -272,12 +154,10 @@ pub fn nonlinear_effects_batch(
     tau: &mut [f64],
 ) -> Result<()> {
     let (nq, nv) = (model.nq(), model.nv());
-    check_rows("q", q, n, nq)?;
-    check_rows("v", v, n, nv)?;
-    par_lanes(
+    lanes_batch(
         model,
         n,
-        &[(q, nq), (v, nv)],
+        &[("q", q, nq), ("v", v, nv)],
         tau,
         nv,
         &|m, d, s, o| nonlinear_effects(m, d, &s[0], &s[1], o),
@@ -296,15 +176,11 @@ pub fn aba_batch(
     a: &mut [f64],
 ) -> Result<()> {
     let (nq, nv, nb) = (model.nq(), model.nv(), model.nb());
-    check_rows("q", q, n, nq)?;
-    check_rows("v", v, n, nv)?;
-    check_rows("tau", tau, n, nv)?;
-    let mut ins = vec![(q, nq), (v, nv), (tau, nv)];
+    let mut ins = vec![("q", q, nq), ("v", v, nv), ("tau", tau, nv)];
     if let Some(fe) = f_ext {
-        check_rows("f_ext", fe, n, 6 * nb)?;
-        ins.push((fe, 6 * nb));
+        ins.push(("f_ext", fe, 6 * nb));
     }
-    par_lanes(
+    lanes_batch(
         model,
         n,
         &ins,
@@ -342,8 +218,8 @@ impl Workspace {
     }
 }
 
-/// Run `f(workspace, rows, out_row)` for every row of a batch in parallel (one
-/// [`Workspace`] per block): `ins` are `(name, values, row length)` (each a batch of `n`
+/// Run `f(workspace, rows, out_row)` for every row of a batch on the shared driver (one
+/// [`Workspace`] per task): `ins` are `(name, values, row length)` (each a batch of `n`
 /// rows or one shared row), `out` has rows of `out_len`. Errors name the row.
 pub fn map_rows<F>(
     model: &Model<f64>,
@@ -356,16 +232,18 @@ pub fn map_rows<F>(
 where
     F: Fn(&mut Workspace, &[&[f64]], &mut [f64]) -> Result<()> + Sync + Send,
 {
-    for (name, src, len) in ins {
-        check_rows(name, src, n, *len)?;
+    let mut rs: [(Rows, usize); 4] = [(Rows::Shared(&[]), 0); 4];
+    for (j, &(name, src, len)) in ins.iter().enumerate() {
+        rs[j] = (rows(name, src, n, len)?, len);
     }
+    let rs = &rs[..ins.len()];
     let make = || Workspace::new(model);
-    par_blocks(n, out, out_len, 1, make, |w, k, o| {
-        let mut rs: [&[f64]; 4] = [&[]; 4];
-        for (t, (_, src, len)) in ins.iter().enumerate() {
-            rs[t] = row(src, k, *len);
+    batch::for_each_group(&work::MULTIBODY, n, out, out_len, 1, make, |w, k, o| {
+        let mut one: [&[f64]; 4] = [&[]; 4];
+        for (t, &(src, len)) in rs.iter().enumerate() {
+            one[t] = src.row(k, len);
         }
-        f(w, &rs[..ins.len()], o).map_err(|e| at_row(e, k))
+        f(w, &one[..rs.len()], o).map_err(|e| e.at_batch_row(k))
     })
 }
 

@@ -23,8 +23,8 @@
 //! [`Error::Unsupported`] naming the model. Supported: e.g. the omnidirectional robot
 //! (three wheel disturbances, three states) and linear systems with a square `G`.
 
-use crate::batch::work;
 use crate::batch::Rows;
+use crate::batch::{self, work};
 use crate::error::{check_finite, Error, Result};
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
@@ -32,7 +32,6 @@ use crate::model::{step, workspace_len, Model};
 use crate::noise::Gaussian;
 use crate::scalar::Dual8;
 use nalgebra::DMatrix;
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Relative floor on the squared Cholesky pivots: below `PIVOT_FLOOR * max_i C_ii` the
@@ -171,15 +170,10 @@ pub fn log_density_additive<M: Model>(
         }
         *o = noise.log_pdf(f, z);
     };
-    if !work::SAMPLE.parallel(n) {
-        let mut ws = init();
-        out.iter_mut().enumerate().for_each(|p| run(&mut ws, p));
-    } else {
-        out.par_iter_mut()
-            .enumerate()
-            .with_min_len(512)
-            .for_each_init(init, run);
-    }
+    batch::for_each_row(&work::SAMPLE, n, out, 1, init, |ws, i, o| {
+        run(ws, (i, &mut o[0]));
+        Ok(())
+    })?;
     crate::validate::check_log_result("log_density", out)
 }
 
@@ -302,17 +296,9 @@ pub fn log_density_disturbance<M: Model>(
         };
         Ok(())
     };
-    if !work::SAMPLE.parallel(4 * n) {
-        let mut ws = init();
-        out.iter_mut()
-            .enumerate()
-            .try_for_each(|p| run(&mut ws, p))?;
-    } else {
-        out.par_iter_mut()
-            .enumerate()
-            .with_min_len(256)
-            .try_for_each_init(init, run)?;
-    }
+    batch::for_each_row(&work::NEWTON_DENSITY, n, out, 1, init, |ws, i, o| {
+        run(ws, (i, &mut o[0]))
+    })?;
     crate::validate::check_log_result("log_density", out)
 }
 

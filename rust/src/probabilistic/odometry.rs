@@ -27,12 +27,11 @@
 //!   `p = [q(r1, t, r2) + q(r1 + pi, -t, r2 - pi)] / t` with `t = |x' - x|`. Angle errors
 //!   are wrapped into `[-pi, pi)` (exact while the error mass beyond `pi` is negligible).
 
-use crate::batch::work;
 use crate::batch::Rows;
+use crate::batch::{self, work};
 use crate::error::{Error, Result};
 use crate::noise::particle_rng;
 use crate::probabilistic::{check_alphas, log_add_exp, wrap_angle, ErrorDist, Parameterization};
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// `[d_rot1, d_trans, d_rot2]` from two odometry poses (see the module docs).
@@ -168,14 +167,17 @@ impl OdometryModel {
             let mut rng = particle_rng(seed, i as u64);
             self.sample_one(x.row(i, 3), prev.row(i, 3), now.row(i, 3), &mut rng, o);
         };
-        if !work::SAMPLE.parallel(n) {
-            out.chunks_exact_mut(3).enumerate().for_each(run);
-        } else {
-            out.par_chunks_exact_mut(3)
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(run);
-        }
+        batch::for_each_row(
+            &work::SAMPLE,
+            n,
+            out,
+            3,
+            || (),
+            |_, i, o| {
+                run((i, o));
+                Ok(())
+            },
+        )?;
         crate::validate::check_result("sample", out)
     }
 
@@ -202,14 +204,17 @@ impl OdometryModel {
                 self.log_density_one(a.0, a.1, a.2, a.3)
             };
         };
-        if !work::SAMPLE.parallel(n) {
-            out.iter_mut().enumerate().for_each(run);
-        } else {
-            out.par_iter_mut()
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(run);
-        }
+        batch::for_each_row(
+            &work::SAMPLE,
+            n,
+            out,
+            1,
+            || (),
+            |_, i, o| {
+                run((i, &mut o[0]));
+                Ok(())
+            },
+        )?;
         crate::validate::check_log_density("x_next", out)
     }
 }

@@ -33,13 +33,12 @@
 //!   turn in one step) are not represented. At `v^ = 0` (pure rotation) the density over
 //!   poses is singular (`+inf` on the set reached).
 
-use crate::batch::work;
 use crate::batch::Rows;
+use crate::batch::{self, work};
 use crate::error::{Error, Result};
 use crate::noise::particle_rng;
 use crate::probabilistic::{check_alphas, sinc, wrap_angle, ErrorDist, Parameterization};
 use crate::simd_dispatch;
-use rayon::prelude::*;
 
 /// The velocity motion model with its six alphas.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -195,28 +194,39 @@ impl VelocityModel {
     ) -> Result<()> {
         check_args(&x, &u, n, dt, out.len(), 3 * n)?;
         if self.dist == ErrorDist::Normal {
-            self.sample_lanes(x, u, n, dt, seed, out);
+            self.sample_lanes(x, u, n, dt, seed, out)?;
             return crate::validate::check_result("sample", out);
         }
         let run = |(i, o): (usize, &mut [f64])| {
             let mut rng = particle_rng(seed, i as u64);
             self.sample_one(x.row(i, 3), u.row(i, 2), dt, &mut rng, o);
         };
-        if !work::SAMPLE.parallel(n) {
-            out.chunks_exact_mut(3).enumerate().for_each(run);
-        } else {
-            out.par_chunks_exact_mut(3)
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(run);
-        }
+        batch::for_each_row(
+            &work::SAMPLE,
+            n,
+            out,
+            3,
+            || (),
+            |_, i, o| {
+                run((i, o));
+                Ok(())
+            },
+        )?;
         crate::validate::check_result("sample", out)
     }
 
     /// The normal-error sampler on 8 particles at a time: Box–Muller normals from the 8
     /// streams `particle_state(seed, i)` side by side ([`crate::noise::lane_rng`]), and
     /// the arc in vector arithmetic. Particle `i`'s draw depends on `(seed, i)` alone.
-    fn sample_lanes(&self, x: Rows, u: Rows, n: usize, dt: f64, seed: u64, out: &mut [f64]) {
+    fn sample_lanes(
+        &self,
+        x: Rows,
+        u: Rows,
+        n: usize,
+        dt: f64,
+        seed: u64,
+        out: &mut [f64],
+    ) -> Result<()> {
         use crate::lanes::{sin_cos, F64x8, LANES};
         let a = self.alphas;
         let param = self.param;
@@ -301,14 +311,20 @@ impl VelocityModel {
                 },
             )
         };
-        if !work::SAMPLE.parallel(n) {
-            out.chunks_mut(3 * LANES).enumerate().for_each(run);
-        } else {
-            out.par_chunks_mut(3 * LANES)
-                .enumerate()
-                .with_min_len(256)
-                .for_each(run);
-        }
+        // Groups of LANES particles start at multiples of LANES (the driver's tasks hold
+        // whole groups): group `k0 / LANES` draws from the streams of `k0 .. k0 + 8`.
+        batch::for_each_group(
+            &work::SAMPLE,
+            n,
+            out,
+            3,
+            LANES,
+            || (),
+            |_, k0, o| {
+                run((k0 / LANES, o));
+                Ok(())
+            },
+        )
     }
 
     /// The normal-error density with a shared control on 8 particles at a time (the same
@@ -323,7 +339,7 @@ impl VelocityModel {
         n: usize,
         dt: f64,
         out: &mut [f64],
-    ) {
+    ) -> Result<()> {
         use crate::lanes::{ln, F64x8, LANES};
         // SIMD dispatch, as in `sample_lanes`.
         let run = |(ch, o): (usize, &mut [f64])| {
@@ -360,14 +376,18 @@ impl VelocityModel {
                 },
             )
         };
-        if !work::SAMPLE.parallel(n) {
-            out.chunks_mut(LANES).enumerate().for_each(run);
-        } else {
-            out.par_chunks_mut(LANES)
-                .enumerate()
-                .with_min_len(512)
-                .for_each(run);
-        }
+        batch::for_each_group(
+            &work::SAMPLE,
+            n,
+            out,
+            1,
+            LANES,
+            || (),
+            |_, k0, o| {
+                run((k0 / LANES, o));
+                Ok(())
+            },
+        )
     }
 
     /// `out[i] = ln p(x_next_i | x_i, u_i)` for `n` particles (each shared or per
@@ -396,7 +416,7 @@ impl VelocityModel {
         };
         if let (false, ErrorDist::Normal, Some(k)) = (control_only, self.dist, &shared_u) {
             if k.regular {
-                self.log_density_lanes(k, x_next, x, shared_x, n, dt, out);
+                self.log_density_lanes(k, x_next, x, shared_x, n, dt, out)?;
                 return crate::validate::check_log_density("x_next", out);
             }
         }
@@ -413,14 +433,17 @@ impl VelocityModel {
                 self.log_density_with(&k, a, b, s, co, dt)
             };
         };
-        if !work::SAMPLE.parallel(n) {
-            out.iter_mut().enumerate().for_each(run);
-        } else {
-            out.par_iter_mut()
-                .enumerate()
-                .with_min_len(4096)
-                .for_each(run);
-        }
+        batch::for_each_row(
+            &work::SAMPLE,
+            n,
+            out,
+            1,
+            || (),
+            |_, i, o| {
+                run((i, &mut o[0]));
+                Ok(())
+            },
+        )?;
         crate::validate::check_log_density("x_next", out)
     }
 }
