@@ -257,6 +257,35 @@ where
     res.into_iter().collect()
 }
 
+/// [`for_each_row`] for work without a workspace: `f(k, out_row)`.
+pub fn for_each_row_plain<F>(
+    w: &Work,
+    n: usize,
+    out: &mut [f64],
+    out_len: usize,
+    f: F,
+) -> Result<()>
+where
+    F: Fn(usize, &mut [f64]) -> Result<()> + Sync + Send,
+{
+    for_each_row(w, n, out, out_len, || (), |_, k, o| f(k, o))
+}
+
+/// [`for_each_group`] for work without a workspace: `f(k0, out_rows)`.
+pub fn for_each_group_plain<F>(
+    w: &Work,
+    n: usize,
+    out: &mut [f64],
+    out_len: usize,
+    group: usize,
+    f: F,
+) -> Result<()>
+where
+    F: Fn(usize, &mut [f64]) -> Result<()> + Sync + Send,
+{
+    for_each_group(w, n, out, out_len, group, || (), |_, k0, o| f(k0, o))
+}
+
 /// [`for_each_row`] for work with `K` outputs per row (e.g. the three Jacobian blocks):
 /// `f(ws, k, [out_0 row k, out_1 row k, ...])`, output `j` in rows of `lens[j]` values
 /// (a zero length gives empty rows).

@@ -167,17 +167,10 @@ impl OdometryModel {
             let mut rng = particle_rng(seed, i as u64);
             self.sample_one(x.row(i, 3), prev.row(i, 3), now.row(i, 3), &mut rng, o);
         };
-        batch::for_each_row(
-            &work::SAMPLE,
-            n,
-            out,
-            3,
-            || (),
-            |_, i, o| {
-                run((i, o));
-                Ok(())
-            },
-        )?;
+        batch::for_each_row_plain(&work::SAMPLE, n, out, 3, |i, o| {
+            run((i, o));
+            Ok(())
+        })?;
         crate::validate::check_result("sample", out)
     }
 
@@ -204,17 +197,10 @@ impl OdometryModel {
                 self.log_density_one(a.0, a.1, a.2, a.3)
             };
         };
-        batch::for_each_row(
-            &work::SAMPLE,
-            n,
-            out,
-            1,
-            || (),
-            |_, i, o| {
-                run((i, &mut o[0]));
-                Ok(())
-            },
-        )?;
+        batch::for_each_row_plain(&work::SAMPLE, n, out, 1, |i, o| {
+            run((i, &mut o[0]));
+            Ok(())
+        })?;
         crate::validate::check_log_density("x_next", out)
     }
 }

@@ -201,17 +201,10 @@ impl VelocityModel {
             let mut rng = particle_rng(seed, i as u64);
             self.sample_one(x.row(i, 3), u.row(i, 2), dt, &mut rng, o);
         };
-        batch::for_each_row(
-            &work::SAMPLE,
-            n,
-            out,
-            3,
-            || (),
-            |_, i, o| {
-                run((i, o));
-                Ok(())
-            },
-        )?;
+        batch::for_each_row_plain(&work::SAMPLE, n, out, 3, |i, o| {
+            run((i, o));
+            Ok(())
+        })?;
         crate::validate::check_result("sample", out)
     }
 
@@ -313,18 +306,10 @@ impl VelocityModel {
         };
         // Groups of LANES particles start at multiples of LANES (the driver's tasks hold
         // whole groups): group `k0 / LANES` draws from the streams of `k0 .. k0 + 8`.
-        batch::for_each_group(
-            &work::SAMPLE,
-            n,
-            out,
-            3,
-            LANES,
-            || (),
-            |_, k0, o| {
-                run((k0 / LANES, o));
-                Ok(())
-            },
-        )
+        batch::for_each_group_plain(&work::SAMPLE, n, out, 3, LANES, |k0, o| {
+            run((k0 / LANES, o));
+            Ok(())
+        })
     }
 
     /// The normal-error density with a shared control on 8 particles at a time (the same
@@ -376,18 +361,10 @@ impl VelocityModel {
                 },
             )
         };
-        batch::for_each_group(
-            &work::SAMPLE,
-            n,
-            out,
-            1,
-            LANES,
-            || (),
-            |_, k0, o| {
-                run((k0 / LANES, o));
-                Ok(())
-            },
-        )
+        batch::for_each_group_plain(&work::SAMPLE, n, out, 1, LANES, |k0, o| {
+            run((k0 / LANES, o));
+            Ok(())
+        })
     }
 
     /// `out[i] = ln p(x_next_i | x_i, u_i)` for `n` particles (each shared or per
@@ -433,17 +410,10 @@ impl VelocityModel {
                 self.log_density_with(&k, a, b, s, co, dt)
             };
         };
-        batch::for_each_row(
-            &work::SAMPLE,
-            n,
-            out,
-            1,
-            || (),
-            |_, i, o| {
-                run((i, &mut o[0]));
-                Ok(())
-            },
-        )?;
+        batch::for_each_row_plain(&work::SAMPLE, n, out, 1, |i, o| {
+            run((i, &mut o[0]));
+            Ok(())
+        })?;
         crate::validate::check_log_density("x_next", out)
     }
 }
