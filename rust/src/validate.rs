@@ -78,6 +78,36 @@ pub fn try_vec<T: Clone>(arg: &str, len: usize, value: T) -> Result<Vec<T>> {
     Ok(v)
 }
 
+/// `v` as one row of `n` values: `"{arg}: expected shape (n,), got (len,)"`.
+pub fn check_row(arg: &str, v: &[f64], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::shape(
+            arg,
+            format!("shape ({n},)"),
+            format!("({},)", v.len()),
+        ));
+    }
+    Ok(())
+}
+
+/// The checks of one step of `model` at `(x, u, dt)` taken by every entry that steps a
+/// single row (the filters' predictions), the same as a step's: `dt` ([`check_model_dt`]),
+/// `x` of shape `(nx,)` and `u` of shape `(nu,)`, finite, admissible for the model.
+pub fn check_step_row<M: crate::model::Model + ?Sized>(
+    model: &M,
+    x: &[f64],
+    u: &[f64],
+    dt: f64,
+) -> Result<()> {
+    check_model_dt(model, dt)?;
+    check_row("x", x, model.nx())?;
+    check_row("u", u, model.nu())?;
+    check_finite("x", x)?;
+    check_finite("u", u)?;
+    check_rows("x", x, model.nx(), |r| model.check_state(r))?;
+    check_rows("u", u, model.nu(), |r| model.check_input(r))
+}
+
 /// The one rule for a step: `dt` finite and `> 0`.
 pub fn check_dt(dt: f64) -> Result<()> {
     check_positive("dt", dt)

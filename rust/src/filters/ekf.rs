@@ -7,7 +7,7 @@
 //! [`crate::linear::van_loan()`] or `Q = Q_c / dt` for a disturbance held over the step).
 //! For a linear model this is exactly the Kalman filter's `A P A^T + G Q G^T`.
 
-use crate::error::{check_finite, check_len, Error, Result};
+use crate::error::{Error, Result};
 use crate::filters::check_cov;
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
@@ -28,11 +28,7 @@ pub fn ekf_predict<M: Model + ?Sized>(
     p_pred: &mut [f64],
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
-    check_len("x", x, nx)?;
-    check_len("u", u, nu)?;
-    check_finite("x", x)?;
-    check_finite("u", u)?;
-    crate::validate::check_model_dt(model, dt)?;
+    crate::validate::check_step_row(model, x, u, dt)?;
     if p.len() != nx * nx {
         return Err(Error::shape(
             "P",

@@ -69,6 +69,9 @@ pub fn predict<M: Model>(
         ));
     }
     let n = particles.len() / nx;
+    // The input as a step names it (the rollout below would name it `U`).
+    u.check_len("u", n, model.nu())?;
+    crate::validate::check_rows("u", u.data(), model.nu(), |r| model.check_input(r))?;
     let mut out = vec![0.0; 2 * nx * n];
     let args = RolloutArgs {
         x0: Rows::PerRow(particles),

@@ -15,7 +15,7 @@
 //! negative `Wc_0`. Headings are averaged as real numbers (no wrapping): keep the spread
 //! of angles well below `pi`.
 
-use crate::error::{check_finite, check_len, Error, Result};
+use crate::error::{Error, Result};
 use crate::filters::check_cov;
 use crate::integrate::Integrator;
 use crate::model::{step, workspace_len, Model};
@@ -56,11 +56,7 @@ pub fn ukf_predict<M: Model + ?Sized>(
     p_pred: &mut [f64],
 ) -> Result<()> {
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
-    check_len("x", x, nx)?;
-    check_len("u", u, nu)?;
-    check_finite("x", x)?;
-    check_finite("u", u)?;
-    crate::validate::check_model_dt(model, dt)?;
+    crate::validate::check_step_row(model, x, u, dt)?;
     if p.len() != nx * nx {
         return Err(Error::shape(
             "P",
