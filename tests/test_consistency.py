@@ -88,8 +88,9 @@ def test_a_bad_shape_names_the_argument_and_the_shape_everywhere():
             cls, msg = failure(lambda c=c, a=args: c(*a, 0.1))
             assert issubclass(cls, me.ShapeError), (name, cls, msg)
             assert msg.startswith(f"{arg}: expected shape ("), (name, msg)
-            got = "(4," if arg == xn else "(3,"
-            assert f"got {got}" in msg or "got (4, 4)" in msg, (name, msg)
+            # the rollout takes the input as a (T, nu) sequence: (4, 3) here
+            got = "(4," if arg == xn else "(4, 3)" if name == "rollout" else "(3,"
+            assert f", got {got}" in msg, (name, msg)
 
 
 def test_deriv_checks_like_step():
@@ -120,3 +121,16 @@ def test_a_bad_row_is_named_in_the_message_and_on_the_error():
     with pytest.raises(me.InvalidArgumentError) as info:
         mm.Bicycle().step(np.zeros(3), [1.0, 0.1], -1.0)
     assert not hasattr(info.value, "row")
+
+
+def test_the_filters_check_an_input_like_step():
+    """An input the model does not admit (a steering beyond the bicycle's limit) is the
+    same error from the filters' predictions as from `step`."""
+    m = mm.Bicycle()
+    nx, ne = len(m.state_names), len(m.disturbance_names)
+    x, u = np.zeros(nx), np.array([1.0, np.pi / 2])
+    want = failure(lambda: m.step(x, u, 0.1))
+    assert want[1].startswith("u: "), want
+    for call in (lambda: mf.ekf_predict(m, x, np.eye(nx), u, 0.1, np.eye(ne)),
+                 lambda: mf.ukf_predict(m, x, np.eye(nx), u, 0.1, np.eye(ne))):
+        assert failure(call) == want
