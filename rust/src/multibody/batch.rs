@@ -2,7 +2,7 @@
 //! ([`crate::batch`]): every input is a [`Rows`] (a full batch of `N * len` values, or one
 //! row of `len` values shared by every row of the batch), the rows run on the shared
 //! driver with the thresholds of [`work::MULTIBODY`], one workspace per task (never per
-//! row), and an error of a row names it (`row k of the batch`, [`Error::at_batch_row`]).
+//! row), and an error of a row names it (`row k of the batch`, [`crate::Error::at_batch_row`]).
 //!
 //! RNEA, gravity, nonlinear effects and ABA run 8 rows per vector: each group of
 //! [`LANES`] rows is transposed into structure-of-arrays form ([`batch::gather_lanes`]:
