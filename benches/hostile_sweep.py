@@ -167,11 +167,13 @@ def calls(gen: Gen):
     robots = _robots()
     from motioncore.models import RobotDynamics
 
-    dyn = [RobotDynamics(robots[0]), RobotDynamics(robots[0], controller="pd_gravity",
-                                                   kp=10.0, kd=1.0),
-           RobotDynamics(robots[1], controller="computed_torque", kp=5.0, kd=1.0),
-           RobotDynamics(robots[2]), RobotDynamics(robots[0], damping=0.1, armature=0.01,
-                                                   integrator="rk4"),
+    dyn = [RobotDynamics(robots[0]),
+           RobotDynamics(robots[0], controller="pd_gravity",
+                         kp=[10.0] * robots[0].nv, kd=[1.0] * robots[0].nv),
+           RobotDynamics(robots[1], controller="computed_torque",
+                         kp=[5.0] * robots[1].nv, kd=[1.0] * robots[1].nv),
+           RobotDynamics(robots[2]), RobotDynamics(robots[0], damping=[0.1] * robots[0].nv,
+                         armature=[0.01] * robots[0].nv, integrator="rk4"),
            RobotDynamics(robots[3])]
     while True:
         m = gen.choice(models)
