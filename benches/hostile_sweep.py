@@ -354,7 +354,7 @@ def dynamics_call(gen: Gen, m):
     if k == 2:
         return (f"RobotDynamics[{m.controller}].jacobians", (lambda: m.jacobians(x, u, dt)),
                 (x, u, dt))
-    x0 = x[0] if batch is not None and np.ndim(x) > 1 else x
+    x0 = x[0] if batch is not None and np.ndim(x) > 1 and len(x) else x
     U = gen.arr((int(gen.r.integers(0, 5)), m.nu))
     n, seed = gen.choice([None, None, 4, 10**12, 2**64, -1]), gen.seed()
     if k == 3:
