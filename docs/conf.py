@@ -5,11 +5,12 @@ Build: ``python3 -m pip install ".[docs]" && python3 -m sphinx -W -n -b html doc
 time, into ``docs/_generated/`` (not in git): the gallery (``motioncore demo --quick``), the
 performance page (``benches/RESULTS.md``) and the table of presets
 (``python/motioncore/presets/*.toml``). The Rust API (``cargo doc --no-deps``) is copied into
-the site under ``rust/`` when ``target/doc/motioncore`` exists.
+the site under ``rust/`` when ``target/doc/motioncore`` (under ``$CARGO_TARGET_DIR`` if set) exists.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -192,7 +193,8 @@ def _gallery() -> None:
 
 
 def _rust_docs(app, exc) -> None:  # noqa: ANN001
-    src = ROOT / "target" / "doc"
+    # cargo doc's output: under CARGO_TARGET_DIR when it is set (relative to the root)
+    src = ROOT / os.environ.get("CARGO_TARGET_DIR", "target") / "doc"
     if exc is None and (src / "motioncore" / "index.html").exists():
         shutil.copytree(src, Path(app.outdir) / "rust", dirs_exist_ok=True)
 

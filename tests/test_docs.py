@@ -130,7 +130,8 @@ def test_generated_pages_exist():
         assert (out / "_generated" / src).is_file(), src
     assert (out / "_static" / "mathjax" / "tex-chtml.js").is_file()   # served locally
     # The Rust reference (cargo doc --no-deps, run by .ci/docs.sh) is copied into the site.
-    if REQUIRED or (ROOT / "target" / "doc" / "motioncore" / "index.html").is_file():
+    rust_doc = ROOT / os.environ.get("CARGO_TARGET_DIR", "target") / "doc"
+    if REQUIRED or (rust_doc / "motioncore" / "index.html").is_file():
         assert (out / "rust" / "motioncore" / "index.html").is_file()
         assert 'href="rust/motioncore/index.html"' in (out / "rust.html").read_text()
     assert "cdn.jsdelivr" not in (out / "index.html").read_text()
