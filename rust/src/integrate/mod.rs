@@ -64,8 +64,8 @@ impl<M: Model + ?Sized, T: Real> Rhs<T> for ModelRhs<'_, M, T> {
 /// them compiled *into* the dispatched clones ([`crate::simd_dispatch`]); the scalar and
 /// dual paths, which need no such thing, go through here, so that an integrator with four
 /// stages (and the Jacobians, which step in dual numbers) holds one copy of a large
-/// right-hand side, not one per stage: most of the release compile time was spent
-/// optimizing those copies.
+/// right-hand side, not one per stage (smaller code; the release compile time was not
+/// measurably shorter for it).
 #[inline]
 pub fn rhs<M: Model + ?Sized, T: Real>(model: &M, x: &[T], u: &[T], e: &[T], xdot: &mut [T]) {
     model.rhs(x, u, e, xdot)
