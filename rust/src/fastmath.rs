@@ -43,7 +43,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
     let k = (x * std::f64::consts::FRAC_2_PI).round_ties_even();
     let r = ((x - k * P1) - k * P2) - k * P3;
-    let (s, c) = kernel(r);
+    let (s, c) = kernel::<false>(r);
     match (k as i64) & 3 {
         0 => (s, c),
         1 => (c, -s),
@@ -52,39 +52,42 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// The two series on the reduced argument `|r| <= pi/4`.
+/// The two series on the reduced argument `|r| <= pi/4`, in fusion mode `F` ([`mad`]).
 #[inline(always)]
-pub(crate) fn kernel(r: f64) -> (f64, f64) {
+pub(crate) fn kernel<const F: bool>(r: f64) -> (f64, f64) {
     let r2 = r * r;
-    let ps = mad(r2, S15, S13);
-    let ps = mad(r2, ps, S11);
-    let ps = mad(r2, ps, S9);
-    let ps = mad(r2, ps, S7);
-    let ps = mad(r2, ps, S5);
-    let ps = mad(r2, ps, S3);
-    let s = mad(r * r2, ps, r);
-    let pc = mad(r2, C16, C14);
-    let pc = mad(r2, pc, C12);
-    let pc = mad(r2, pc, C10);
-    let pc = mad(r2, pc, C8);
-    let pc = mad(r2, pc, C6);
-    let pc = mad(r2, pc, C4);
-    let pc = mad(r2, pc, C2);
-    let c = mad(r2, pc, 1.0);
+    let ps = mad::<F>(r2, S15, S13);
+    let ps = mad::<F>(r2, ps, S11);
+    let ps = mad::<F>(r2, ps, S9);
+    let ps = mad::<F>(r2, ps, S7);
+    let ps = mad::<F>(r2, ps, S5);
+    let ps = mad::<F>(r2, ps, S3);
+    let s = mad::<F>(r * r2, ps, r);
+    let pc = mad::<F>(r2, C16, C14);
+    let pc = mad::<F>(r2, pc, C12);
+    let pc = mad::<F>(r2, pc, C10);
+    let pc = mad::<F>(r2, pc, C8);
+    let pc = mad::<F>(r2, pc, C6);
+    let pc = mad::<F>(r2, pc, C4);
+    let pc = mad::<F>(r2, pc, C2);
+    let c = mad::<F>(r2, pc, 1.0);
     (s, c)
 }
 
-/// `a b + c`: one fused multiply-add where the target has the instruction (one rounding),
-/// else a multiply and an add. Scalar and lane code share it, so they agree bitwise on
-/// any one build.
+/// `a b + c` in fusion mode `FUSED`: one fused multiply-add (one rounding) when `FUSED`
+/// or when the build's baseline has FMA, else a multiply and an add (two roundings).
+///
+/// `FUSED` is a constant, so the branch folds at compile time. The lane kernels take it
+/// from their lane type ([`crate::lanes::F64x8`]`<FUSED>`): [`crate::simd_dispatch`]
+/// runs them fused inside its AVX2 and AVX-512 functions, where `mul_add` is one
+/// instruction, and unfused at the portable level, where `mul_add` would be a libm call;
+/// the single-row functions ([`sin_cos`]) are unfused, so the portable level equals them
+/// bitwise. In a build whose baseline has FMA every mode fuses.
 #[inline(always)]
-pub(crate) fn mad(a: f64, b: f64, c: f64) -> f64 {
-    #[cfg(target_feature = "fma")]
-    {
+pub fn mad<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED || cfg!(target_feature = "fma") {
         a.mul_add(b, c)
-    }
-    #[cfg(not(target_feature = "fma"))]
-    {
+    } else {
         a * b + c
     }
 }

@@ -13,10 +13,13 @@
 //! chained maps) agrees with its single rows to 4e-16 relative, not bitwise.
 //!
 //! The crate is compiled for the target's baseline; the kernels built on these lanes run
-//! through [`crate::simd_dispatch::run`], which compiles them a second and third time for
-//! AVX2+FMA and AVX-512 and picks the widest the CPU has. Every operation here is
-//! `#[inline(always)]` so that it is compiled into those kernels, and the results are the
-//! same bits at every level.
+//! through [`crate::simd_dispatch::run_lanes`], which compiles them a second and third
+//! time for AVX2+FMA and AVX-512 and picks the widest the CPU has. Every operation here
+//! is `#[inline(always)]` so that it is compiled into those kernels. The lane type carries
+//! the fusion mode of the polynomial kernels (`sin_cos`, `ln`, `atan`): [`F64x8`] (the
+//! portable level, and the bitwise statements above) multiplies and adds,
+//! [`F64x8Fused`] (the AVX2 and AVX-512 clones) fuses them, within 1e-12 relative of
+//! the unfused results (measured: a few ulps).
 
 use crate::scalar::Arith;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -24,12 +27,20 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 /// Lanes per vector.
 pub const LANES: usize = 8;
 
-/// Eight `f64` lanes.
+/// Eight `f64` lanes. `FUSED` is the fusion mode of the polynomial kernels evaluated on
+/// them ([`mad`]): `false` (the default, [`F64x8`] alone) multiplies and adds, bitwise the
+/// single-row `f64` functions; `true` ([`F64x8Fused`], the lane type of the AVX2 and
+/// AVX-512 clones of [`crate::simd_dispatch`]) fuses them into one rounding. The mode is
+/// part of the type, so each dispatch clone is compiled with its own, and the branch on it
+/// folds at compile time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
-pub struct F64x8(pub [f64; LANES]);
+pub struct F64x8<const FUSED: bool = false>(pub [f64; LANES]);
 
-impl F64x8 {
+/// The lane type with fused multiply-adds (see [`F64x8`]).
+pub type F64x8Fused = F64x8<true>;
+
+impl<const F: bool> F64x8<F> {
     /// Every lane `v`.
     #[inline(always)]
     pub fn splat(v: f64) -> Self {
@@ -44,14 +55,39 @@ impl F64x8 {
         }
         F64x8(o)
     }
+    /// `a b + c` lane by lane, in this type's fusion mode ([`mad`]).
+    #[inline(always)]
+    pub fn mad(a: Self, b: Self, c: Self) -> Self {
+        let mut o = [0.0; LANES];
+        for i in 0..LANES {
+            o[i] = mad::<F>(a.0[i], b.0[i], c.0[i]);
+        }
+        F64x8(o)
+    }
+}
+
+/// The same lanes in another fusion mode: one layout, so a workspace allocated once
+/// serves kernels of either mode.
+#[inline(always)]
+pub fn retype_mut<const F: bool, const G: bool>(s: &mut [F64x8<F>]) -> &mut [F64x8<G>] {
+    // SAFETY: `F64x8<F>` and `F64x8<G>` are the same `repr(C)` struct of `[f64; 8]` (size,
+    // alignment and validity do not depend on the const parameter).
+    unsafe { std::slice::from_raw_parts_mut(s.as_mut_ptr().cast::<F64x8<G>>(), s.len()) }
+}
+
+/// [`retype_mut`] of a shared slice.
+#[inline(always)]
+pub fn retype<const F: bool, const G: bool>(s: &[F64x8<F>]) -> &[F64x8<G>] {
+    // SAFETY: as in `retype_mut`.
+    unsafe { std::slice::from_raw_parts(s.as_ptr().cast::<F64x8<G>>(), s.len()) }
 }
 
 macro_rules! binop {
     ($tr:ident, $f:ident, $atr:ident, $af:ident, $op:tt) => {
-        impl $tr for F64x8 {
-            type Output = F64x8;
+        impl<const F: bool> $tr for F64x8<F> {
+            type Output = F64x8<F>;
             #[inline(always)]
-            fn $f(self, r: F64x8) -> F64x8 {
+            fn $f(self, r: F64x8<F>) -> F64x8<F> {
                 let mut o = [0.0; LANES];
                 for i in 0..LANES {
                     o[i] = self.0[i] $op r.0[i];
@@ -59,9 +95,9 @@ macro_rules! binop {
                 F64x8(o)
             }
         }
-        impl $atr for F64x8 {
+        impl<const F: bool> $atr for F64x8<F> {
             #[inline(always)]
-            fn $af(&mut self, r: F64x8) {
+            fn $af(&mut self, r: F64x8<F>) {
                 for i in 0..LANES {
                     self.0[i] = self.0[i] $op r.0[i];
                 }
@@ -74,10 +110,10 @@ binop!(Sub, sub, SubAssign, sub_assign, -);
 binop!(Mul, mul, MulAssign, mul_assign, *);
 binop!(Div, div, DivAssign, div_assign, /);
 
-impl Neg for F64x8 {
-    type Output = F64x8;
+impl<const F: bool> Neg for F64x8<F> {
+    type Output = F64x8<F>;
     #[inline(always)]
-    fn neg(self) -> F64x8 {
+    fn neg(self) -> F64x8<F> {
         self.map(|v| -v)
     }
 }
@@ -86,19 +122,20 @@ impl Neg for F64x8 {
 use crate::fastmath::consts::*;
 use crate::fastmath::mad;
 
-/// `(sin x, cos x)` lane by lane, bitwise equal to [`crate::fastmath::sin_cos`].
+/// `(sin x, cos x)` lane by lane, bitwise equal to [`crate::fastmath::sin_cos`] when
+/// unfused (`F = false`), within 1e-16 absolute of it when fused (tested).
 ///
 /// Written as straight-line lane loops of float operations and selects, which the
 /// compiler vectorizes; lanes outside `|x| < 1e5` are then redone by the scalar function.
 #[inline(always)]
-pub fn sin_cos(x: F64x8) -> (F64x8, F64x8) {
+pub fn sin_cos<const F: bool>(x: F64x8<F>) -> (F64x8<F>, F64x8<F>) {
     let mut s = [0.0; LANES];
     let mut c = [0.0; LANES];
     for i in 0..LANES {
         let xi = x.0[i];
         let k = (xi * std::f64::consts::FRAC_2_PI).round_ties_even();
         let r = ((xi - k * P1) - k * P2) - k * P3;
-        let (si, ci) = crate::fastmath::kernel(r);
+        let (si, ci) = crate::fastmath::kernel::<F>(r);
         // Quadrant q = k mod 4, in floating point.
         let q = k - 4.0 * (k * 0.25).floor();
         let odd = q == 1.0 || q == 3.0;
@@ -124,7 +161,7 @@ pub fn sin_cos(x: F64x8) -> (F64x8, F64x8) {
 /// Natural logarithm of positive normal numbers, lane by lane (relative error below 5e-16,
 /// tested): `x = 2^k m`, `m` in `[sqrt(1/2), sqrt(2))`, `ln m = 2 atanh((m-1)/(m+1))`.
 #[inline(always)]
-pub fn ln(x: F64x8) -> F64x8 {
+pub fn ln<const F: bool>(x: F64x8<F>) -> F64x8<F> {
     let mut o = [0.0; LANES];
     for i in 0..LANES {
         let bits = x.0[i].to_bits();
@@ -137,9 +174,9 @@ pub fn ln(x: F64x8) -> F64x8 {
         let t2 = t * t;
         let mut p = 1.0 / 21.0;
         for c in [19.0, 17.0, 15.0, 13.0, 11.0, 9.0, 7.0, 5.0, 3.0] {
-            p = mad(t2, p, 1.0 / c);
+            p = mad::<F>(t2, p, 1.0 / c);
         }
-        let lnm = mad(2.0 * t * t2, p, 2.0 * t);
+        let lnm = mad::<F>(2.0 * t * t2, p, 2.0 * t);
         o[i] = k as f64 * LN2_HI + (lnm + k as f64 * LN2_LO);
     }
     F64x8(o)
@@ -166,13 +203,13 @@ const AQ: [f64; 5] = [
     1.945_506_571_482_614e2,
 ];
 
-/// `atan x` of one lane: `|x|` is reduced to `|t| <= 0.66` by
+/// `atan x` of one lane, in fusion mode `F` ([`mad`]): `|x|` is reduced to `|t| <= 0.66` by
 /// `atan x = pi/4 + atan((x-1)/(x+1))` (`0.66 < x <= tan(3pi/8)`) or `atan x = pi/2 - atan(1/x)` (above), with one division
 /// either way, then the rational approximation. Branch-free (selects), so lane loops of it
 /// vectorize. Within 1 ulp of glibc's correctly rounded `atan` (tested); `atan(±0) = ±0`,
 /// `atan(±inf) = ±pi/2`, NaN stays NaN.
 #[inline(always)]
-pub fn atan_f64(x: f64) -> f64 {
+pub fn atan_f64<const F: bool>(x: f64) -> f64 {
     let a = x.abs();
     let big = a > T3P8;
     let mid = a > 0.66;
@@ -201,13 +238,13 @@ pub fn atan_f64(x: f64) -> f64 {
     let z = t * t;
     let mut p = AP[0];
     for c in &AP[1..] {
-        p = mad(p, z, *c);
+        p = mad::<F>(p, z, *c);
     }
     let mut q = z + AQ[0];
     for c in &AQ[1..] {
-        q = mad(q, z, *c);
+        q = mad::<F>(q, z, *c);
     }
-    let r = mad(t * z, p / q, t);
+    let r = mad::<F>(t * z, p / q, t);
     (y0 + (r + lo)).copysign(x)
 }
 
@@ -216,7 +253,7 @@ pub fn atan_f64(x: f64) -> f64 {
 /// IEEE special cases as `f64::atan2`: signed zeros (`atan2(±0, -0) = ±pi`), infinities
 /// (`atan2(±inf, -inf) = ±3pi/4`), NaN in gives NaN out.
 #[inline(always)]
-pub fn atan2_f64(y: f64, x: f64) -> f64 {
+pub fn atan2_f64<const F: bool>(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay > ax;
     let (n, d) = if swap { (ax, ay) } else { (ay, ax) };
@@ -228,7 +265,7 @@ pub fn atan2_f64(y: f64, x: f64) -> f64 {
     } else {
         n / d
     };
-    let r = atan_f64(t);
+    let r = atan_f64::<F>(t);
     let r = if swap {
         (std::f64::consts::FRAC_PI_2 - r) + PIO2_LO
     } else {
@@ -247,18 +284,18 @@ pub fn atan2_f64(y: f64, x: f64) -> f64 {
     }
 }
 
-/// `atan x` lane by lane: bitwise [`atan_f64`] on every lane.
+/// `atan x` lane by lane: bitwise [`atan_f64`] (of the same mode) on every lane.
 #[inline(always)]
-pub fn atan(x: F64x8) -> F64x8 {
-    x.map(atan_f64)
+pub fn atan<const F: bool>(x: F64x8<F>) -> F64x8<F> {
+    x.map(atan_f64::<F>)
 }
 
 /// `atan2(y, x)` lane by lane ([`atan2_f64`]).
 #[inline(always)]
-pub fn atan2(y: F64x8, x: F64x8) -> F64x8 {
+pub fn atan2<const F: bool>(y: F64x8<F>, x: F64x8<F>) -> F64x8<F> {
     let mut o = [0.0; LANES];
     for i in 0..LANES {
-        o[i] = atan2_f64(y.0[i], x.0[i]);
+        o[i] = atan2_f64::<F>(y.0[i], x.0[i]);
     }
     F64x8(o)
 }
@@ -267,7 +304,7 @@ pub fn atan2(y: F64x8, x: F64x8) -> F64x8 {
 const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
 
-impl Arith for F64x8 {
+impl<const F: bool> Arith for F64x8<F> {
     #[inline(always)]
     fn c(v: f64) -> Self {
         F64x8::splat(v)
@@ -309,7 +346,7 @@ impl Arith for F64x8 {
 #[derive(Clone, Debug)]
 pub struct LaneRng {
     s: [[u64; LANES]; 4],
-    spare: Option<F64x8>,
+    spare: Option<[f64; LANES]>,
 }
 
 impl LaneRng {
@@ -348,7 +385,7 @@ impl LaneRng {
 
     /// Uniforms in `(0, 1]` (53 bits).
     #[inline(always)]
-    fn unit(&mut self) -> F64x8 {
+    fn unit<const F: bool>(&mut self) -> F64x8<F> {
         let b = self.next_u64();
         let mut o = [0.0; LANES];
         for l in 0..LANES {
@@ -361,15 +398,15 @@ impl LaneRng {
     /// gives two normals; the second is kept for the next call. Every lane draws the same
     /// number of uniforms, so each lane's stream depends on its particle alone.
     #[inline(always)]
-    pub fn normal(&mut self) -> F64x8 {
+    pub fn normal<const F: bool>(&mut self) -> F64x8<F> {
         if let Some(z) = self.spare.take() {
-            return z;
+            return F64x8(z);
         }
-        let u1 = self.unit();
-        let u2 = self.unit();
+        let u1 = self.unit::<F>();
+        let u2 = self.unit::<F>();
         let r = (ln(u1) * F64x8::splat(-2.0)).map(f64::sqrt);
         let (s, c) = sin_cos(u2 * F64x8::splat(std::f64::consts::TAU));
-        self.spare = Some(r * s);
+        self.spare = Some((r * s).0);
         r * c
     }
 }
@@ -382,7 +419,7 @@ mod tests {
     fn lanes_match_scalar_functions() {
         let xs: Vec<f64> = (0..4000).map(|i| -1e4 + 5.123 * i as f64).collect();
         for ch in xs.chunks_exact(LANES) {
-            let v = F64x8(ch.try_into().unwrap());
+            let v = F64x8::<false>(ch.try_into().unwrap());
             let (s, c) = sin_cos(v);
             for i in 0..LANES {
                 assert_eq!((s.0[i], c.0[i]), crate::fastmath::sin_cos(ch[i]));
@@ -391,11 +428,11 @@ mod tests {
         let mut worst: f64 = 0.0;
         for i in 1..20000 {
             let x = (i as f64 / 20000.0).powi(3) * 1e3 + 1e-300;
-            let l = ln(F64x8::splat(x)).0[0];
+            let l = ln(F64x8::<false>::splat(x)).0[0];
             worst = worst.max(((l - x.ln()) / x.ln().abs().max(1e-300)).abs());
         }
         assert!(worst < 5e-16, "ln error {worst:e}");
-        assert_eq!(ln(F64x8::splat(1.0)).0[0], 0.0);
+        assert_eq!(ln(F64x8::<false>::splat(1.0)).0[0], 0.0);
     }
 
     /// Distance in ulps between `got` and `want` (0 for NaN/NaN; a sign mismatch, zeros
@@ -422,7 +459,7 @@ mod tests {
     /// signed zeros, infinities and NaN. glibc's `atan` is correctly rounded; ours is within
     /// 1 ulp of it for `atan` (relative difference below 2.3e-16: one ulp is 1.1e-16 to
     /// 2.2e-16 of the value), and so is `atan2` (measured; its argument `min/max` is itself
-    /// rounded). Special values match exactly (signs of zeros included).
+    /// rounded). Special values match exactly (signs of zeros included). Both fusion modes.
     #[test]
     fn atan_and_atan2_match_libm() {
         let mut rng = crate::testing::Lcg(77);
@@ -464,10 +501,17 @@ mod tests {
         }
         let (mut worst, mut worst_rel, mut off) = (0u64, 0f64, 0usize);
         for ch in xs.chunks_exact(LANES) {
-            let a = atan(F64x8(ch.try_into().unwrap()));
-            for i in 0..LANES {
-                let s = atan_f64(ch[i]);
-                assert!(a.0[i].to_bits() == s.to_bits() || (s.is_nan() && a.0[i].is_nan()));
+            // Both fusion modes (the fused one's `mul_add` is libm's `fma` here).
+            let a = atan(F64x8::<false>(ch.try_into().unwrap()));
+            let af = atan(F64x8::<true>(ch.try_into().unwrap()));
+            for (i, fused) in (0..LANES).flat_map(|i| [(i, false), (i, true)]) {
+                let (a, s) = if fused {
+                    (af.0[i], atan_f64::<true>(ch[i]))
+                } else {
+                    (a.0[i], atan_f64::<false>(ch[i]))
+                };
+                assert!(a.to_bits() == s.to_bits() || (s.is_nan() && a.is_nan()));
+                let a = F64x8::<false>::splat(a);
                 let (d, e) = ulps(a.0[i], ch[i].atan());
                 assert!(
                     d <= 1,
@@ -518,10 +562,11 @@ mod tests {
         }
         let (mut worst, mut worst_rel, mut off) = (0u64, 0f64, 0usize);
         for ch in pairs.chunks_exact(LANES) {
-            let y = F64x8(std::array::from_fn(|i| ch[i].0));
+            let y = F64x8::<false>(std::array::from_fn(|i| ch[i].0));
             let x = F64x8(std::array::from_fn(|i| ch[i].1));
-            let a = atan2(y, x);
-            for i in 0..LANES {
+            let a0 = atan2(y, x);
+            let a1 = atan2(F64x8::<true>(y.0), F64x8(x.0));
+            for (i, a) in (0..LANES).flat_map(|i| [(i, a0), (i, F64x8(a1.0))]) {
                 let want = ch[i].0.atan2(ch[i].1);
                 let (d, e) = ulps(a.0[i], want);
                 assert!(
@@ -556,7 +601,7 @@ mod tests {
         let n = 200_000;
         let (mut m1, mut m2, mut m4, mut tail) = (0.0, 0.0, 0.0, 0usize);
         for _ in 0..n {
-            for z in r.normal().0 {
+            for z in r.normal::<false>().0 {
                 m1 += z;
                 m2 += z * z;
                 m4 += z * z * z * z;

@@ -98,7 +98,7 @@ pub trait Model: Send + Sync {
     fn project<T: Real>(&self, _x: &mut [T]) {}
 
     /// [`Model::project`] on 8 particles at once (default: lane by lane in `f64`).
-    fn project_lanes(&self, x: &mut [F64x8]) {
+    fn project_lanes<const F: bool>(&self, x: &mut [F64x8<F>]) {
         let mut xl = vec![0.0; x.len()];
         for l in 0..LANES {
             lane(x, l, &mut xl);
@@ -111,7 +111,13 @@ pub trait Model: Send + Sync {
 
     /// [`Model::rhs`] on 8 particles at once. The default evaluates lane by lane in
     /// `f64`; models with `SIMD = true` override it with the same equations on lanes.
-    fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], xdot: &mut [F64x8]) {
+    fn rhs_lanes<const F: bool>(
+        &self,
+        x: &[F64x8<F>],
+        u: &[F64x8<F>],
+        e: &[F64x8<F>],
+        xdot: &mut [F64x8<F>],
+    ) {
         let (mut xl, mut ul, mut el) = (vec![0.0; x.len()], vec![0.0; u.len()], vec![0.0; e.len()]);
         let mut o = vec![0.0; x.len()];
         for l in 0..LANES {
@@ -127,12 +133,18 @@ pub trait Model: Send + Sync {
 
     /// [`Model::rhs_positions`] on 8 particles at once (default: [`Model::rhs_lanes`]).
     #[inline(always)]
-    fn rhs_positions_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], xdot: &mut [F64x8]) {
+    fn rhs_positions_lanes<const F: bool>(
+        &self,
+        x: &[F64x8<F>],
+        u: &[F64x8<F>],
+        e: &[F64x8<F>],
+        xdot: &mut [F64x8<F>],
+    ) {
         self.rhs_lanes(x, u, e, xdot)
     }
 
     /// [`Model::perturb`] on 8 particles at once (default: lane by lane in `f64`).
-    fn perturb_lanes(&self, x: &mut [F64x8], u: &mut [F64x8], e: &[F64x8]) {
+    fn perturb_lanes<const F: bool>(&self, x: &mut [F64x8<F>], u: &mut [F64x8<F>], e: &[F64x8<F>]) {
         let (mut xl, mut ul, mut el) = (vec![0.0; x.len()], vec![0.0; u.len()], vec![0.0; e.len()]);
         for l in 0..LANES {
             lane(x, l, &mut xl);
@@ -149,7 +161,7 @@ pub trait Model: Send + Sync {
     }
 }
 
-fn lane(v: &[F64x8], l: usize, out: &mut [f64]) {
+fn lane<const F: bool>(v: &[F64x8<F>], l: usize, out: &mut [f64]) {
     for (o, x) in out.iter_mut().zip(v) {
         *o = x.0[l];
     }
@@ -170,7 +182,7 @@ macro_rules! simd_equations {
             self.$project(x)
         }
         #[inline(always)]
-        fn project_lanes(&self, x: &mut [$crate::lanes::F64x8]) {
+        fn project_lanes<const F: bool>(&self, x: &mut [$crate::lanes::F64x8<F>]) {
             self.$project(x)
         }
     };
@@ -185,21 +197,21 @@ macro_rules! simd_equations {
             self.$perturb(x, u, e)
         }
         #[inline(always)]
-        fn rhs_lanes(
+        fn rhs_lanes<const F: bool>(
             &self,
-            x: &[$crate::lanes::F64x8],
-            u: &[$crate::lanes::F64x8],
-            e: &[$crate::lanes::F64x8],
-            xdot: &mut [$crate::lanes::F64x8],
+            x: &[$crate::lanes::F64x8<F>],
+            u: &[$crate::lanes::F64x8<F>],
+            e: &[$crate::lanes::F64x8<F>],
+            xdot: &mut [$crate::lanes::F64x8<F>],
         ) {
             self.$rhs(x, u, e, xdot)
         }
         #[inline(always)]
-        fn perturb_lanes(
+        fn perturb_lanes<const F: bool>(
             &self,
-            x: &mut [$crate::lanes::F64x8],
-            u: &mut [$crate::lanes::F64x8],
-            e: &[$crate::lanes::F64x8],
+            x: &mut [$crate::lanes::F64x8<F>],
+            u: &mut [$crate::lanes::F64x8<F>],
+            e: &[$crate::lanes::F64x8<F>],
         ) {
             self.$perturb(x, u, e)
         }
@@ -246,18 +258,19 @@ pub fn step<M: Model + ?Sized, T: Real>(
     }
 }
 
-/// [`step`] on 8 particles at once (the lane version of the model's equations).
+/// [`step`] on 8 particles at once (the lane version of the model's equations), in the
+/// lanes' fusion mode `F`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn step_lanes<M: Model + ?Sized>(
+pub fn step_lanes<M: Model + ?Sized, const F: bool>(
     model: &M,
     integrator: Integrator,
-    x: &[F64x8],
-    u: &[F64x8],
-    e: &[F64x8],
+    x: &[F64x8<F>],
+    u: &[F64x8<F>],
+    e: &[F64x8<F>],
     dt: f64,
-    out: &mut [F64x8],
-    ws: &mut [F64x8],
+    out: &mut [F64x8<F>],
+    ws: &mut [F64x8<F>],
 ) {
     let nx = model.nx();
     let nu = model.nu();

@@ -264,7 +264,12 @@ impl Gaussian {
     /// Add one draw of `N(0, C)` to each of 8 lanes of `out` (length `dim`), with `z`
     /// (length `dim`) as scratch.
     #[inline(always)]
-    pub fn add_sample_lanes(&self, rng: &mut LaneRng, z: &mut [F64x8], out: &mut [F64x8]) {
+    pub fn add_sample_lanes<const F: bool>(
+        &self,
+        rng: &mut LaneRng,
+        z: &mut [F64x8<F>],
+        out: &mut [F64x8<F>],
+    ) {
         let d = self.dim;
         if self.diagonal {
             for i in 0..d {
@@ -286,7 +291,12 @@ impl Gaussian {
 
     /// Write one draw of `N(0, C)` into each of 8 lanes of `out`.
     #[inline(always)]
-    pub fn sample_lanes(&self, rng: &mut LaneRng, z: &mut [F64x8], out: &mut [F64x8]) {
+    pub fn sample_lanes<const F: bool>(
+        &self,
+        rng: &mut LaneRng,
+        z: &mut [F64x8<F>],
+        out: &mut [F64x8<F>],
+    ) {
         for o in out.iter_mut().take(self.dim) {
             *o = F64x8::splat(0.0);
         }

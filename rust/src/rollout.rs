@@ -10,11 +10,11 @@ use crate::batch::{for_each_row, for_each_row_multi, with_dual_scratch, with_scr
 use crate::error::{check_finite, Error, Result};
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
-use crate::lanes::{F64x8, LANES};
+use crate::lanes::{retype_mut, F64x8, LANES};
 use crate::model::{step, step_lanes, workspace_len, Model};
 use crate::noise::{lane_rng, particle_rng, Gaussian, ParticleRng};
 use crate::scalar::Dual8;
-use crate::simd_dispatch;
+use crate::simd_dispatch::{self, LaneKernel};
 use crate::validate::{check_model_dt, check_result, check_rows};
 use rayon::prelude::*;
 
@@ -254,74 +254,21 @@ fn rollout_lanes<M: Model>(
     let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
     let (n, t) = (args.n, args.steps);
     let block = (t + 1) * nx;
-    let dt = args.dt;
     let wlen = workspace_len(nx, nu);
     let zero = F64x8::splat(0.0);
     let scratch = || vec![zero; wlen + 2 * nx + nu + ne + nx.max(ne).max(1)];
     // SIMD dispatch: each group of 8 particles runs with the CPU's widest vector
-    // instructions (the kernel is inlined into `simd_dispatch::run`'s variants).
+    // instructions (the kernel is inlined into `simd_dispatch::run_lanes`'s variants).
     let run = |ws: &mut Vec<F64x8>, (c, chunk): (usize, &mut [f64])| {
-        simd_dispatch::run(
-            #[inline(always)]
-            || {
-                let np = chunk.len() / block;
-                let first = c * LANES;
-                let (wstep, rest) = ws.split_at_mut(wlen);
-                let (xs, rest) = rest.split_at_mut(nx);
-                let (xn, rest) = rest.split_at_mut(nx);
-                let (us, rest) = rest.split_at_mut(nu);
-                let (es, z) = rest.split_at_mut(ne);
-                let mut rng = lane_rng(args.seed, args.first_particle + first as u64);
-                // Lanes beyond the last particle repeat it (and are not written out).
-                let p_of = |l: usize| first + l.min(np - 1);
-                for (i, x) in xs.iter_mut().enumerate() {
-                    *x = F64x8(std::array::from_fn(|l| args.x0.row(p_of(l), nx)[i]));
-                }
-                for p in 0..np {
-                    chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
-                }
-                es.fill(zero);
-                for k in 0..t {
-                    match args.inputs {
-                        Rows::Shared(u) => {
-                            for (j, v) in us.iter_mut().enumerate() {
-                                *v = F64x8::splat(u[k * nu + j]);
-                            }
-                        }
-                        Rows::PerRow(_) => {
-                            for (j, v) in us.iter_mut().enumerate() {
-                                *v = F64x8(std::array::from_fn(|l| {
-                                    args.inputs.row(p_of(l), t * nu)[k * nu + j]
-                                }));
-                            }
-                        }
-                    }
-                    if let Some(g) = args.disturbance {
-                        g.sample_lanes(&mut rng, z, es);
-                    } else if let Some(r) = given.disturbance {
-                        for (j, v) in es.iter_mut().enumerate() {
-                            *v = F64x8(std::array::from_fn(|l| r.row(p_of(l), t * ne)[k * ne + j]));
-                        }
-                    }
-                    step_lanes(model, integrator, xs, us, es, dt, xn, wstep);
-                    if let Some(g) = args.additive {
-                        g.add_sample_lanes(&mut rng, z, xn);
-                    } else if let Some(r) = given.additive {
-                        for (i, v) in xn.iter_mut().enumerate() {
-                            *v +=
-                                F64x8(std::array::from_fn(|l| r.row(p_of(l), t * nx)[k * nx + i]));
-                        }
-                    }
-                    for p in 0..np {
-                        let row = &mut chunk[p * block + (k + 1) * nx..p * block + (k + 2) * nx];
-                        for (i, r) in row.iter_mut().enumerate() {
-                            *r = xn[i].0[p];
-                        }
-                    }
-                    xs.copy_from_slice(xn);
-                }
-            },
-        )
+        simd_dispatch::run_lanes(LaneGroup {
+            model,
+            integrator,
+            args,
+            given,
+            ws,
+            first: c * LANES,
+            chunk,
+        })
     };
     if !work::ROLLOUT.parallel(n * (t + 1)) {
         let mut ws = scratch();
@@ -333,6 +280,93 @@ fn rollout_lanes<M: Model>(
             .enumerate()
             .with_min_len(2)
             .for_each_init(scratch, run);
+    }
+}
+
+/// One group of up to 8 particles of [`rollout_lanes`] (its lane kernel): `chunk` holds
+/// the trajectories of particles `first ..`, `ws` the lane scratch.
+struct LaneGroup<'a, M> {
+    model: &'a M,
+    integrator: Integrator,
+    args: &'a RolloutArgs<'a>,
+    given: &'a GivenNoise<'a>,
+    ws: &'a mut [F64x8],
+    first: usize,
+    chunk: &'a mut [f64],
+}
+
+impl<M: Model> LaneKernel for LaneGroup<'_, M> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const F: bool>(self) {
+        let LaneGroup {
+            model,
+            integrator,
+            args,
+            given,
+            ws,
+            first,
+            chunk,
+        } = self;
+        let (nx, nu, ne) = (model.nx(), model.nu(), model.ne());
+        let t = args.steps;
+        let block = (t + 1) * nx;
+        let wlen = workspace_len(nx, nu);
+        let zero = F64x8::<F>::splat(0.0);
+        let np = chunk.len() / block;
+        let (wstep, rest) = retype_mut::<false, F>(ws).split_at_mut(wlen);
+        let (xs, rest) = rest.split_at_mut(nx);
+        let (xn, rest) = rest.split_at_mut(nx);
+        let (us, rest) = rest.split_at_mut(nu);
+        let (es, z) = rest.split_at_mut(ne);
+        let mut rng = lane_rng(args.seed, args.first_particle + first as u64);
+        // Lanes beyond the last particle repeat it (and are not written out).
+        let p_of = |l: usize| first + l.min(np - 1);
+        for (i, x) in xs.iter_mut().enumerate() {
+            *x = F64x8(std::array::from_fn(|l| args.x0.row(p_of(l), nx)[i]));
+        }
+        for p in 0..np {
+            chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
+        }
+        es.fill(zero);
+        for k in 0..t {
+            match args.inputs {
+                Rows::Shared(u) => {
+                    for (j, v) in us.iter_mut().enumerate() {
+                        *v = F64x8::splat(u[k * nu + j]);
+                    }
+                }
+                Rows::PerRow(_) => {
+                    for (j, v) in us.iter_mut().enumerate() {
+                        *v = F64x8(std::array::from_fn(|l| {
+                            args.inputs.row(p_of(l), t * nu)[k * nu + j]
+                        }));
+                    }
+                }
+            }
+            if let Some(g) = args.disturbance {
+                g.sample_lanes(&mut rng, z, es);
+            } else if let Some(r) = given.disturbance {
+                for (j, v) in es.iter_mut().enumerate() {
+                    *v = F64x8(std::array::from_fn(|l| r.row(p_of(l), t * ne)[k * ne + j]));
+                }
+            }
+            step_lanes(model, integrator, xs, us, es, args.dt, xn, wstep);
+            if let Some(g) = args.additive {
+                g.add_sample_lanes(&mut rng, z, xn);
+            } else if let Some(r) = given.additive {
+                for (i, v) in xn.iter_mut().enumerate() {
+                    *v += F64x8(std::array::from_fn(|l| r.row(p_of(l), t * nx)[k * nx + i]));
+                }
+            }
+            for p in 0..np {
+                let row = &mut chunk[p * block + (k + 1) * nx..p * block + (k + 2) * nx];
+                for (i, r) in row.iter_mut().enumerate() {
+                    *r = xn[i].0[p];
+                }
+            }
+            xs.copy_from_slice(xn);
+        }
     }
 }
 

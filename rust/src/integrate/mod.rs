@@ -58,22 +58,22 @@ impl<M: Model + ?Sized, T: Real> Rhs<T> for ModelRhs<'_, M, T> {
 }
 
 /// The lane version of [`ModelRhs`] (8 particles at once).
-pub struct LaneRhs<'a, M: ?Sized> {
+pub struct LaneRhs<'a, M: ?Sized, const F: bool = false> {
     /// The model.
     pub model: &'a M,
     /// Inputs held over the step.
-    pub u: &'a [F64x8],
+    pub u: &'a [F64x8<F>],
     /// Disturbance held over the step.
-    pub e: &'a [F64x8],
+    pub e: &'a [F64x8<F>],
 }
 
-impl<M: Model + ?Sized> Rhs<F64x8> for LaneRhs<'_, M> {
+impl<M: Model + ?Sized, const F: bool> Rhs<F64x8<F>> for LaneRhs<'_, M, F> {
     #[inline(always)]
-    fn eval(&mut self, x: &[F64x8], xdot: &mut [F64x8]) {
+    fn eval(&mut self, x: &[F64x8<F>], xdot: &mut [F64x8<F>]) {
         self.model.rhs_lanes(x, self.u, self.e, xdot)
     }
     #[inline(always)]
-    fn eval_positions(&mut self, x: &[F64x8], xdot: &mut [F64x8]) {
+    fn eval_positions(&mut self, x: &[F64x8<F>], xdot: &mut [F64x8<F>]) {
         self.model.rhs_positions_lanes(x, self.u, self.e, xdot)
     }
 }

@@ -37,9 +37,10 @@ use super::num::Num;
 use super::rnea::{rnea_kernel, rnea_unchecked};
 use super::spatial::Force;
 use crate::error::{Error, Result};
-use crate::lanes::F64x8;
+use crate::lanes::{retype, retype_mut, F64x8};
 use crate::model::Model;
 use crate::scalar::Real;
+use crate::simd_dispatch::LaneKernel;
 use std::any::{Any, TypeId};
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -566,21 +567,42 @@ impl Model for RobotDynamics {
     /// Not inlined into the integrators (one copy of the dynamics per SIMD level, not per
     /// stage); the dynamics run compiled for the CPU's widest vectors.
     #[inline(never)]
-    fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], xdot: &mut [F64x8]) {
-        crate::simd_dispatch::run(
-            #[inline(always)]
-            || self.rhs_num::<F64x8, Inlined>(x, u, e, xdot),
-        )
+    fn rhs_lanes<const F: bool>(
+        &self,
+        x: &[F64x8<F>],
+        u: &[F64x8<F>],
+        e: &[F64x8<F>],
+        xdot: &mut [F64x8<F>],
+    ) {
+        crate::simd_dispatch::run_lanes(LaneRhs {
+            model: self,
+            x: retype(x),
+            u: retype(u),
+            e: retype(e),
+            xdot: retype_mut(xdot),
+        })
     }
 
     #[inline(always)]
-    fn rhs_positions_lanes(&self, x: &[F64x8], _u: &[F64x8], _e: &[F64x8], xdot: &mut [F64x8]) {
+    fn rhs_positions_lanes<const F: bool>(
+        &self,
+        x: &[F64x8<F>],
+        _u: &[F64x8<F>],
+        _e: &[F64x8<F>],
+        xdot: &mut [F64x8<F>],
+    ) {
         self.positions_num(x, xdot)
     }
 
     /// The torque noise enters the equations: nothing to perturb.
     #[inline(always)]
-    fn perturb_lanes(&self, _x: &mut [F64x8], _u: &mut [F64x8], _e: &[F64x8]) {}
+    fn perturb_lanes<const F: bool>(
+        &self,
+        _x: &mut [F64x8<F>],
+        _u: &mut [F64x8<F>],
+        _e: &[F64x8<F>],
+    ) {
+    }
 
     fn velocity_states(&self) -> &[usize] {
         &self.vel
@@ -616,8 +638,32 @@ impl Model for RobotDynamics {
     }
 
     #[inline(always)]
-    fn project_lanes(&self, x: &mut [F64x8]) {
+    fn project_lanes<const F: bool>(&self, x: &mut [F64x8<F>]) {
         self.project_num(x)
+    }
+}
+
+/// The lane dynamics of [`RobotDynamics::rhs_lanes`] as a [`LaneKernel`]: it runs in the
+/// fusion mode of the level it is dispatched at (the lanes it is given are retyped to it;
+/// the caller's mode is that of the same level).
+struct LaneRhs<'a> {
+    model: &'a RobotDynamics,
+    x: &'a [F64x8],
+    u: &'a [F64x8],
+    e: &'a [F64x8],
+    xdot: &'a mut [F64x8],
+}
+
+impl LaneKernel for LaneRhs<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const F: bool>(self) {
+        self.model.rhs_num::<F64x8<F>, Inlined>(
+            retype(self.x),
+            retype(self.u),
+            retype(self.e),
+            retype_mut(self.xdot),
+        )
     }
 }
 

@@ -57,7 +57,7 @@ impl<T: Real + Send + Sync> Num for T {
     }
 }
 
-impl Zero for F64x8 {
+impl<const F: bool> Zero for F64x8<F> {
     #[inline(always)]
     fn zero() -> Self {
         F64x8::splat(0.0)
@@ -68,14 +68,14 @@ impl Zero for F64x8 {
     }
 }
 
-impl One for F64x8 {
+impl<const F: bool> One for F64x8<F> {
     #[inline(always)]
     fn one() -> Self {
         F64x8::splat(1.0)
     }
 }
 
-impl Num for F64x8 {
+impl<const F: bool> Num for F64x8<F> {
     #[inline(always)]
     fn joint_sin_cos(self) -> (Self, Self) {
         sin_cos(self)

@@ -17,7 +17,7 @@ use super::constraints::{Bicycle, Unicycle, SINGULAR_COS};
 use crate::batch::{for_each_group, work};
 use crate::error::{Error, Result};
 use crate::lanes::{F64x8, LANES};
-use crate::simd_dispatch;
+use crate::simd_dispatch::{self, LaneKernel};
 
 /// Per-row inputs: a matrix `a` of `NA` columns (named `a_name` in errors) and an optional
 /// second matrix `b` of `NB` columns with the same rows (`NB = 0`: none).
@@ -34,7 +34,7 @@ pub struct RowInputs<'a> {
 }
 
 #[inline(always)]
-fn load<const N: usize>(src: &[f64]) -> [F64x8; N] {
+fn load<const N: usize, const F: bool>(src: &[f64]) -> [F64x8<F>; N] {
     let src = &src[..N * LANES];
     let mut x = [F64x8::splat(0.0); N];
     for r in 0..LANES {
@@ -46,7 +46,7 @@ fn load<const N: usize>(src: &[f64]) -> [F64x8; N] {
 }
 
 #[inline(always)]
-fn store<const N: usize>(x: &[F64x8; N], dst: &mut [f64], rows: usize) {
+fn store<const N: usize, const F: bool>(x: &[F64x8<F>; N], dst: &mut [f64], rows: usize) {
     let dst = &mut dst[..N * rows];
     for r in 0..rows {
         for j in 0..N {
@@ -57,17 +57,17 @@ fn store<const N: usize>(x: &[F64x8; N], dst: &mut [f64], rows: usize) {
 
 /// Load `k < LANES` rows, repeating the first in the unused lanes.
 #[inline(always)]
-fn load_tail<const N: usize>(src: &[f64], k: usize) -> [F64x8; N] {
+fn load_tail<const N: usize, const F: bool>(src: &[f64], k: usize) -> [F64x8<F>; N] {
     let mut buf = [0.0; 8 * LANES];
     for r in 0..LANES {
         let rr = if r < k { r } else { 0 };
         buf[r * N..(r + 1) * N].copy_from_slice(&src[rr * N..(rr + 1) * N]);
     }
-    load::<N>(&buf)
+    load::<N, F>(&buf)
 }
 
 #[inline(always)]
-fn all_finite<const N: usize>(x: &[F64x8; N]) -> bool {
+fn all_finite<const N: usize, const F: bool>(x: &[F64x8<F>; N]) -> bool {
     let mut ok = true;
     for v in x {
         for l in v.0 {
@@ -114,12 +114,12 @@ fn overflow(inp: &RowInputs<'_>, (na, nb): (usize, usize), o: &[f64], r: usize) 
 /// result). Cold and out of line.
 #[cold]
 #[inline(never)]
-fn scan<const NA: usize, const NB: usize, const NO: usize, S>(
+fn scan<const NA: usize, const NB: usize, const NO: usize, const F: bool, S>(
     inp: &RowInputs<'_>,
     scalar: &S,
     row0: usize,
     k: usize,
-    z: &[F64x8; NO],
+    z: &[F64x8<F>; NO],
 ) -> Result<()>
 where
     S: Fn(&[f64], &[f64]) -> Result<()>,
@@ -137,7 +137,50 @@ where
     Ok(())
 }
 
-/// Apply the lane kernel `kern` to every row of `inp`, writing `NO` values per row into
+/// A map over lanes for [`map_lanes`]: `NO` outputs and `NG` guard values per lane from
+/// `NA` and `NB` inputs, in any fusion mode of the lanes (written with [`lane_map!`]).
+pub trait LaneMap<const NA: usize, const NB: usize, const NO: usize, const NG: usize>:
+    Sync
+{
+    /// The map on one group of lanes: writes `out`, returns the guards.
+    fn eval<const F: bool>(
+        &self,
+        a: &[F64x8<F>; NA],
+        b: &[F64x8<F>; NB],
+        out: &mut [F64x8<F>; NO],
+    ) -> [F64x8<F>; NG];
+}
+
+/// A [`LaneMap`] written as a closure over lanes of every fusion mode:
+/// `lane_map!(NA, NB, NO, NG, [name: Type, ...], |a, b, out| { ...; guards })`, where the
+/// bracket lists the references it captures (the closure body sees them by name, `&Type`).
+macro_rules! lane_map {
+    ($na:literal, $nb:literal, $no:literal, $ng:literal, [$($cap:ident: $ty:ty),*],
+     |$a:pat, $b:pat, $o:ident| $body:block) => {{
+        struct Map<'c> {
+            $($cap: &'c $ty,)*
+            _c: std::marker::PhantomData<&'c ()>,
+        }
+        impl LaneMap<$na, $nb, $no, $ng> for Map<'_> {
+            #[inline(always)]
+            fn eval<const F: bool>(
+                &self,
+                $a: &[F64x8<F>; $na],
+                $b: &[F64x8<F>; $nb],
+                $o: &mut [F64x8<F>; $no],
+            ) -> [F64x8<F>; $ng] {
+                $(let $cap = self.$cap;)*
+                $body
+            }
+        }
+        Map {
+            $($cap,)*
+            _c: std::marker::PhantomData,
+        }
+    }};
+}
+
+/// Apply the lane map `kern` to every row of `inp`, writing `NO` values per row into
 /// `out`. `kern` returns `NG` guard values per lane that must satisfy
 /// `|g| >= SINGULAR_COS`; `scalar(a_row, b_row)` gives the error of a bad row.
 pub fn map_lanes<const NA: usize, const NB: usize, const NO: usize, const NG: usize, K, S>(
@@ -147,13 +190,13 @@ pub fn map_lanes<const NA: usize, const NB: usize, const NO: usize, const NG: us
     scalar: S,
 ) -> Result<()>
 where
-    K: Fn(&[F64x8; NA], &[F64x8; NB], &mut [F64x8; NO]) -> [F64x8; NG] + Sync,
+    K: LaneMap<NA, NB, NO, NG>,
     S: Fn(&[f64], &[f64]) -> Result<()> + Sync,
 {
     let n = out.len() / NO;
     debug_assert!(inp.a.len() == n * NA && inp.b.len() == n * NB && NA * LANES <= 64);
-    // SIMD dispatch: each task runs with the CPU's widest vector instructions (`kern` is an
-    // `#[inline(always)]` closure, compiled into `simd_dispatch::run`'s variants).
+    // SIMD dispatch: each task runs with the CPU's widest vector instructions (the group
+    // kernel and `kern` are inlined into `simd_dispatch::run_lanes`'s variants).
     for_each_group(
         &work::NONHOLONOMIC,
         n,
@@ -162,38 +205,68 @@ where
         LANES,
         || (),
         |_, row, o| {
-            simd_dispatch::run(
-                #[inline(always)]
-                || {
-                    let k = o.len() / NO;
-                    let (x, y) = if k == LANES {
-                        (
-                            load::<NA>(&inp.a[row * NA..]),
-                            load::<NB>(&inp.b[row * NB..]),
-                        )
-                    } else {
-                        (
-                            load_tail::<NA>(&inp.a[row * NA..], k),
-                            load_tail::<NB>(&inp.b[row * NB..], k),
-                        )
-                    };
-                    let mut z = [F64x8::splat(0.0); NO];
-                    let g = kern(&x, &y, &mut z);
-                    let mut ok = all_finite(&x) & all_finite(&y) & all_finite(&z);
-                    for v in &g {
-                        for l in v.0 {
-                            ok &= l.abs() >= SINGULAR_COS;
-                        }
-                    }
-                    if !ok {
-                        scan::<NA, NB, NO, _>(&inp, &scalar, row, k, &z)?;
-                    }
-                    store(&z, o, k);
-                    Ok(())
-                },
-            )
+            simd_dispatch::run_lanes(MapGroup::<NA, NB, NO, NG, K, S> {
+                inp: &inp,
+                kern: &kern,
+                scalar: &scalar,
+                row,
+                out: o,
+            })
         },
     )
+}
+
+/// One group of up to 8 rows of [`map_lanes`] (its lane kernel), from row `row`.
+struct MapGroup<'a, const NA: usize, const NB: usize, const NO: usize, const NG: usize, K, S> {
+    inp: &'a RowInputs<'a>,
+    kern: &'a K,
+    scalar: &'a S,
+    row: usize,
+    out: &'a mut [f64],
+}
+
+impl<const NA: usize, const NB: usize, const NO: usize, const NG: usize, K, S> LaneKernel
+    for MapGroup<'_, NA, NB, NO, NG, K, S>
+where
+    K: LaneMap<NA, NB, NO, NG>,
+    S: Fn(&[f64], &[f64]) -> Result<()>,
+{
+    type Output = Result<()>;
+    #[inline(always)]
+    fn run<const F: bool>(self) -> Result<()> {
+        let MapGroup {
+            inp,
+            kern,
+            scalar,
+            row,
+            out: o,
+        } = self;
+        let k = o.len() / NO;
+        let (x, y) = if k == LANES {
+            (
+                load::<NA, F>(&inp.a[row * NA..]),
+                load::<NB, F>(&inp.b[row * NB..]),
+            )
+        } else {
+            (
+                load_tail::<NA, F>(&inp.a[row * NA..], k),
+                load_tail::<NB, F>(&inp.b[row * NB..], k),
+            )
+        };
+        let mut z = [F64x8::<F>::splat(0.0); NO];
+        let g = kern.eval(&x, &y, &mut z);
+        let mut ok = all_finite(&x) & all_finite(&y) & all_finite(&z);
+        for v in &g {
+            for l in v.0 {
+                ok &= l.abs() >= SINGULAR_COS;
+            }
+        }
+        if !ok {
+            scan::<NA, NB, NO, F, _>(inp, scalar, row, k, &z)?;
+        }
+        store(&z, o, k);
+        Ok(())
+    }
 }
 
 fn arr<const N: usize>(v: &[f64]) -> [f64; N] {
@@ -222,41 +295,37 @@ pub fn unicycle_chained_rows(op: ChainedOp, inp: RowInputs<'_>, out: &mut [f64])
         ChainedOp::To => map_lanes::<3, 0, 3, 0, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |q, _, z| {
+            lane_map!(3, 0, 3, 0, [], |q, _, z| {
                 *z = UnicycleChained::to_eq(q);
                 []
-            },
+            }),
             none,
         ),
         ChainedOp::From => map_lanes::<3, 0, 3, 0, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |z, _, q| {
+            lane_map!(3, 0, 3, 0, [], |z, _, q| {
                 *q = UnicycleChained::from_eq(z);
                 []
-            },
+            }),
             none,
         ),
         ChainedOp::InputsTo => map_lanes::<3, 2, 2, 0, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |q, w, v| {
+            lane_map!(3, 2, 2, 0, [], |q, w, v| {
                 *v = UnicycleChained::inputs_to_eq(q, w);
                 []
-            },
+            }),
             |a, b| u.inputs_to_chained(a, b, &mut [0.0; 2]),
         ),
         ChainedOp::InputsFrom => map_lanes::<3, 2, 2, 0, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |z, w, v| {
+            lane_map!(3, 2, 2, 0, [], |z, w, v| {
                 *v = UnicycleChained::inputs_from_eq(z, w);
                 []
-            },
+            }),
             none,
         ),
     }
@@ -274,43 +343,39 @@ pub fn bicycle_chained_rows(
         ChainedOp::To => map_lanes::<4, 0, 4, 2, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |q, _, z| {
+            lane_map!(4, 0, 4, 2, [bc: BicycleChained], |q, _, z| {
                 let (zz, g) = bc.to_eq(q);
                 *z = zz;
                 g
-            },
+            }),
             |a, _| bc.to_chained(a, &mut [0.0; 4]),
         ),
         ChainedOp::From => map_lanes::<4, 0, 4, 0, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |z, _, q| {
+            lane_map!(4, 0, 4, 0, [bc: BicycleChained], |z, _, q| {
                 *q = bc.from_eq(z);
                 []
-            },
+            }),
             |_, _| Ok(()),
         ),
         ChainedOp::InputsTo => map_lanes::<4, 2, 2, 2, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |q, u, v| {
+            lane_map!(4, 2, 2, 2, [bc: BicycleChained], |q, u, v| {
                 let (vv, g) = bc.inputs_to_eq(q, u);
                 *v = vv;
                 g
-            },
+            }),
             |a, b| bc.inputs_to_chained(a, b, &mut [0.0; 2]),
         ),
         ChainedOp::InputsFrom => map_lanes::<4, 2, 2, 0, _, _>(
             inp,
             out,
-            #[inline(always)]
-            |z, v, u| {
+            lane_map!(4, 2, 2, 0, [bc: BicycleChained], |z, v, u| {
                 *u = bc.inputs_from_eq(z, v);
                 []
-            },
+            }),
             |_, _| Ok(()),
         ),
     }
@@ -327,11 +392,10 @@ pub fn unicycle_g_rows(q: &[f64], out: &mut [f64]) -> Result<()> {
     map_lanes::<3, 0, 6, 0, _, _>(
         inp,
         out,
-        #[inline(always)]
-        |q, _, g| {
+        lane_map!(3, 0, 6, 0, [], |q, _, g| {
             *g = Unicycle::g_eq(q);
             []
-        },
+        }),
         |_, _| Ok(()),
     )
 }
@@ -347,12 +411,11 @@ pub fn bicycle_g_rows(b: &Bicycle, q: &[f64], out: &mut [f64]) -> Result<()> {
     map_lanes::<4, 0, 8, 1, _, _>(
         inp,
         out,
-        #[inline(always)]
-        |q, _, g| {
+        lane_map!(4, 0, 8, 1, [b: Bicycle], |q, _, g| {
             let (gg, guard) = b.g_eq(q);
             *g = gg;
             [guard]
-        },
+        }),
         |a, _| b.g(&arr::<4>(a), &mut [0.0; 8]),
     )
 }

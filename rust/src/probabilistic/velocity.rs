@@ -38,7 +38,7 @@ use crate::batch::Rows;
 use crate::error::{Error, Result};
 use crate::noise::particle_rng;
 use crate::probabilistic::{check_alphas, sinc, wrap_angle, ErrorDist, Parameterization};
-use crate::simd_dispatch;
+use crate::simd_dispatch::{self, LaneKernel};
 use rayon::prelude::*;
 
 /// The velocity motion model with its six alphas.
@@ -217,89 +217,29 @@ impl VelocityModel {
     /// streams `particle_state(seed, i)` side by side ([`crate::noise::lane_rng`]), and
     /// the arc in vector arithmetic. Particle `i`'s draw depends on `(seed, i)` alone.
     fn sample_lanes(&self, x: Rows, u: Rows, n: usize, dt: f64, seed: u64, out: &mut [f64]) {
-        use crate::lanes::{sin_cos, F64x8, LANES};
-        let a = self.alphas;
-        let param = self.param;
+        use crate::lanes::LANES;
         let shared_th = match x {
-            Rows::Shared(r) => {
-                let (s0, c0) = crate::fastmath::sin_cos(r[2]);
-                Some((F64x8::splat(s0), F64x8::splat(c0)))
-            }
+            Rows::Shared(r) => Some(crate::fastmath::sin_cos(r[2])),
             Rows::PerRow(_) => None,
         };
         let shared_sd = match u {
-            Rows::Shared(r) => {
-                let v = self.variances(r[0], r[1]);
-                Some((
-                    F64x8::splat(v[0].sqrt()),
-                    F64x8::splat(v[1].sqrt()),
-                    F64x8::splat(v[2].sqrt()),
-                ))
-            }
+            Rows::Shared(r) => Some(self.variances(r[0], r[1]).map(f64::sqrt)),
             Rows::PerRow(_) => None,
         };
         // SIMD dispatch: each group of 8 particles runs with the CPU's widest vector
-        // instructions (the body is inlined into `simd_dispatch::run`'s variants).
+        // instructions (the kernel is inlined into `simd_dispatch::run_lanes`'s variants).
         let run = |(ch, o): (usize, &mut [f64])| {
-            simd_dispatch::run(
-                #[inline(always)]
-                || {
-                    let first = ch * LANES;
-                    let np = o.len() / 3;
-                    let mut rng = crate::noise::lane_rng(seed, first as u64);
-                    let p_of = |l: usize| first + l.min(np - 1);
-                    let gather = |rows: &Rows, len: usize, k: usize| match *rows {
-                        Rows::Shared(r) => F64x8::splat(r[k]),
-                        Rows::PerRow(_) => {
-                            F64x8(std::array::from_fn(|l| rows.row(p_of(l), len)[k]))
-                        }
-                    };
-                    let (x0, x1, x2) = (gather(&x, 3, 0), gather(&x, 3, 1), gather(&x, 3, 2));
-                    let (v, w) = (gather(&u, 2, 0), gather(&u, 2, 1));
-                    let (b0, b1, b2) = match shared_sd {
-                        Some(b) => b,
-                        None => {
-                            let sd = |p: f64, q: f64| -> F64x8 {
-                                F64x8(std::array::from_fn(|l| {
-                                    param.var(p, q, v.0[l], w.0[l]).sqrt()
-                                }))
-                            };
-                            (sd(a[0], a[1]), sd(a[2], a[3]), sd(a[4], a[5]))
-                        }
-                    };
-                    let (n0, n1, n2) = (rng.normal(), rng.normal(), rng.normal());
-                    let vh = v + b0 * n0;
-                    let wh = w + b1 * n1;
-                    let gh = b2 * n2;
-                    let dtv = F64x8::splat(dt);
-                    let phi = wh * dtv;
-                    let half = phi * F64x8::splat(0.5);
-                    let (sh, ch) = sin_cos(half);
-                    let sc = F64x8(std::array::from_fn(|l| {
-                        let h = half.0[l];
-                        if h.abs() < 1e-4 {
-                            let h2 = h * h;
-                            1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)
-                        } else {
-                            sh.0[l] / h
-                        }
-                    }));
-                    let m = vh * dtv * sc;
-                    // sin/cos(th + phi/2) by the addition formulas when th is shared.
-                    let (s, c) = match shared_th {
-                        Some((s0, c0)) => (s0 * ch + c0 * sh, c0 * ch - s0 * sh),
-                        None => sin_cos(x2 + half),
-                    };
-                    let ox = x0 + m * c;
-                    let oy = x1 + m * s;
-                    let th = x2 + phi + gh * dtv;
-                    for p in 0..np {
-                        o[3 * p] = ox.0[p];
-                        o[3 * p + 1] = oy.0[p];
-                        o[3 * p + 2] = wrap_fast(th.0[p]);
-                    }
-                },
-            )
+            simd_dispatch::run_lanes(SampleGroup {
+                model: self,
+                x,
+                u,
+                dt,
+                seed,
+                shared_th,
+                shared_sd,
+                first: ch * LANES,
+                out: o,
+            })
         };
         if !work::SAMPLE.parallel(n) {
             out.chunks_mut(3 * LANES).enumerate().for_each(run);
@@ -324,41 +264,18 @@ impl VelocityModel {
         dt: f64,
         out: &mut [f64],
     ) {
-        use crate::lanes::{ln, F64x8, LANES};
+        use crate::lanes::LANES;
         // SIMD dispatch, as in `sample_lanes`.
         let run = |(ch, o): (usize, &mut [f64])| {
-            simd_dispatch::run(
-                #[inline(always)]
-                || {
-                    let first = ch * LANES;
-                    let mut arg = [1.0; LANES];
-                    let mut rest = [0.0; LANES];
-                    for l in 0..o.len() {
-                        let i = first + l;
-                        let (a, b) = (x_next.row(i, 3), x.row(i, 3));
-                        let (s, c) = shared_x.unwrap_or_else(|| crate::fastmath::sin_cos(b[2]));
-                        let (vh, phi, sc) = Self::invert_sc(a, b, s, c, dt);
-                        let gh = wrap_fast(a[2] - b[2] - phi) / dt;
-                        let e = [vh - k.u[0], phi / dt - k.u[1], gh];
-                        let mut lp = -k.log_half_dt4;
-                        for j in 0..3 {
-                            lp -= e[j] * e[j] * k.half_inv_var[j] + k.log_norm[j];
-                        }
-                        rest[l] = lp;
-                        arg[l] = vh.abs() * sc * sc;
-                    }
-                    let lg = ln(F64x8(arg)).0;
-                    for (l, ol) in o.iter_mut().enumerate() {
-                        let a = arg[l];
-                        let lv = if a.is_normal() && a > 0.0 {
-                            lg[l]
-                        } else {
-                            a.ln()
-                        };
-                        *ol = rest[l] - lv;
-                    }
-                },
-            )
+            simd_dispatch::run_lanes(DensityGroup {
+                k,
+                x_next,
+                x,
+                shared_x,
+                dt,
+                first: ch * LANES,
+                out: o,
+            })
         };
         if !work::SAMPLE.parallel(n) {
             out.chunks_mut(LANES).enumerate().for_each(run);
@@ -422,6 +339,152 @@ impl VelocityModel {
                 .for_each(run);
         }
         crate::validate::check_log_density("x_next", out)
+    }
+}
+
+/// One group of up to 8 particles of [`VelocityModel::sample_lanes`] (its lane kernel):
+/// `shared_th` is `(sin, cos)` of a heading shared by every particle, `shared_sd` the
+/// standard deviations of a shared control.
+struct SampleGroup<'a> {
+    model: &'a VelocityModel,
+    x: Rows<'a>,
+    u: Rows<'a>,
+    dt: f64,
+    seed: u64,
+    shared_th: Option<(f64, f64)>,
+    shared_sd: Option<[f64; 3]>,
+    first: usize,
+    out: &'a mut [f64],
+}
+
+impl LaneKernel for SampleGroup<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const F: bool>(self) {
+        use crate::lanes::{sin_cos, F64x8};
+        let SampleGroup {
+            model,
+            x,
+            u,
+            dt,
+            seed,
+            shared_th,
+            shared_sd,
+            first,
+            out: o,
+        } = self;
+        let (a, param) = (model.alphas, model.param);
+        let np = o.len() / 3;
+        let mut rng = crate::noise::lane_rng(seed, first as u64);
+        let p_of = |l: usize| first + l.min(np - 1);
+        let gather = |rows: &Rows, len: usize, k: usize| -> F64x8<F> {
+            match *rows {
+                Rows::Shared(r) => F64x8::splat(r[k]),
+                Rows::PerRow(_) => F64x8(std::array::from_fn(|l| rows.row(p_of(l), len)[k])),
+            }
+        };
+        let (x0, x1, x2) = (gather(&x, 3, 0), gather(&x, 3, 1), gather(&x, 3, 2));
+        let (v, w) = (gather(&u, 2, 0), gather(&u, 2, 1));
+        let (b0, b1, b2) = match shared_sd {
+            Some(b) => (F64x8::splat(b[0]), F64x8::splat(b[1]), F64x8::splat(b[2])),
+            None => {
+                let sd = |p: f64, q: f64| -> F64x8<F> {
+                    F64x8(std::array::from_fn(|l| {
+                        param.var(p, q, v.0[l], w.0[l]).sqrt()
+                    }))
+                };
+                (sd(a[0], a[1]), sd(a[2], a[3]), sd(a[4], a[5]))
+            }
+        };
+        let (n0, n1, n2) = (rng.normal(), rng.normal(), rng.normal());
+        let vh = v + b0 * n0;
+        let wh = w + b1 * n1;
+        let gh = b2 * n2;
+        let dtv = F64x8::splat(dt);
+        let phi = wh * dtv;
+        let half = phi * F64x8::splat(0.5);
+        let (sh, ch) = sin_cos(half);
+        let sc = F64x8(std::array::from_fn(|l| {
+            let h = half.0[l];
+            if h.abs() < 1e-4 {
+                let h2 = h * h;
+                1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)
+            } else {
+                sh.0[l] / h
+            }
+        }));
+        let m = vh * dtv * sc;
+        // sin/cos(th + phi/2) by the addition formulas when th is shared.
+        let (s, c) = match shared_th {
+            Some((s0, c0)) => {
+                let (s0, c0) = (F64x8::splat(s0), F64x8::splat(c0));
+                (s0 * ch + c0 * sh, c0 * ch - s0 * sh)
+            }
+            None => sin_cos(x2 + half),
+        };
+        let ox = x0 + m * c;
+        let oy = x1 + m * s;
+        let th = x2 + phi + gh * dtv;
+        for p in 0..np {
+            o[3 * p] = ox.0[p];
+            o[3 * p + 1] = oy.0[p];
+            o[3 * p + 2] = wrap_fast(th.0[p]);
+        }
+    }
+}
+
+/// One group of up to 8 particles of [`VelocityModel::log_density_lanes`] (its lane
+/// kernel).
+struct DensityGroup<'a> {
+    k: &'a Consts,
+    x_next: Rows<'a>,
+    x: Rows<'a>,
+    shared_x: Option<(f64, f64)>,
+    dt: f64,
+    first: usize,
+    out: &'a mut [f64],
+}
+
+impl LaneKernel for DensityGroup<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const F: bool>(self) {
+        use crate::lanes::{ln, F64x8, LANES};
+        let DensityGroup {
+            k,
+            x_next,
+            x,
+            shared_x,
+            dt,
+            first,
+            out: o,
+        } = self;
+        let mut arg = [1.0; LANES];
+        let mut rest = [0.0; LANES];
+        for l in 0..o.len() {
+            let i = first + l;
+            let (a, b) = (x_next.row(i, 3), x.row(i, 3));
+            let (s, c) = shared_x.unwrap_or_else(|| crate::fastmath::sin_cos(b[2]));
+            let (vh, phi, sc) = VelocityModel::invert_sc(a, b, s, c, dt);
+            let gh = wrap_fast(a[2] - b[2] - phi) / dt;
+            let e = [vh - k.u[0], phi / dt - k.u[1], gh];
+            let mut lp = -k.log_half_dt4;
+            for j in 0..3 {
+                lp -= e[j] * e[j] * k.half_inv_var[j] + k.log_norm[j];
+            }
+            rest[l] = lp;
+            arg[l] = vh.abs() * sc * sc;
+        }
+        let lg = ln(F64x8::<F>(arg)).0;
+        for (l, ol) in o.iter_mut().enumerate() {
+            let a = arg[l];
+            let lv = if a.is_normal() && a > 0.0 {
+                lg[l]
+            } else {
+                a.ln()
+            };
+            *ol = rest[l] - lv;
+        }
     }
 }
 

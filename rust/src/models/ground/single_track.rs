@@ -493,10 +493,16 @@ impl Model for SingleTrack {
     const SIMD: bool = true;
     // Always inlined: compiled into the dispatched rollout kernel (`crate::simd_dispatch`).
     #[inline(always)]
-    fn rhs_lanes(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], f: &mut [F64x8]) {
+    fn rhs_lanes<const F: bool>(
+        &self,
+        x: &[F64x8<F>],
+        u: &[F64x8<F>],
+        e: &[F64x8<F>],
+        f: &mut [F64x8<F>],
+    ) {
         let all_dynamic = x[3].0.iter().all(|v| v.abs() >= KINEMATIC_SWITCH);
         if all_dynamic && self.air_drag == 0.0 && self.rolling_resistance == 0.0 {
-            let (mut u0, mut u1) = (F64x8::splat(0.0), F64x8::splat(0.0));
+            let (mut u0, mut u1) = (F64x8::<F>::splat(0.0), F64x8::<F>::splat(0.0));
             for l in 0..LANES {
                 u0.0[l] = self.steering.apply(x[2].0[l], u[0].0[l]);
                 u1.0[l] = self.longitudinal.apply(x[3].0[l], u[1].0[l]);
@@ -518,7 +524,12 @@ impl Model for SingleTrack {
         }
     }
     #[inline(always)]
-    fn perturb_lanes(&self, _x: &mut [F64x8], u: &mut [F64x8], e: &[F64x8]) {
+    fn perturb_lanes<const F: bool>(
+        &self,
+        _x: &mut [F64x8<F>],
+        u: &mut [F64x8<F>],
+        e: &[F64x8<F>],
+    ) {
         u[0] += e[0];
         u[1] += e[1];
     }
