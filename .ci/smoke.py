@@ -8,9 +8,12 @@ RNEA + ABA batch (example-robot-data's URDF when installed, else tests/data/two_
 next to this script's checkout), and `motioncore demo --quick`; checks each against an
 oracle (closed-form Euler steps, ABA(RNEA(qdd)) = qdd) and saves the arrays to OUT.npz.
 With --compare, every array must equal REF.npz's bit for bit (the arm's arrays when both
-runs used the same arm; a run at another SIMD level, under an emulator or from the sdist
-gives the same bits); with --level, `motioncore.simd_level()` must be
-LEVEL. Run under `qemu-x86_64 -cpu Westmere` by .ci/run, where an AVX instruction outside
+runs used the same arm) when both runs used the same kind of SIMD level (a fused one,
+avx2 or avx512, or the unfused scalar one; under an emulator or from the sdist too);
+between a fused and the scalar level, the arrays of FUSED_TOL must differ (the fused
+multiply-adds are in use) by at most their relative tolerance, and the others be
+bitwise equal. With --level, `motioncore.simd_level()` must be LEVEL. Run under
+`qemu-x86_64 -cpu Westmere` by .ci/run, where an AVX instruction outside
 the dispatched kernels would stop the process with SIGILL.
 """
 
@@ -22,6 +25,13 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+
+# The levels whose kernels fuse the multiply-adds of sin_cos, ln and atan.
+FUSED = {"avx2", "avx512"}
+# Between a fused level and the scalar one: the largest relative difference per array,
+# element by element (the noisy rollouts: sin_cos of the model, ln and sin_cos of the
+# normal draws). The quadrotor and the multibody batches give the same bits.
+FUSED_TOL = {"rollout_additive": 1e-12, "rollout_disturbance": 1e-12}
 
 
 def panda_urdf() -> tuple[Path, bool]:
@@ -55,7 +65,7 @@ def main() -> int:
     if a.level and level != a.level:
         print(f"smoke: expected SIMD level {a.level}, got {level}", file=sys.stderr)
         return 1
-    res: dict[str, np.ndarray] = {}
+    res: dict[str, np.ndarray] = {"level": np.array(level)}
 
     # Noiseless rollout against the closed-form Euler steps of the unicycle.
     robot = mm.Unicycle()
@@ -116,14 +126,28 @@ def main() -> int:
     if a.compare:
         ref = np.load(a.compare)
         # The arm's arrays are compared when both runs used the same arm.
-        common = [k for k in res if k in ref.files]
+        common = [k for k in res if k in ref.files and k != "level"]
+        other = str(ref["level"])
+        mixed = (level in FUSED) != (other in FUSED)
         for k in common:
-            v = res[k]
-            if not np.array_equal(v.view(np.uint64), ref[k].view(np.uint64)):
-                d = np.abs(v - ref[k]).max()
-                print(f"smoke: {k} differs from {a.compare} (max {d:e})", file=sys.stderr)
+            v, w = res[k], ref[k]
+            same = np.array_equal(v.view(np.uint64), w.view(np.uint64))
+            if not (mixed and k in FUSED_TOL):
+                if not same:
+                    d = np.abs(v - w).max()
+                    print(f"smoke: {k} differs from {a.compare} (max {d:e})", file=sys.stderr)
+                    return 1
+                continue
+            d = np.abs(v - w)
+            rel = float(np.max(d / np.maximum(np.abs(w), 1e-300), where=d > 0, initial=0.0))
+            if same or rel > FUSED_TOL[k]:
+                print(f"smoke: {k} at {level} vs {other} ({a.compare}): relative difference "
+                      f"{rel:e}, expected nonzero (fused vs unfused) and at most "
+                      f"{FUSED_TOL[k]:e}", file=sys.stderr)
                 return 1
-        print(f"bitwise equal to {a.compare}: {', '.join(common)}")
+            print(f"{k}: {level} vs {other} within {rel:.1e} relative (at most "
+                  f"{FUSED_TOL[k]:.0e})")
+        print(f"equal to {a.compare} ({other}): {', '.join(common)}")
     return 0
 
 

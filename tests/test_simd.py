@@ -1,6 +1,9 @@
-"""Run-time SIMD dispatch: the level is reported, capped by MOTIONCORE_SIMD, and every
-batched kernel gives the same bits at every level (each level in its own process, since
-the level is chosen once per process)."""
+"""Run-time SIMD dispatch: the level is reported, capped by MOTIONCORE_SIMD, and the
+batched kernels agree across levels (each level in its own process, since the level is
+chosen once per process): avx2 and avx512 give the same bits (both fuse the multiply-adds
+of `sin_cos`, `ln`, `atan`); the portable level (unfused, the bits of the single rows)
+differs from them by rounding only, within the relative tolerance stated per kernel in
+FUSED_TOL, and does differ where a kernel evaluates them."""
 
 import os
 import subprocess
@@ -11,6 +14,22 @@ import numpy as np
 import pytest
 
 LEVELS = ["scalar", "avx2", "avx512"]
+FUSED = {"avx2", "avx512"}
+
+# Per kernel: the largest relative difference |fused - portable| / |portable| allowed,
+# element by element (measured a few 1e-15 at most; the rollouts compound it over their
+# steps). Kernels left out have no multiply-add chains (or run at the portable level at
+# every level: the multibody batches) and give the same bits at every level.
+FUSED_TOL = {
+    "uni_add": 1e-12,
+    "uni_dist": 1e-12,
+    "car": 1e-12,
+    "chained_to": 1e-12,
+    "chained_from": 1e-12,
+    "g": 1e-12,
+    "vm_sample": 1e-12,
+    "vm_density": 1e-12,
+}
 
 # Every kernel that runs on lanes, on inputs with a remainder group (not a multiple of 8).
 KERNELS = r"""
@@ -76,26 +95,52 @@ def _run(env_level, path, tmp_path):
     return np.load(out)
 
 
-def test_every_level_gives_the_same_bits(tmp_path):
+def _max_rel(a, b):
+    d = np.abs(a - b)
+    return float(np.max(d / np.maximum(np.abs(b), 1e-300), where=d > 0, initial=0.0))
+
+
+def test_levels_agree(tmp_path):
     from pathlib import Path
 
     urdf = Path(__file__).parent / "data" / "two_link.urdf"
     auto = _run(None, urdf, tmp_path)
     assert str(auto["level"]) == mc.simd_level() or "MOTIONCORE_SIMD" in os.environ
-    seen = set()
+    runs = {}
     for level in LEVELS:
         got = _run(level, urdf, tmp_path)
-        seen.add(str(got["level"]))
         # A cap above the CPU's level runs at the CPU's level.
         assert LEVELS.index(str(got["level"])) <= LEVELS.index(level)
-        for k in auto.files:
-            if k == "level":
+        runs[str(got["level"])] = got
+        # Automatic dispatch is the CPU's level: the same bits as that level capped.
+        if str(got["level"]) == str(auto["level"]):
+            for k in auto.files:
+                assert np.array_equal(auto[k], got[k]), k
+    assert "scalar" in runs
+    scalar = runs["scalar"]
+    fused = [runs[lv] for lv in ("avx2", "avx512") if lv in runs]
+    for k in scalar.files:
+        if k == "level":
+            continue
+        assert np.isfinite(scalar[k]).all(), k
+        for f in fused:
+            a, b = f[k], scalar[k]
+            assert a.shape == b.shape, k
+            same = np.array_equal(a.view(np.uint64), b.view(np.uint64))
+            if k not in FUSED_TOL:
+                assert same, f"{k} at {f['level']} differs from scalar by {np.abs(a - b).max():e}"
                 continue
-            a, b = auto[k], got[k]
-            assert a.shape == b.shape and np.isfinite(a).all(), k
-            assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), (
-                f"{k} at {level} differs from automatic dispatch by {np.abs(a - b).max():e}")
-    assert "scalar" in seen
+            # The fused clones really differ from the unfused kernel...
+            assert not same, f"{k}: the {f['level']} clone gives the portable bits (unfused?)"
+            # ... by rounding only.
+            rel = _max_rel(a, b)
+            assert rel <= FUSED_TOL[k], f"{k} at {f['level']}: {rel:e} relative to scalar"
+    # avx2 and avx512 give the same bits.
+    if len(fused) == 2:
+        for k in fused[0].files:
+            if k != "level":
+                a, b = fused[0][k], fused[1][k]
+                assert np.array_equal(a.view(np.uint64), b.view(np.uint64)), k
 
 
 def test_level_is_reported_and_capped():

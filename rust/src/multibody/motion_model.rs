@@ -305,6 +305,21 @@ impl RobotDynamics {
         })
     }
 
+    /// [`Model::rhs_lanes`]: not generic over the callers' fusion mode and not inlined,
+    /// so that the dynamics are compiled once per SIMD level (not per stage of the
+    /// integrators, nor per mode of the caller); they run in the mode of the level
+    /// ([`LaneRhs`]).
+    #[inline(never)]
+    fn lane_rhs(&self, x: &[F64x8], u: &[F64x8], e: &[F64x8], xdot: &mut [F64x8]) {
+        crate::simd_dispatch::run_lanes(LaneRhs {
+            model: self,
+            x,
+            u,
+            e,
+            xdot,
+        })
+    }
+
     /// The kinematic tree.
     pub fn tree(&self) -> &Tree<f64> {
         &self.tree
@@ -564,9 +579,9 @@ impl Model for RobotDynamics {
     /// The same equations on 8 particles at once (the generic ABA over lanes).
     const SIMD: bool = true;
 
-    /// Not inlined into the integrators (one copy of the dynamics per SIMD level, not per
-    /// stage); the dynamics run compiled for the CPU's widest vectors.
-    #[inline(never)]
+    /// The dynamics run compiled for the CPU's widest vectors, once per SIMD level
+    /// ([`RobotDynamics::lane_rhs`]).
+    #[inline(always)]
     fn rhs_lanes<const F: bool>(
         &self,
         x: &[F64x8<F>],
@@ -574,13 +589,7 @@ impl Model for RobotDynamics {
         e: &[F64x8<F>],
         xdot: &mut [F64x8<F>],
     ) {
-        crate::simd_dispatch::run_lanes(LaneRhs {
-            model: self,
-            x: retype(x),
-            u: retype(u),
-            e: retype(e),
-            xdot: retype_mut(xdot),
-        })
+        self.lane_rhs(retype(x), retype(u), retype(e), retype_mut(xdot))
     }
 
     #[inline(always)]
@@ -643,7 +652,7 @@ impl Model for RobotDynamics {
     }
 }
 
-/// The lane dynamics of [`RobotDynamics::rhs_lanes`] as a [`LaneKernel`]: it runs in the
+/// The lane dynamics of [`RobotDynamics::lane_rhs`] as a [`LaneKernel`]: it runs in the
 /// fusion mode of the level it is dispatched at (the lanes it is given are retyped to it;
 /// the caller's mode is that of the same level).
 struct LaneRhs<'a> {
@@ -658,11 +667,12 @@ impl LaneKernel for LaneRhs<'_> {
     type Output = ();
     #[inline(always)]
     fn run<const F: bool>(self) {
+        let xdot = retype_mut(self.xdot);
         self.model.rhs_num::<F64x8<F>, Inlined>(
             retype(self.x),
             retype(self.u),
             retype(self.e),
-            retype_mut(self.xdot),
+            xdot,
         )
     }
 }
