@@ -125,3 +125,29 @@ impl Lcg {
         (0..n).map(|_| self.uniform(lo, hi)).collect()
     }
 }
+
+/// Whether the process's SIMD level runs the lane kernels with fused multiply-adds while
+/// the single-row `f64` functions do not ([`crate::simd_dispatch`]): then dispatched lane
+/// results equal the rows to rounding, not bit for bit.
+pub fn lanes_fused() -> bool {
+    crate::simd_dispatch::level() > crate::simd_dispatch::Level::Scalar
+        && !cfg!(target_feature = "fma")
+}
+
+/// Results `got` of a dispatched lane kernel against the single-row `f64` results `want`:
+/// the same bits at the portable level; where the level fuses ([`lanes_fused`]), within
+/// `1e-12 max |want|` (relative to the row's largest value).
+pub fn assert_rows(got: &[f64], want: &[f64], what: &str) {
+    if !lanes_fused() {
+        assert_eq!(got, want, "{what}");
+        return;
+    }
+    assert_eq!(got.len(), want.len(), "{what}");
+    let scale = want.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+    for (g, w) in got.iter().zip(want) {
+        assert!(
+            g == w || (g - w).abs() <= 1e-12 * scale,
+            "{what}: {got:?} vs {want:?}"
+        );
+    }
+}

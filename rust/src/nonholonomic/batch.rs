@@ -445,7 +445,8 @@ mod tests {
     /// Every batched operation against the single-row `f64` function, row by row, on
     /// random configurations with a row count that leaves a partial lane group and spans
     /// several parallel blocks: bitwise for the forward maps and `G` (same `sin_cos`), to
-    /// 4e-16 relative where `atan` (lanes vs libm) enters.
+    /// 4e-16 relative where `atan` (lanes vs libm) enters; to 1e-12 relative where the
+    /// process's SIMD level fuses the multiply-adds.
     #[test]
     fn lanes_equal_single_rows() {
         let mut rng = Lcg(3);
@@ -475,7 +476,10 @@ mod tests {
         bicycle_chained_rows(&bc, ChainedOp::To, rows(&q4, &[]), &mut z4).unwrap();
         let mut z3 = vec![0.0; 3 * n];
         unicycle_chained_rows(ChainedOp::To, rows(&q3, &[]), &mut z3).unwrap();
+        // Where the level fuses the multiply-adds: to rounding (crate::simd_dispatch).
+        let fused = crate::testing::lanes_fused();
         let check = |got: &[f64], want: &[f64], tol: f64, what: &str| {
+            let tol = if fused { 1e-12 } else { tol };
             for (i, (g, w)) in got.iter().zip(want).enumerate() {
                 assert!(close(*g, *w, tol), "{what} [{i}]: {g:e} vs {w:e}");
             }
