@@ -115,7 +115,10 @@ def test_a_thrown_body_follows_its_parabola_and_keeps_a_unit_quaternion():
     np.testing.assert_allclose(h[3:], h0[3:], atol=1e-8)
 
 
-def test_one_rollout_row_equals_repeated_steps_bit_for_bit():
+def test_one_rollout_row_equals_repeated_steps():
+    # Bit for bit at the portable SIMD level; the avx2/avx512 lane kernels fuse the
+    # multiply-adds of the joints' sin_cos, so there to rounding (1e-12 of the state).
+    fused = mc.simd_level() != "scalar"
     for integ in ("euler", "semi_implicit_euler", "heun", "rk4"):
         m = arm(integrator=integ, damping=[0.1, 0.2])
         rng = np.random.default_rng(1)
@@ -125,7 +128,11 @@ def test_one_rollout_row_equals_repeated_steps_bit_for_bit():
         x = np.array([0.1, 0.2, 0.3, -0.4])
         for k in range(20):
             x = m.step(x, U[k], 0.01, E[k])
-            assert np.array_equal(x, X[k + 1]), (integ, k)
+            if fused:
+                np.testing.assert_allclose(X[k + 1], x, rtol=0, atol=1e-12 * np.abs(x).max(),
+                                           err_msg=f"{integ} {k}")
+            else:
+                assert np.array_equal(x, X[k + 1]), (integ, k)
 
 
 def test_noisy_batches_are_seeded_per_particle_and_thread_independent():
