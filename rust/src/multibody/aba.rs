@@ -37,14 +37,8 @@ pub fn aba<T: Num>(
     f_ext: Option<&[Force<T>]>,
     a: &mut [T],
 ) -> Result<()> {
-    data.check(model)?;
-    model.check_config("q", q)?;
-    model.check_v("v", v)?;
-    model.check_v("tau", tau)?;
-    model.check_v("a", a)?;
-    if let Some(fe) = f_ext {
-        super::rnea::check_fext(model, fe.len())?;
-    }
+    let n_fext = f_ext.map(<[_]>::len);
+    super::rnea::check_dynamics(model, data, q, v, ("tau", tau), ("a", a), n_fext)?;
     aba_unchecked(model, data, q, v, tau, f_ext, a)
 }
 

@@ -8,11 +8,12 @@
 //! [`LANES`] rows is transposed into structure-of-arrays form ([`batch::gather_lanes`]:
 //! one [`F64x8`] per scalar, lane `l` = row `k0 + l`) and runs the one generic
 //! implementation over `F64x8` on the model cast to lanes (see [`super::num`]: a lane
-//! equals its single row bit for bit). A group whose lanes fail (a singular joint, a zero
+//! equals its single row bit for bit), compiled for the CPU's widest vector instructions
+//! ([`crate::simd_dispatch`], one dispatch per group). A group whose lanes fail (a singular joint, a zero
 //! quaternion, NaN) is redone row by row over `f64`, which reports the error of a single
 //! call with the row named.
 
-use super::aba::aba_flat;
+use super::aba::{aba_flat, aba_kernel};
 use super::coriolis::coriolis_matrix;
 use super::crba::crba;
 use super::data::Data;
@@ -20,10 +21,13 @@ use super::derivatives::DerivativesData;
 use super::energy::{kinetic_energy, potential_energy};
 use super::kinematics::frame_poses;
 use super::model::Model;
-use super::rnea::{gravity, nonlinear_effects, rnea_flat};
+use super::rnea::{
+    check_dynamics, gravity, nonlinear_effects, rnea_flat, rnea_kernel, unpack_fext,
+};
 use crate::batch::{self, work, Rows};
 use crate::error::Result;
 use crate::lanes::{F64x8, LANES};
+use crate::simd_dispatch::{self, LaneKernel};
 
 type L = F64x8;
 
@@ -35,9 +39,68 @@ fn rows<'a>(name: &str, a: &'a [f64], n: usize, len: usize) -> Result<Rows<'a>> 
     Ok(r)
 }
 
-/// A lane kernel: `(model, data, inputs, out)` over [`F64x8`].
-type LaneFn<'a> = dyn Fn(&Model<L>, &mut Data<L>, &[Vec<L>], &mut [L]) -> Result<()> + Sync + 'a;
-/// The same kernel over `f64` on rows: `(model, data, inputs, out)`.
+/// The algorithm of a lane group: RNEA, gravity (RNEA at `v = a = 0`), nonlinear effects
+/// (RNEA at `a = 0`) or ABA. Inputs `[q, v, a | tau, f_ext]` as far as the algorithm takes
+/// them.
+#[derive(Clone, Copy)]
+enum LaneAlg {
+    Rnea,
+    Gravity,
+    NonlinearEffects,
+    Aba,
+}
+
+/// One group of [`LANES`] rows, run through [`simd_dispatch::run_lanes`]: one out-of-line
+/// dispatch per group, the algorithm's always-inlined kernel compiled into each level's
+/// clone. Unfused at every level (the fusion mode is not used): the wide clones only widen
+/// the vectors, so a lane still equals its row computed over `f64` bit for bit.
+struct LaneGroup<'a> {
+    alg: LaneAlg,
+    model: &'a Model<L>,
+    data: &'a mut Data<L>,
+    ins: &'a [Vec<L>],
+    out: &'a mut [L],
+}
+
+impl LaneKernel for LaneGroup<'_> {
+    type Output = Result<()>;
+    #[inline(always)]
+    fn run<const F: bool>(self) -> Result<()> {
+        let LaneGroup {
+            alg,
+            model: m,
+            data: d,
+            ins: s,
+            out: o,
+        } = self;
+        let z = std::mem::take(&mut d.zeros);
+        let mut buf = std::mem::take(&mut d.fext);
+        let (v, x) = match alg {
+            LaneAlg::Gravity => (&z[..], &z[..]),
+            LaneAlg::NonlinearEffects => (&s[1][..], &z[..]),
+            LaneAlg::Rnea | LaneAlg::Aba => (&s[1][..], &s[2][..]),
+        };
+        let fe = match s.get(3) {
+            Some(flat) => {
+                unpack_fext(flat, &mut buf);
+                Some(&buf[..])
+            }
+            None => None,
+        };
+        let n_fext = fe.map(<[_]>::len);
+        let res = match alg {
+            LaneAlg::Aba => check_dynamics(m, d, &s[0], v, ("tau", x), ("a", o), n_fext)
+                .and_then(|()| aba_kernel(m, d, &s[0], v, x, fe, o)),
+            _ => check_dynamics(m, d, &s[0], v, ("a", x), ("tau", o), n_fext)
+                .map(|()| rnea_kernel(m, d, &s[0], v, x, fe, true, o)),
+        };
+        d.zeros = z;
+        d.fext = buf;
+        res
+    }
+}
+
+/// The same algorithm over `f64` on rows: `(model, data, inputs, out)`.
 type RowFn<'a> =
     dyn Fn(&Model<f64>, &mut Data<f64>, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
 
@@ -48,7 +111,7 @@ struct LaneWs {
     out: Vec<L>,
 }
 
-/// Run a kernel on `n` rows 8 per vector: `ins` are `(name, values, row length)` (each a
+/// Run `alg` on `n` rows 8 per vector: `ins` are `(name, values, row length)` (each a
 /// batch or one shared row), `out` has rows of `out_len`. A failing group is redone by
 /// `row_fn` row by row (its error names the row).
 fn lanes_batch(
@@ -57,7 +120,7 @@ fn lanes_batch(
     ins: &[(&str, &[f64], usize)],
     out: &mut [f64],
     out_len: usize,
-    lane_fn: &LaneFn<'_>,
+    alg: LaneAlg,
     row_fn: &RowFn<'_>,
 ) -> Result<()> {
     let mut rs: [(Rows, usize); 4] = [(Rows::Shared(&[]), 0); 4];
@@ -86,7 +149,14 @@ fn lanes_batch(
             }
             w.out.clear();
             w.out.resize(out_len, L::splat(0.0));
-            if lane_fn(&ml, &mut w.dl, &w.ins, &mut w.out).is_ok() {
+            let group = LaneGroup {
+                alg,
+                model: &ml,
+                data: &mut w.dl,
+                ins: &w.ins,
+                out: &mut w.out,
+            };
+            if simd_dispatch::run_lanes(group).is_ok() {
                 batch::scatter_lanes(&w.out, cnt, o);
                 return Ok(());
             }
@@ -118,18 +188,9 @@ pub fn rnea_batch(
     if let Some(fe) = f_ext {
         ins.push(("f_ext", fe, 6 * nb));
     }
-    lanes_batch(
-        model,
-        n,
-        &ins,
-        tau,
-        nv,
-        &|m, d, s, o| {
-            let fe = s.get(3).map(|x| &x[..]);
-            rnea_flat(m, d, &s[0], &s[1], &s[2], fe, o)
-        },
-        &|m, d, s, o| rnea_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o),
-    )
+    lanes_batch(model, n, &ins, tau, nv, LaneAlg::Rnea, &|m, d, s, o| {
+        rnea_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o)
+    })
 }
 
 /// `g(q)` for `N` rows.
@@ -140,7 +201,7 @@ pub fn gravity_batch(model: &Model<f64>, n: usize, q: &[f64], tau: &mut [f64]) -
         &[("q", q, model.nq())],
         tau,
         model.nv(),
-        &|m, d, s, o| gravity(m, d, &s[0], o),
+        LaneAlg::Gravity,
         &|m, d, s, o| gravity(m, d, s[0], o),
     )
 }
@@ -160,7 +221,7 @@ pub fn nonlinear_effects_batch(
         &[("q", q, nq), ("v", v, nv)],
         tau,
         nv,
-        &|m, d, s, o| nonlinear_effects(m, d, &s[0], &s[1], o),
+        LaneAlg::NonlinearEffects,
         &|m, d, s, o| nonlinear_effects(m, d, s[0], s[1], o),
     )
 }
@@ -180,18 +241,9 @@ pub fn aba_batch(
     if let Some(fe) = f_ext {
         ins.push(("f_ext", fe, 6 * nb));
     }
-    lanes_batch(
-        model,
-        n,
-        &ins,
-        a,
-        nv,
-        &|m, d, s, o| {
-            let fe = s.get(3).map(|x| &x[..]);
-            aba_flat(m, d, &s[0], &s[1], &s[2], fe, o)
-        },
-        &|m, d, s, o| aba_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o),
-    )
+    lanes_batch(model, n, &ins, a, nv, LaneAlg::Aba, &|m, d, s, o| {
+        aba_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o)
+    })
 }
 
 /// The workspace of one thread: the algorithms' [`Data`] and, made on first use, the

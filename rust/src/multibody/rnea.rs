@@ -37,15 +37,39 @@ pub fn rnea<T: Num>(
     f_ext: Option<&[Force<T>]>,
     tau: &mut [T],
 ) -> Result<()> {
+    check_dynamics(
+        model,
+        data,
+        q,
+        v,
+        ("a", a),
+        ("tau", tau),
+        f_ext.map(<[_]>::len),
+    )?;
+    rnea_unchecked(model, data, q, v, a, f_ext, true, tau);
+    Ok(())
+}
+
+/// The checks of [`rnea`] and [`super::aba::aba`]: `data` is `model`'s workspace, `q` a
+/// configuration, `v`, the input `x` (`a` or `tau`) and the output `out` have `nv` values,
+/// and `f_ext`, when given (`n_fext` forces), one force per body.
+pub(crate) fn check_dynamics<T: Num>(
+    model: &Model<T>,
+    data: &Data<T>,
+    q: &[T],
+    v: &[T],
+    (x_name, x): (&str, &[T]),
+    (out_name, out): (&str, &[T]),
+    n_fext: Option<usize>,
+) -> Result<()> {
     data.check(model)?;
     model.check_config("q", q)?;
     model.check_v("v", v)?;
-    model.check_v("a", a)?;
-    model.check_v("tau", tau)?;
-    if let Some(fe) = f_ext {
-        check_fext(model, fe.len())?;
+    model.check_v(x_name, x)?;
+    model.check_v(out_name, out)?;
+    if let Some(n) = n_fext {
+        check_fext(model, n)?;
     }
-    rnea_unchecked(model, data, q, v, a, f_ext, true, tau);
     Ok(())
 }
 
