@@ -223,6 +223,26 @@ where
     M: Fn() -> W + Sync,
     F: Fn(&mut W, usize, &mut [f64]) -> Result<()> + Sync + Send,
 {
+    for_each_group_of_steps(w, n, 1, out, out_len, group, make_ws, f)
+}
+
+/// [`for_each_group`] for rows of `steps` steps each (a rollout's particles): whether the
+/// work runs in parallel is decided on the `n * steps` row-steps.
+#[allow(clippy::too_many_arguments)]
+pub fn for_each_group_of_steps<W, M, F>(
+    w: &Work,
+    n: usize,
+    steps: usize,
+    out: &mut [f64],
+    out_len: usize,
+    group: usize,
+    make_ws: M,
+    f: F,
+) -> Result<()>
+where
+    M: Fn() -> W + Sync,
+    F: Fn(&mut W, usize, &mut [f64]) -> Result<()> + Sync + Send,
+{
     if Some(out.len()) != n.checked_mul(out_len) {
         return Err(Error::shape(
             "out",
@@ -240,19 +260,45 @@ where
         }
         Ok(())
     };
-    if !w.parallel(n) {
+    if !w.parallel(n.saturating_mul(steps)) {
         return run(&mut make_ws(), 0, out);
     }
     let task = n
         .div_ceil(4 * rayon::current_num_threads())
         .max(w.chunk)
         .next_multiple_of(group);
-    // Every task runs (no early exit): the reported error is the first in row order, the
-    // same for any thread count.
+    par_tasks(out, task * out_len, &|b, chunk| {
+        run(&mut make_ws(), b * task, chunk)
+    })
+}
+
+/// The parallel loop of the drivers, written once over a `dyn` task: rayon's machinery
+/// (jobs, splitting, unwinding) is compiled once instead of once per caller, model and
+/// closure, where it was about a third of the crate's code. `run(b, chunk)` for each
+/// chunk `b` of `task_len` values of `out`; every task runs (no early exit), and the
+/// error reported is the first in task order, the same for any thread count.
+pub fn par_tasks(
+    out: &mut [f64],
+    task_len: usize,
+    run: &(dyn Fn(usize, &mut [f64]) -> Result<()> + Sync),
+) -> Result<()> {
     let res: Vec<Result<()>> = out
-        .par_chunks_mut(task * out_len)
+        .par_chunks_mut(task_len.max(1))
         .enumerate()
-        .map(|(b, chunk)| run(&mut make_ws(), b * task, chunk))
+        .map(|(b, chunk)| run(b, chunk))
+        .collect();
+    res.into_iter().collect()
+}
+
+/// [`par_tasks`] over owned tasks (`run(b, task_b)`), generic over the task type only.
+pub fn par_items<T: Send>(
+    tasks: Vec<T>,
+    run: &(dyn Fn(usize, T) -> Result<()> + Sync),
+) -> Result<()> {
+    let res: Vec<Result<()>> = tasks
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, t)| run(b, t))
         .collect();
     res.into_iter().collect()
 }
@@ -344,12 +390,9 @@ where
         }));
         k0 += rows;
     }
-    let res: Vec<Result<()>> = tasks
-        .into_par_iter()
-        .enumerate()
-        .map(|(b, chunk)| run(&mut make_ws(), b * task, task.min(n - b * task), chunk))
-        .collect();
-    res.into_iter().collect()
+    par_items(tasks, &|b, chunk| {
+        run(&mut make_ws(), b * task, task.min(n - b * task), chunk)
+    })
 }
 
 thread_local! {

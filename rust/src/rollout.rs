@@ -6,7 +6,7 @@
 //! a particle first draws its disturbance `e ~ N(0, R_e)` (if any), takes the model step
 //! `x_t = F(x_{t-1}, u_t, e)`, then adds the additive noise `eps ~ N(0, R)` (if any).
 
-use crate::batch::{for_each_row, for_each_row_multi, with_dual_scratch, with_scratch, work};
+use crate::batch::{self, for_each_row, for_each_row_multi, with_dual_scratch, with_scratch, work};
 use crate::error::{check_finite, Error, Result};
 use crate::integrate::Integrator;
 use crate::jacobian::{jacobian_workspace_len, jacobians, Target};
@@ -16,7 +16,6 @@ use crate::noise::{lane_rng, particle_rng, Gaussian, ParticleRng};
 use crate::scalar::Dual8;
 use crate::simd_dispatch::{self, LaneKernel};
 use crate::validate::{check_model_dt, check_result, check_rows};
-use rayon::prelude::*;
 
 pub use crate::batch::Rows;
 
@@ -226,17 +225,35 @@ fn rollout_scalar<M: Model>(
         }
     };
     let init = || vec![0.0; wlen + ne.max(1) + nx.max(ne).max(1)];
-    if !work::ROLLOUT.parallel(n * (t + 1)) {
-        let mut ws = init();
-        out.chunks_mut(BLOCK * block)
-            .enumerate()
-            .for_each(|p| run(&mut ws, p));
-    } else {
-        out.par_chunks_mut(BLOCK * block)
-            .enumerate()
-            .with_min_len(4)
-            .for_each_init(init, run);
-    }
+    groups(n, t, block, BLOCK, out, init, run);
+}
+
+/// Run `run(ws, (g, particles))` on each group `g` of `group` particles (trajectories of
+/// `block` values) on the batch layer's driver ([`batch::for_each_group_of_steps`]), one
+/// workspace per task.
+fn groups<W>(
+    n: usize,
+    t: usize,
+    block: usize,
+    group: usize,
+    out: &mut [f64],
+    init: impl Fn() -> W + Sync,
+    run: impl Fn(&mut W, (usize, &mut [f64])) + Sync + Send,
+) {
+    // Infallible: `out` holds the `n` trajectories (the callers' checks).
+    let _ = batch::for_each_group_of_steps(
+        &work::ROLLOUT,
+        n,
+        t + 1,
+        out,
+        block,
+        group,
+        init,
+        |ws, k0, o| {
+            run(ws, (k0 / group, o));
+            Ok(())
+        },
+    );
 }
 
 /// The lane kernel for models with [`Model::SIMD`]: 8 particles at a time in
@@ -270,17 +287,7 @@ fn rollout_lanes<M: Model>(
             chunk,
         })
     };
-    if !work::ROLLOUT.parallel(n * (t + 1)) {
-        let mut ws = scratch();
-        out.chunks_mut(LANES * block)
-            .enumerate()
-            .for_each(|p| run(&mut ws, p));
-    } else {
-        out.par_chunks_mut(LANES * block)
-            .enumerate()
-            .with_min_len(2)
-            .for_each_init(scratch, run);
-    }
+    groups(n, t, block, LANES, out, scratch, run);
 }
 
 /// One group of up to 8 particles of [`rollout_lanes`] (its lane kernel): `chunk` holds

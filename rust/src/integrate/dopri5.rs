@@ -24,7 +24,6 @@
 
 use crate::error::{check_finite, check_len, Error, Result};
 use crate::model::Model;
-use rayon::prelude::*;
 
 // The nodes c_i are not needed: the models are autonomous (f has no explicit t).
 const A21: f64 = 1.0 / 5.0;
@@ -580,17 +579,30 @@ pub fn solve_batch<M: Model + ?Sized>(
     if ne_ == 0 {
         return Ok(stats);
     }
-    if n < 4 {
-        let mut ws = init();
-        out.chunks_mut(block)
-            .zip(stats.iter_mut())
-            .enumerate()
-            .try_for_each(|p| run(&mut ws, p))?;
+    // Tasks of consecutive trajectories, one workspace each, on the batch layer's
+    // parallel loop (serially below 4 trajectories).
+    let task = if n < 4 {
+        n.max(1)
     } else {
-        out.par_chunks_mut(block)
-            .zip(stats.par_iter_mut())
-            .enumerate()
-            .try_for_each_init(init, run)?;
+        n.div_ceil(4 * rayon::current_num_threads())
+    };
+    let tasks: Vec<(&mut [f64], &mut [Stats])> = out
+        .chunks_mut(task * block)
+        .zip(stats.chunks_mut(task))
+        .collect();
+    let run_task = |b: usize, (o, st): (&mut [f64], &mut [Stats])| -> Result<()> {
+        let mut ws = init();
+        for (j, p) in o.chunks_mut(block).zip(st.iter_mut()).enumerate() {
+            run(&mut ws, (b * task + j, p))?;
+        }
+        Ok(())
+    };
+    if n < 4 {
+        for (b, t) in tasks.into_iter().enumerate() {
+            run_task(b, t)?;
+        }
+    } else {
+        crate::batch::par_items(tasks, &run_task)?;
     }
     Ok(stats)
 }
