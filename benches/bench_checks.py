@@ -8,8 +8,8 @@ builds (e.g. main's and a branch's) in the same shell to compare."""
 import timeit
 
 import motioncore
-import motioncore.ground as mg
 import motioncore.models as mm
+import motioncore.models.ground as mg
 import numpy as np
 
 

@@ -2,6 +2,7 @@
 bicycle's matrices of Siciliano et al. 2009, §11.1–11.2, nonholonomy, PFL and the reduced
 model against the multiplier form."""
 
+import motioncore.models as mm
 import numpy as np
 import pytest
 from motioncore import nonholonomic as nh
@@ -205,7 +206,7 @@ def test_dynamics_helpers_repr_and_pickle():
     assert e == d and e != nh.BicycleDynamics(wheelbase=2.0)
     q, v = np.array([0.1, 0.2, 0.3, 0.4]), np.array([1.0, -0.5])
     np.testing.assert_array_equal(e.pfl(q, v, [0.2, 0.1]), d.pfl(q, v, [0.2, 0.1]))
-    assert nh.UnicycleDynamic(mass=2.0, inertia=0.3).dynamics() == nh.UnicycleDynamics(2.0, 0.3)
+    assert mm.UnicycleDynamic(mass=2.0, inertia=0.3).dynamics() == nh.UnicycleDynamics(2.0, 0.3)
 
 
 def test_null_space_batch():

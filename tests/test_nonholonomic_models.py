@@ -1,6 +1,7 @@
 """The reduced nonholonomic models as MotionModels (rollout) and user systems from Python
 callables (docs/models/nonholonomic.md, "Constrained dynamics")."""
 
+import motioncore.models as mm
 import numpy as np
 import pytest
 from motioncore import nonholonomic as nh
@@ -24,18 +25,18 @@ def test_kinds_configs_and_classes():
     import motioncore
 
     kinds = motioncore._core.model_kinds()
-    for kind, cls in (("unicycle_dynamic", nh.UnicycleDynamic),
-                      ("bicycle_dynamic", nh.BicycleDynamic)):
+    for kind, cls in (("unicycle_dynamic", mm.UnicycleDynamic),
+                      ("bicycle_dynamic", mm.BicycleDynamic)):
         assert kind in kinds and MODELS[kind] is cls
-    m = nh.BicycleDynamic(wheelbase=2.0, mass=3.0, inertia=0.4, steer_inertia=0.02)
+    m = mm.BicycleDynamic(wheelbase=2.0, mass=3.0, inertia=0.4, steer_inertia=0.02)
     assert m.config == BicycleDynamicConfig(2.0, 3.0, 0.4, 0.02)
     assert (m.wheelbase, m.mass, m.inertia, m.steer_inertia) == (2.0, 3.0, 0.4, 0.02)
     assert m.nx == 6 and m.nu == 2
     assert list(m.state_names) == ["x", "y", "th", "phi", "v", "w"]
-    u = nh.UnicycleDynamic(UnicycleDynamicConfig(mass=2.0, inertia=0.5))
+    u = mm.UnicycleDynamic(UnicycleDynamicConfig(mass=2.0, inertia=0.5))
     assert u.nx == 5 and list(u.input_names) == ["force", "torque"]
     with pytest.raises(ValueError, match="mass"):
-        nh.UnicycleDynamic(mass=-1.0)
+        mm.UnicycleDynamic(mass=-1.0)
     with pytest.raises(ValueError, match="steer_inertia"):
         BicycleDynamicConfig(steer_inertia=0.0)
 
@@ -46,7 +47,7 @@ def test_unicycle_rollout_matches_closed_form_and_rust_terms():
     The RK4 rollout (dt = 0.01) matches it to 1e-9 and equals, to 1e-12, RK4 in numpy on
     the reduced terms evaluated in Rust (``UnicycleDynamics.deriv``)."""
     mass, inertia, force = 2.0, 0.5, 0.6
-    model = nh.UnicycleDynamic(mass=mass, inertia=inertia, integrator="rk4")
+    model = mm.UnicycleDynamic(mass=mass, inertia=inertia, integrator="rk4")
     x0 = np.array([0.3, -0.2, 0.4, 1.1, 0.7])
     dt, T = 0.01, 200
     U = np.tile([force, 0.0], (T, 1))
@@ -73,7 +74,7 @@ def test_unicycle_rollout_matches_closed_form_and_rust_terms():
 
 def test_bicycle_rollout_matches_rust_terms_and_constraints():
     dyn = nh.BicycleDynamics(wheelbase=1.5, mass=2.0, inertia=0.3, steer_inertia=0.05)
-    model = nh.BicycleDynamic(wheelbase=1.5, mass=2.0, inertia=0.3, steer_inertia=0.05,
+    model = mm.BicycleDynamic(wheelbase=1.5, mass=2.0, inertia=0.3, steer_inertia=0.05,
                               integrator="rk4")
     x0 = np.array([0.0, 0.5, 0.2, 0.1, 1.0, 0.2])
     dt, T = 0.005, 300
@@ -176,7 +177,7 @@ def test_user_dynamics_bad_input():
 
 
 def test_reduced_model_jacobians_match_finite_differences():
-    m = nh.BicycleDynamic(wheelbase=1.5, integrator="rk4")
+    m = mm.BicycleDynamic(wheelbase=1.5, integrator="rk4")
     x, u, dt = np.array([0.1, 0.2, 0.3, 0.2, 1.0, 0.1]), np.array([0.5, 0.1]), 0.01
     F, Gu, _ = m.jacobians(x, u, dt)
     h = 1e-6

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from motioncore.aerial import euler_from_quat, quat_from_euler
 from motioncore.linear import integrate_adaptive
 from motioncore.models import FixedWing, Quadrotor, RigidBody
+from motioncore.models.aerial import euler_from_quat, quat_from_euler
 
 J = [[2.0, 0.1, -0.05], [0.1, 3.0, 0.2], [-0.05, 0.2, 4.0]]
 
@@ -313,7 +313,7 @@ def test_noisy_rollout_and_toml_round_trip(tmp_path):
 
 
 def test_rotation_from_quat_matches_scipy():
-    from motioncore.aerial import rotation_from_quat
+    from motioncore.models.aerial import rotation_from_quat
     from scipy.spatial.transform import Rotation
 
     rng = np.random.default_rng(7)

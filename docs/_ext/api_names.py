@@ -3,10 +3,10 @@
 One walk of the package, used twice: ``docs/conf.py`` writes one API page per module from it
 (each name documented once, in the module that defines it; re-exports link there), and
 ``tests/test_docs.py`` checks that the built site's object inventory holds every name it
-finds. A public name is one listed in the module's ``__all__``; a module without ``__all__``
-exports its names that do not start with ``_`` and are defined in it (classes and functions
-whose ``__module__`` is the module, the model classes that ``motioncore.models`` imports from
-the family modules, and data that is not an imported module, typing alias or
+finds. A public name is one listed in the module's ``__all__`` (``motioncore.models`` lists
+there the classes it gathers from its family modules); a module without ``__all__`` exports
+its names that do not start with ``_`` and are defined in it (classes and functions whose
+``__module__`` is the module, and data that is not an imported module, typing alias or
 ``__future__`` feature).
 """
 
@@ -21,10 +21,6 @@ import typing
 from pathlib import Path
 
 PACKAGE = "motioncore"
-# Modules without ``__all__`` whose imports of other motioncore classes are part of their
-# interface (``motioncore.models`` gathers every model family; its docstring says so). Any
-# other module's imports are its own business. (With an ``__all__`` in models.py this can go.)
-CATALOGUES = {"motioncore.models"}
 # Imported only when asked: needs the optional ``distributed`` extra.
 OPTIONAL = {"motioncore.distributed"}
 
@@ -59,12 +55,8 @@ def public_names(modname: str) -> list[str]:
         if name.startswith("_"):
             continue
         if inspect.isclass(obj) or inspect.isfunction(obj) or inspect.isbuiltin(obj):
-            owner = getattr(obj, "__module__", None) or ""
-            if owner == modname:
+            if getattr(obj, "__module__", None) == modname:
                 out.add(name)
-            elif (modname in CATALOGUES and owner.startswith(PACKAGE + ".")
-                  and not any(p.startswith("_") for p in owner.split("."))):
-                out.add(name)  # a model family imported into the catalogue
         elif explicit is None and _is_data(obj) and not callable(obj):
             out.add(name)
     return sorted(out)

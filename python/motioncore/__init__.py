@@ -2,7 +2,7 @@
 
 from motioncore import _core
 from motioncore import errors as errors
-from motioncore import models as _models  # noqa: F401  (before linear, which subclasses it)
+from motioncore import models as models
 from motioncore.dynamics import DHRow, Robot
 from motioncore.linear import discretize
 

@@ -13,10 +13,12 @@
   the reduced terms, partial feedback linearization, pseudo-velocities and the direct
   Lagrange-multiplier form;
 - :class:`UserDynamics`: the same for a user system given as Python callables
-  ``B(q), n(q, qdot), S(q), G(q)`` (numpy, one configuration at a time);
-- :class:`UnicycleDynamic`, :class:`BicycleDynamic`: the built-in reduced models (§11.4)
-  as :class:`~motioncore.models.MotionModel` kinds ``unicycle_dynamic`` / ``bicycle_dynamic``,
-  so ``model.rollout(...)``, ``step`` and the Jacobians work on them.
+  ``B(q), n(q, qdot), S(q), G(q)`` (numpy, one configuration at a time).
+
+The built-in reduced models (§11.4) as motion models, kinds ``unicycle_dynamic`` /
+``bicycle_dynamic`` (``rollout``, ``step``, the Jacobians), are
+:class:`~motioncore.models.reduced.UnicycleDynamic` and
+:class:`~motioncore.models.reduced.BicycleDynamic` in :mod:`motioncore.models.reduced`.
 
 The batched chained maps and ``G(q)`` run 8 rows per SIMD vector on all cores, with the
 finiteness and singularity checks in the same pass; an error names the first bad row.
@@ -44,7 +46,7 @@ Array = NDArray[np.float64]
 __all__ = [
     "Unicycle", "Bicycle", "null_space", "NullSpace", "is_holonomic", "Holonomy",
     "UnicycleChained", "BicycleChained", "UnicycleDynamics", "BicycleDynamics",
-    "UserDynamics", "UnicycleDynamic", "BicycleDynamic",
+    "UserDynamics",
 ]
 
 
@@ -509,61 +511,3 @@ class UserDynamics:
     def __repr__(self) -> str:
         return f"UserDynamics(n={self.n}, m={self.m})"
 
-
-# --- The reduced models as MotionModels (rollout, step, jacobians) ------------------------
-from motioncore import config as _cfg  # noqa: E402
-from motioncore.models import MotionModel  # noqa: E402
-
-
-class UnicycleDynamic(MotionModel):
-    """The state-space reduced model (11.33-11.34) of the unicycle with mass and yaw inertia:
-    state ``[x, y, th, v, w]``, inputs ``[force, torque]``; usable in ``rollout``. The same
-    equations as :class:`UnicycleDynamics` (which also gives PFL and pseudo-velocities)."""
-
-    config_class = _cfg.UnicycleDynamicConfig
-
-    @property
-    def mass(self) -> float:
-        """Mass ``m`` (kg)."""
-        return self._config.mass  # type: ignore[attr-defined,no-any-return]
-
-    @property
-    def inertia(self) -> float:
-        """Yaw inertia ``I`` (kg m^2)."""
-        return self._config.inertia  # type: ignore[attr-defined,no-any-return]
-
-    def dynamics(self) -> UnicycleDynamics:
-        """The constrained-dynamics helper with the same parameters."""
-        return UnicycleDynamics(self.mass, self.inertia)
-
-
-class BicycleDynamic(MotionModel):
-    """The state-space reduced model of the rear-wheel-drive bicycle with mass, yaw and
-    steering inertia: state ``[x, y, th, phi, v, w]``, inputs ``[force, steer_torque]``;
-    usable in ``rollout``. Singular at ``phi = ±pi/2`` (a clear error)."""
-
-    config_class = _cfg.BicycleDynamicConfig
-
-    @property
-    def wheelbase(self) -> float:
-        """Wheelbase ``l`` (m)."""
-        return self._config.wheelbase  # type: ignore[attr-defined,no-any-return]
-
-    @property
-    def mass(self) -> float:
-        """Mass ``m`` (kg)."""
-        return self._config.mass  # type: ignore[attr-defined,no-any-return]
-
-    @property
-    def inertia(self) -> float:
-        """Yaw inertia ``I`` (kg m^2)."""
-        return self._config.inertia  # type: ignore[attr-defined,no-any-return]
-
-    @property
-    def steer_inertia(self) -> float:
-        """Steering inertia ``J`` (kg m^2)."""
-        return self._config.steer_inertia  # type: ignore[attr-defined,no-any-return]
-
-    def dynamics(self) -> BicycleDynamics:
-        """The constrained-dynamics helper with the same parameters."""
-        return BicycleDynamics(self.wheelbase, self.mass, self.inertia, self.steer_inertia)

@@ -21,7 +21,7 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from motioncore.linear import AUV
+    from motioncore.models import AUV
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

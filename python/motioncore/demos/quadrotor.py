@@ -25,7 +25,7 @@ def _reference(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _controller(quad, x, t, g=9.81):
-    from motioncore.aerial import rotation_from_quat
+    from motioncore.models.aerial import rotation_from_quat
 
     pr, vr, ar = _reference(t)
     a_des = ar + 6.0 * (pr - x[:3]) + 4.0 * (vr - x[3:6])
@@ -51,8 +51,8 @@ def run(outdir: Path, quick: bool) -> list[Path]:
     import matplotlib.pyplot as plt
 
     from motioncore import config as cfg
-    from motioncore.aerial import euler_from_quat
     from motioncore.models import Quadrotor
+    from motioncore.models.aerial import euler_from_quat
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from motioncore import config as _cfg
 from motioncore.errors import InvalidArgumentError, NonFiniteError, ShapeError
-from motioncore.models import MotionModel
+from motioncore.models.base import MotionModel
 
 __all__ = ["FixedWing", "Quadrotor", "RigidBody", "euler_from_quat", "quat_from_euler",
            "rotation_from_quat"]

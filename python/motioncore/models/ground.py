@@ -25,7 +25,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from motioncore import config as _cfg
 from motioncore.errors import ArgumentTypeError, InvalidArgumentError, NonFiniteError
-from motioncore.models import MotionModel
+from motioncore.models.base import MotionModel
+
+__all__ = ["DiffDriveDynamics", "KinematicSingleTrack", "RollingPolygonGait", "SingleTrack",
+           "SingleTrackPacejka", "SkidSteer"]
 
 
 class _Params:
