@@ -114,3 +114,178 @@ def test_allowed_import_passes(src):
 def test_runtime_dependencies_are_numpy_matplotlib_and_tomli():
     # the main job runs on these alone (.ci/run installs them in a bare environment)
     assert RUNTIME == {"numpy", "matplotlib", "tomli"}
+
+
+# --- Each module imports alone, and the package's imports form no cycle ------------------
+
+def _walk_modules() -> list[str]:
+    """Every module of the installed package (pkgutil's walk), ``__main__`` aside: importing
+    it runs the command line."""
+    import pkgutil
+
+    names = [info.name for info in pkgutil.walk_packages(motioncore.__path__, "motioncore.")]
+    return ["motioncore"] + sorted(n for n in names if not n.endswith(".__main__"))
+
+
+MODULES = _walk_modules()
+
+
+def test_the_walk_finds_the_model_families():
+    for name in ("motioncore._core", "motioncore.models", "motioncore.models.base",
+                 "motioncore.models.planar", "motioncore.models.aerial",
+                 "motioncore.models.reduced", "motioncore.nonholonomic", "motioncore.linear",
+                 "motioncore.demos.quadrotor", "motioncore.distributed"):
+        assert name in MODULES, name
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_module_imports_alone(name, tmp_path):
+    """``import <name>`` as the first statement of a fresh interpreter (so no other module
+    of the package was imported before it to hide an import-order dependency) succeeds,
+    and imports this package. A module that needs an optional extra may fail only with the
+    ImportError that names the extra (``pip install 'motioncore[extra]'``): then it skips."""
+    import subprocess
+
+    code = f"import {name}\nimport motioncore\nprint(motioncore.__file__)\n"
+    p = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=300)
+    if p.returncode != 0:
+        last = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
+        m = re.match(r"(ImportError|ModuleNotFoundError): .*motioncore\[([a-z_-]+)\]", last)
+        if m and m.group(2) in EXTRAS:
+            pytest.skip(f"{name} needs the {m.group(2)!r} extra: {last}")
+        raise AssertionError(f"import {name} failed in a fresh interpreter:\n{p.stderr}")
+    assert Path(p.stdout.strip()).resolve() == PACKAGE / "__init__.py", p.stdout
+
+
+def _module_name(path: Path, root: Path) -> str:
+    parts = list(path.relative_to(root.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _ancestors(name: str) -> list[str]:
+    parts = name.split(".")
+    return [".".join(parts[:i]) for i in range(1, len(parts))]
+
+
+def import_graph(package_dir: Path) -> dict[str, set[str]]:
+    """Module -> the modules of the package it imports, from the sources (``ast``).
+
+    Every ``import`` statement counts, wherever it is: at module level, inside functions
+    (an import deferred into a function to dodge a cycle is still a cycle of the design)
+    and under ``if TYPE_CHECKING``; imports by a computed name
+    (``importlib.import_module(f"...")``) cannot be read and do not. ``import a.b.c`` and
+    ``from a.b import c`` import the module ``a.b.c`` when it exists (else ``a.b``: a name
+    from its ``__init__``), and also run ``a.b``'s and ``a``'s ``__init__`` unless these
+    are packages of the importing module itself (already importing when it runs). Compiled
+    modules (``_core``, known by their binary or their ``.pyi`` stub) are leaves.
+    """
+    package_dir = Path(package_dir)
+    files = {_module_name(f, package_dir): f for f in sorted(package_dir.rglob("*.py"))}
+    # compiled modules, by their binary or their stub (a copy of the sources has no binary)
+    known = set(files) | {_module_name(f.with_name(f.name.split(".")[0] + ".py"), package_dir)
+                          for f in package_dir.rglob("*") if f.suffix in (".so", ".pyd", ".pyi")}
+    top = package_dir.name
+    graph: dict[str, set[str]] = {name: set() for name in files}
+    for name, f in files.items():
+        here = name.split(".") if f.name == "__init__.py" else name.split(".")[:-1]
+        for node in ast.walk(ast.parse(f.read_text(), str(f))):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    base_parts = here[: len(here) - (node.level - 1)]
+                    base = ".".join(base_parts + ([node.module] if node.module else []))
+                else:
+                    base = node.module or ""
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in known else base
+                           for a in node.names]
+            else:
+                continue
+            for t in targets:
+                if t.split(".")[0] != top:
+                    continue
+                while t not in known and "." in t:
+                    t = t.rsplit(".", 1)[0]
+                own = set(_ancestors(name))
+                for dep in [t] + [a for a in _ancestors(t) if a not in own]:
+                    if dep != name and dep in files:
+                        graph[name].add(dep)
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of the graph as ``[m0, m1, ..., m0]``, or None (depth-first search)."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(n: str) -> list[str] | None:
+        state[n] = 1
+        stack.append(n)
+        for m in sorted(graph.get(n, ())):
+            if state.get(m) == 1:
+                return stack[stack.index(m):] + [m]
+            if m not in state and (found := visit(m)) is not None:
+                return found
+        stack.pop()
+        state[n] = 2
+        return None
+
+    for n in sorted(graph):
+        if n not in state and (found := visit(n)) is not None:
+            return found
+    return None
+
+
+def test_package_import_graph_has_no_cycle():
+    graph = import_graph(PACKAGE)
+    cycle = find_cycle(graph)
+    assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
+    # the graph sees the package's edges (a graph without them would have no cycle either)
+    assert {"motioncore.models", "motioncore.linear"} <= graph["motioncore"]
+    assert "motioncore.models.base" in graph["motioncore.models.aerial"]
+    assert "motioncore.models.aerial" in graph["motioncore.models"]
+
+
+def _write(root: Path, files: dict[str, str]) -> Path:
+    for rel, text in files.items():
+        p = root / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text)
+    return root / "pkg"
+
+
+@pytest.mark.parametrize("files, cycle", [
+    # a base module that imports, at its bottom, the families that subclass it
+    ({"pkg/__init__.py": "from pkg import models as _models\nfrom pkg.linear import f\n",
+      "pkg/models.py": "class M: ...\nfrom pkg.linear import L  # noqa: E402\n",
+      "pkg/linear.py": "from pkg.models import M\nclass L(M): ...\ndef f(): ...\n"},
+     ["pkg.linear", "pkg.models", "pkg.linear"]),
+    # the same, deferred into a function
+    ({"pkg/__init__.py": "", "pkg/a.py": "def g():\n    from pkg.b import y\n",
+      "pkg/b.py": "from pkg import a\ny = 1\n"},
+     ["pkg.a", "pkg.b", "pkg.a"]),
+    # a family module importing a name from its own package's __init__
+    ({"pkg/__init__.py": "", "pkg/sub/__init__.py": "from pkg.sub.fam import F\n",
+      "pkg/sub/base.py": "class B: ...\n", "pkg/sub/fam.py": "from pkg.sub import B\n"},
+     ["pkg.sub", "pkg.sub.fam", "pkg.sub"]),
+    # through the __init__ that importing a submodule runs: x -> sub (-> fam) -> x
+    ({"pkg/__init__.py": "", "pkg/x.py": "from pkg.sub.base import B\n",
+      "pkg/sub/__init__.py": "from .fam import F\n", "pkg/sub/base.py": "class B: ...\n",
+      "pkg/sub/fam.py": "from ..x import B\n"},
+     ["pkg.sub", "pkg.sub.fam", "pkg.x", "pkg.sub"]),
+    # downwards only: the package's __init__ imports its families, which import the base
+    ({"pkg/__init__.py": "from pkg import sub\n",
+      "pkg/sub/__init__.py": "from pkg.sub.fam import F\nfrom . import base\n",
+      "pkg/sub/base.py": "from pkg import _core, _ext\n", "pkg/_core.abi3.so": "",
+      "pkg/_ext.pyi": "",
+      "pkg/sub/fam.py": "from pkg.sub.base import B\nimport numpy\n",
+      "pkg/top.py": "import pkg.sub.fam as f\nfrom pkg import sub\n"},
+     None),
+])
+def test_cycle_finder(tmp_path, files, cycle):
+    """The graph and the search see the cycles that an import order can hide (and no cycle
+    in a package that imports downwards)."""
+    assert find_cycle(import_graph(_write(tmp_path, files))) == cycle
