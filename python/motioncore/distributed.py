@@ -108,7 +108,7 @@ def rollout(client: Any, model: Any, x0: ArrayLike, U: ArrayLike, dt: float,
             wait: bool = True) -> Any:
     """``model.rollout(x0, U, dt, noise, n, seed)`` on the cluster of ``client``.
 
-    Arguments as :meth:`motioncore.models.MotionModel.rollout`; ``chunk`` particles per
+    Arguments as :meth:`motioncore.models.base.MotionModel.rollout`; ``chunk`` particles per
     task; a task whose worker dies is retried (``retries`` times) on another worker; with
     ``progress`` a progress bar is shown while the tasks run; with ``wait`` the call
     returns when every chunk is done (raising :class:`ChunkError` naming a chunk that
