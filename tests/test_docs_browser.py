@@ -23,8 +23,8 @@ PAGES = {
     "models/multibody.html": {"math": 20, "code": 100, "images": 0, "objects": 0},
     "theory/discretization.html": {"math": 20, "code": 100, "images": 0, "objects": 0},
     "_generated/gallery.html": {"math": 0, "code": 0, "images": 5, "objects": 0},
-    "_generated/api/motioncore.models.html": {"math": 0, "code": 0, "images": 0,
-                                              "objects": 50},
+    "_generated/api/motioncore.models.planar.html": {"math": 0, "code": 0, "images": 0,
+                                                     "objects": 50},
 }
 
 PROBE = """
