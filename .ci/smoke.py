@@ -138,8 +138,9 @@ def main() -> int:
                     print(f"smoke: {k} differs from {a.compare} (max {d:e})", file=sys.stderr)
                     return 1
                 continue
-            d = np.abs(v - w)
-            rel = float(np.max(d / np.maximum(np.abs(w), 1e-300), where=d > 0, initial=0.0))
+            # Relative to the array's largest magnitude: trajectories pass through zero,
+            # where an element's own relative difference says nothing about rounding.
+            rel = float(np.abs(v - w).max() / max(np.abs(w).max(), 1e-300))
             if same or rel > FUSED_TOL[k]:
                 print(f"smoke: {k} at {level} vs {other} ({a.compare}): relative difference "
                       f"{rel:e}, expected nonzero (fused vs unfused) and at most "

@@ -16,14 +16,15 @@ import pytest
 LEVELS = ["scalar", "avx2", "avx512"]
 FUSED = {"avx2", "avx512"}
 
-# Per kernel: the largest relative difference |fused - portable| / |portable| allowed,
-# element by element (measured a few 1e-15 at most; the rollouts compound it over their
-# steps). Kernels left out have no multiply-add chains (or run at the portable level at
-# every level: the multibody batches) and give the same bits at every level.
+# Per kernel: the largest relative difference max|fused - portable| / max|portable|
+# allowed (relative to the array's largest magnitude: trajectories pass through zero,
+# where an element's own relative difference says nothing about rounding; measured at
+# most 3e-16, 2.5e-15 for the log-density). Kernels left out give the same bits at every
+# level: the multibody batches (unfused at every level), the quadrotor and the
+# single-track car (no fused functions on their path).
 FUSED_TOL = {
     "uni_add": 1e-12,
     "uni_dist": 1e-12,
-    "car": 1e-12,
     "chained_to": 1e-12,
     "chained_from": 1e-12,
     "g": 1e-12,
@@ -96,8 +97,7 @@ def _run(env_level, path, tmp_path):
 
 
 def _max_rel(a, b):
-    d = np.abs(a - b)
-    return float(np.max(d / np.maximum(np.abs(b), 1e-300), where=d > 0, initial=0.0))
+    return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
 
 
 def test_levels_agree(tmp_path):
