@@ -88,11 +88,20 @@ impl LaneKernel for LaneGroup<'_> {
             None => None,
         };
         let n_fext = fe.map(<[_]>::len);
+        // No closures here (`map`, `and_then`): a closure is a function of its own, not
+        // inlined into the dispatch clone, and would run the kernel at the baseline level.
         let res = match alg {
-            LaneAlg::Aba => check_dynamics(m, d, &s[0], v, ("tau", x), ("a", o), n_fext)
-                .and_then(|()| aba_kernel(m, d, &s[0], v, x, fe, o)),
-            _ => check_dynamics(m, d, &s[0], v, ("a", x), ("tau", o), n_fext)
-                .map(|()| rnea_kernel(m, d, &s[0], v, x, fe, true, o)),
+            LaneAlg::Aba => match check_dynamics(m, d, &s[0], v, ("tau", x), ("a", o), n_fext) {
+                Ok(()) => aba_kernel(m, d, &s[0], v, x, fe, o),
+                Err(e) => Err(e),
+            },
+            _ => match check_dynamics(m, d, &s[0], v, ("a", x), ("tau", o), n_fext) {
+                Ok(()) => {
+                    rnea_kernel(m, d, &s[0], v, x, fe, true, o);
+                    Ok(())
+                }
+                Err(e) => Err(e),
+            },
         };
         d.zeros = z;
         d.fext = buf;
