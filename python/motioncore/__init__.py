@@ -35,8 +35,8 @@ def simd_level() -> str:
     batched call or call of this function, caps it, e.g. for benchmarks. ``"avx2"`` and
     ``"avx512"`` give the same bits (fused multiply-adds in ``sin_cos``, ``ln``,
     ``atan``); ``"scalar"`` gives the bits of single-row calls, and differs from them by
-    rounding only (at most 1e-12 of the result's largest magnitude). An invalid ``MOTIONCORE_SIMD`` raises
-    ``ValueError`` here (the kernels then use ``"scalar"``).
+    rounding only (at most 1e-12 of the result's largest magnitude). An invalid
+    ``MOTIONCORE_SIMD`` raises ``ValueError`` here (the kernels then use ``"scalar"``).
     """
     return _core.simd_level()
 
