@@ -210,7 +210,7 @@ def calls(gen: Gen):
                                                         Additive(np.eye(nx) * 0.01)), (xn, x, u))
         elif k == 11:
             c = gen.arr((3, 3))
-            yield "gaussian_factor", lambda: _core.gaussian_factor(c), (c,)
+            yield "Gaussian", lambda: _core.Gaussian(c).factor, (c,)
         elif k == 12:
             mm_ = gen.choice(models[:8])
             x, u, dt = gen.arr((mm_.nx,)), gen.arr((mm_.nu,)), gen.dt()

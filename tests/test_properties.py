@@ -149,7 +149,7 @@ def test_model_rollout(data):
 def test_noise_and_log_density(data):
     m = data.draw(st.sampled_from(MODELS[:8]))
     cov = data.draw(arrays((m.nx, m.nx)))
-    check(_core.gaussian_factor, cov)
+    check(lambda c: _core.Gaussian(c).factor, cov)
     x = data.draw(arrays((m.nx,)))
     u = data.draw(arrays((m.nu,)))
     xn = data.draw(arrays((m.nx,)))

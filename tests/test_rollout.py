@@ -126,3 +126,39 @@ def test_out_argument_and_edge_sizes():
     # No steps: the initial states only; no particles: an empty batch.
     assert m.rollout([1, 2, 3], np.zeros((0, 2)), 0.1, n=2).tolist() == [[[1, 2, 3]]] * 2
     assert m.rollout([1, 2, 3], U, 0.1, n=0).shape == (0, 6, 3)
+
+
+def test_a_noise_holds_its_one_factor():
+    """Additive / Disturbance factor their covariance once, in the core, and rollouts use
+    that factor: S S^T = cov (to rounding; the lower-triangular Cholesky factor for a
+    positive-definite cov, checked against numpy's), a rollout with the noise object equals
+    one with the bare covariance factored again by the core, bit for bit, and a pickled
+    noise gives the same numbers."""
+    import pickle
+
+    from motioncore import _core
+
+    cov = np.array([[0.05, 0.01, 0.0], [0.01, 0.05, 0.0], [0.0, 0.0, 0.1]])
+    a = Additive(cov)
+    assert isinstance(a.gaussian, _core.Gaussian) and a.gaussian.dim == 3
+    s = a.factor
+    np.testing.assert_allclose(s @ s.T, cov, rtol=0, atol=1e-16)
+    np.testing.assert_allclose(s, np.linalg.cholesky(cov), rtol=0, atol=1e-16)
+    singular = Disturbance(np.diag([0.01, 0.0]))  # noise on one input only
+    np.testing.assert_allclose(singular.factor @ singular.factor.T, singular.cov, atol=1e-18)
+    m = mm.Unicycle()
+    x0, U = np.zeros(3), np.tile([1.0, 0.3], (20, 1))
+    with_object = m.rollout(x0, U, 0.1, [a, singular], n=64, seed=7)
+    with_arrays = m._rollout(x0, U, 0.1, cov, singular.cov, 64, 7)
+    assert np.array_equal(with_object, with_arrays)
+    b = pickle.loads(pickle.dumps(a))
+    assert isinstance(b, Additive) and np.array_equal(b.cov, cov) and b is not a
+    assert np.array_equal(m.rollout(x0, U, 0.1, b, n=64, seed=7),
+                          m.rollout(x0, U, 0.1, a, n=64, seed=7))
+    g = pickle.loads(pickle.dumps(a.gaussian))
+    assert np.array_equal(g.factor, a.factor)
+    with pytest.raises(AttributeError):
+        a.cov = np.eye(3)
+    with pytest.raises(ValueError, match=r"additive covariance must be \(3, 3\) for this "
+                       r"model \(nx = 3\), got \(2, 2\)"):
+        m.rollout(x0, U, 0.1, Additive(np.eye(2)), n=2, seed=1)

@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,8 +52,8 @@ class Model:
         x0: ArrayLike,
         inputs: ArrayLike,
         dt: float,
-        additive: ArrayLike | None = None,
-        disturbance: ArrayLike | None = None,
+        additive: Gaussian | ArrayLike | None = None,
+        disturbance: Gaussian | ArrayLike | None = None,
         n: int | None = None,
         seed: int | None = None,
         first_particle: int | None = None,
@@ -85,7 +85,19 @@ class Model:
     ) -> tuple[_F, _F, Any, Any, Any]: ...
 
 def model_kinds() -> list[str]: ...
-def gaussian_factor(cov: ArrayLike, name: str = "cov") -> _F: ...
+@final
+class Gaussian:
+    """A zero-mean Gaussian whose covariance is checked and factored once."""
+
+    def __new__(cls, cov: ArrayLike, name: str = "cov") -> Gaussian: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def cov(self) -> _F: ...
+    @property
+    def factor(self) -> _F: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
 def expm(A: ArrayLike) -> _F: ...
 def discretize(
     A: ArrayLike,
@@ -278,7 +290,8 @@ def ukf_predict(
 ) -> tuple[_F, _F]: ...
 def pf_predict(
     model: Model, particles: ArrayLike, u: ArrayLike, dt: float,
-    additive: ArrayLike | None = None, disturbance: ArrayLike | None = None,
+    additive: Gaussian | ArrayLike | None = None,
+    disturbance: Gaussian | ArrayLike | None = None,
     seed: int | None = None,
 ) -> _F: ...
 def pf_update(log_weights: _F, log_likelihood: ArrayLike) -> float: ...

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,63 +33,67 @@ from motioncore import _core
 from motioncore import errors as _errors
 from motioncore.errors import ArgumentTypeError, InvalidArgumentError, NonFiniteError, ShapeError
 
-
-def _cov(cov: ArrayLike, name: str) -> NDArray[np.float64]:
-    c = np.array(_errors.real_array(name, cov), dtype=np.float64)
-    if c.ndim == 1:
-        raise InvalidArgumentError(
-            f"{name}: expected a square covariance matrix, got shape {c.shape}; "
-            f"use {name.split('(')[0]}.diag(variances) for a diagonal one"
-        )
-    _core.gaussian_factor(c, name)  # validates: square, finite, symmetric, PSD
-    c.setflags(write=False)
-    return c
+_G = TypeVar("_G", bound="_Gaussian")
 
 
-@dataclass(frozen=True, eq=False)
-class Additive:
+class _Gaussian:
+    """A Gaussian ``N(0, cov)``: the covariance checked (square, finite, symmetric,
+    positive semi-definite) and factored once, here, by the core (``_core.Gaussian``);
+    rollouts and filters use that factor as it is."""
+
+    __slots__ = ("cov", "gaussian")
+    cov: NDArray[np.float64]
+    gaussian: _core.Gaussian
+
+    def __init__(self, cov: ArrayLike) -> None:
+        name = f"{type(self).__name__}(cov)"
+        c = np.array(_errors.real_array(name, cov), dtype=np.float64)
+        if c.ndim == 1:
+            raise InvalidArgumentError(
+                f"{name}: expected a square covariance matrix, got shape {c.shape}; "
+                f"use {type(self).__name__}.diag(variances) for a diagonal one"
+            )
+        g = _core.Gaussian(c, name)
+        c.setflags(write=False)
+        object.__setattr__(self, "cov", c)
+        object.__setattr__(self, "gaussian", g)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"{type(self).__name__} is immutable")
+
+    @classmethod
+    def diag(cls: type[_G], variances: ArrayLike) -> _G:
+        """From the diagonal of variances."""
+        return cls(np.diag(_errors.real_array("variances", variances)))
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the noise."""
+        return int(self.cov.shape[0])
+
+    @property
+    def factor(self) -> NDArray[np.float64]:
+        """A factor ``S`` of the covariance, ``S S^T = cov`` (the Cholesky factor where
+        ``cov`` is positive definite; otherwise from its eigendecomposition)."""
+        return self.gaussian.factor
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), (self.cov,))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(cov={self.cov.tolist()})"
+
+
+class Additive(_Gaussian):
     """Additive Gaussian state noise ``N(0, cov)``, ``cov`` of shape ``(nx, nx)``."""
 
-    cov: NDArray[np.float64]
-
-    def __init__(self, cov: ArrayLike) -> None:
-        object.__setattr__(self, "cov", _cov(cov, "Additive(cov)"))
-
-    @classmethod
-    def diag(cls, variances: ArrayLike) -> Additive:
-        """From the diagonal of variances."""
-        return cls(np.diag(_errors.real_array("variances", variances)))
-
-    @property
-    def dim(self) -> int:
-        """Dimension of the noise."""
-        return int(self.cov.shape[0])
-
-    def __repr__(self) -> str:
-        return f"Additive(cov={self.cov.tolist()})"
+    __slots__ = ()
 
 
-@dataclass(frozen=True, eq=False)
-class Disturbance:
+class Disturbance(_Gaussian):
     """Gaussian noise ``N(0, cov)`` on the model's disturbance ``e`` (``(ne, ne)``)."""
 
-    cov: NDArray[np.float64]
-
-    def __init__(self, cov: ArrayLike) -> None:
-        object.__setattr__(self, "cov", _cov(cov, "Disturbance(cov)"))
-
-    @classmethod
-    def diag(cls, variances: ArrayLike) -> Disturbance:
-        """From the diagonal of variances."""
-        return cls(np.diag(_errors.real_array("variances", variances)))
-
-    @property
-    def dim(self) -> int:
-        """Dimension of the noise."""
-        return int(self.cov.shape[0])
-
-    def __repr__(self) -> str:
-        return f"Disturbance(cov={self.cov.tolist()})"
+    __slots__ = ()
 
 
 def _values(values: ArrayLike, name: str) -> NDArray[np.float64]:
@@ -133,15 +138,15 @@ _Item = Additive | Disturbance | AdditiveSamples | DisturbanceSamples
 Noise = _Item | Sequence[_Item] | None
 
 
-def split_all(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None,
+def split_all(noise: Noise) -> tuple[_core.Gaussian | None, _core.Gaussian | None,
                                      NDArray[np.float64] | None, NDArray[np.float64] | None]:
-    """``(additive cov, disturbance cov, additive samples, disturbance samples)`` of a noise
-    argument (each may be None; a kind given both ways is a ``ValueError``)."""
+    """``(additive Gaussian, disturbance Gaussian, additive samples, disturbance samples)``
+    of a noise argument (each may be None; a kind given both ways is a ``ValueError``)."""
     if noise is None:
         return None, None, None, None
     kinds = (Additive, Disturbance, AdditiveSamples, DisturbanceSamples)
     items = [noise] if isinstance(noise, kinds) else list(noise)
-    found: dict[type, NDArray[np.float64]] = {}
+    found: dict[type, Any] = {}
     for it in items:
         if not isinstance(it, kinds):
             raise ArgumentTypeError(
@@ -151,7 +156,7 @@ def split_all(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.floa
         kind = next(k for k in kinds if isinstance(it, k))  # subclasses count as their base
         if kind in found:
             raise InvalidArgumentError(f"noise: more than one {kind.__name__} given")
-        found[kind] = it.cov if isinstance(it, (Additive, Disturbance)) else it.values
+        found[kind] = it.gaussian if isinstance(it, _Gaussian) else it.values
     for drawn, given in ((Additive, AdditiveSamples), (Disturbance, DisturbanceSamples)):
         if drawn in found and given in found:
             raise InvalidArgumentError(
@@ -160,8 +165,8 @@ def split_all(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.floa
             found.get(DisturbanceSamples))
 
 
-def split(noise: Noise) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None]:
-    """The additive and disturbance covariances of a noise argument (each may be None),
+def split(noise: Noise) -> tuple[_core.Gaussian | None, _core.Gaussian | None]:
+    """The additive and disturbance Gaussians of a noise argument (each may be None),
     where only distributions are accepted (given samples are for ``rollout``)."""
     add, dist, add_s, dist_s = split_all(noise)
     if add_s is not None or dist_s is not None:

@@ -233,16 +233,66 @@ pub fn seed_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
 }
 
 /// Any array-like as a C-contiguous float64 array (zero-copy when it already is one).
+/// `obj` when it is a float64 array that can be read in place (C-contiguous, aligned).
+fn direct<'a, 'py>(obj: &'a Bound<'py, PyAny>) -> Option<&'a Bound<'py, PyArrayDyn<f64>>> {
+    let a = obj.cast::<PyArrayDyn<f64>>().ok()?;
+    let aligned = (a.data() as usize).is_multiple_of(std::mem::align_of::<f64>());
+    (a.is_c_contiguous() && aligned).then_some(a)
+}
+
+/// The longest one-dimensional argument [`BatchArgs`] copies instead of borrowing.
+const COPY_MAX: usize = 32;
+
+/// The values of one argument of [`BatchArgs`]: a short row (at most [`COPY_MAX`]
+/// values: a state, an input, a robot's configuration) copied while the GIL is held, as
+/// rust-numpy's own `to_vec` reads, which costs less than the bookkeeping of a borrow;
+/// anything longer read in place under rust-numpy's shared borrow.
+enum ArgValues<'py> {
+    Copied {
+        shape: [usize; 1],
+        values: [f64; COPY_MAX],
+    },
+    Borrowed(PyReadonlyArrayDyn<'py, f64>),
+}
+
+impl<'py> ArgValues<'py> {
+    fn new(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
+        if let Some(a) = direct(obj) {
+            let n = a.len();
+            if a.ndim() == 1 && n <= COPY_MAX {
+                let mut values = [0.0; COPY_MAX];
+                // SAFETY: a C-contiguous aligned float64 array of `n` values, read while the
+                // GIL is held, into a copy (what `PyArrayMethods::to_vec` does); the copy
+                // is all the call reads afterwards.
+                values[..n].copy_from_slice(unsafe { a.as_slice() }?);
+                return Ok(Self::Copied { shape: [n], values });
+            }
+        }
+        f64_array(py, obj, name).map(Self::Borrowed)
+    }
+
+    fn shape(&self) -> &[usize] {
+        match self {
+            Self::Copied { shape, .. } => shape,
+            Self::Borrowed(a) => a.shape(),
+        }
+    }
+
+    fn as_slice(&self) -> PyResult<&[f64]> {
+        match self {
+            Self::Copied { shape, values } => Ok(&values[..shape[0]]),
+            Self::Borrowed(a) => Ok(a.as_slice()?),
+        }
+    }
+}
+
 pub fn f64_array<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,
     name: &str,
 ) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
-    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
-        let aligned = (a.data() as usize).is_multiple_of(std::mem::align_of::<f64>());
-        if a.is_c_contiguous() && aligned {
-            return Ok(a.readonly());
-        }
+    if let Some(a) = direct(obj) {
+        return Ok(a.readonly());
     }
     // A copy that is C-contiguous and aligned (arrays rebuilt from byte buffers, e.g.
     // after pickling, can be misaligned). Complex values would lose their imaginary
@@ -293,7 +343,7 @@ pub fn f64_array<'py>(
 /// The rows go to the core as [`Rows`] ([`BatchArgs::rows`]), where the batch layer
 /// ([`crate::batch`]) runs them.
 pub struct BatchArgs<'py> {
-    arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; MAX_ARGS],
+    arrays: [Option<ArgValues<'py>>; MAX_ARGS],
     len: usize,
     /// `Some(N)` for a batch of `N` rows.
     pub rows: Option<usize>,
@@ -313,10 +363,10 @@ impl<'py> BatchArgs<'py> {
             args.len() <= MAX_ARGS,
             "BatchArgs: at most {MAX_ARGS} arguments"
         );
-        let mut arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; MAX_ARGS] = Default::default();
+        let mut arrays: [Option<ArgValues<'py>>; MAX_ARGS] = Default::default();
         let mut rows = None;
         for (k, &(name, obj, len)) in args.iter().enumerate() {
-            let a = f64_array(py, obj, name)?;
+            let a = ArgValues::new(py, obj, name)?;
             let first = args[0].0;
             let r = match (a.shape(), k, rows) {
                 ([l], _, _) if *l == len => None,
@@ -356,13 +406,13 @@ impl<'py> BatchArgs<'py> {
             args.len() <= MAX_ARGS,
             "BatchArgs: at most {MAX_ARGS} arguments"
         );
-        let mut arrays: [Option<PyReadonlyArrayDyn<'py, f64>>; MAX_ARGS] = Default::default();
+        let mut arrays: [Option<ArgValues<'py>>; MAX_ARGS] = Default::default();
         let mut rows: Option<(usize, &str)> = None;
         for (k, &(name, obj, len)) in args.iter().enumerate() {
             let Some(obj) = obj.filter(|o| !o.is_none()) else {
                 continue;
             };
-            let a = f64_array(py, obj, name)?;
+            let a = ArgValues::new(py, obj, name)?;
             match a.shape() {
                 [l] if *l == len => {}
                 [m, l] if *l == len => match rows {
@@ -405,7 +455,7 @@ impl<'py> BatchArgs<'py> {
     pub fn rows(&self, k: usize) -> PyResult<Option<Rows<'_>>> {
         match &self.arrays[k] {
             None => Ok(None),
-            Some(a) if a.ndim() == 1 => Ok(Some(Rows::Shared(a.as_slice()?))),
+            Some(a) if a.shape().len() == 1 => Ok(Some(Rows::Shared(a.as_slice()?))),
             Some(a) => Ok(Some(Rows::PerRow(a.as_slice()?))),
         }
     }

@@ -5,6 +5,7 @@ use super::convert::{
     block_rows, count_opt, detached, f64_array, guard, out_array, run_rows, seed_arg, shape_err,
     slice_mut, to_py, type_msg_err, uint_arg, value_err, BatchArgs,
 };
+use super::noise::gaussian_opt;
 use crate::batch::work;
 use crate::error::Error;
 use crate::integrate::Integrator;
@@ -14,7 +15,6 @@ use crate::model::Model;
 use crate::models::ground::{LongitudinalLimits, SteeringLimits};
 use crate::models::*;
 use crate::multibody::motion_model::{Controller, RobotDynamics};
-use crate::noise::Gaussian;
 use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
 use crate::rollout::{
     check_rollout, jacobians_batch, rhs_batch, rollout_given, step_batch, GivenNoise, RolloutArgs,
@@ -736,12 +736,8 @@ impl PyModel {
                     single,
                 )?,
             };
-            let add = additive
-                .map(|c| noise_cov(py, c, "additive", "nx", nx))
-                .transpose()?;
-            let dist = disturbance
-                .map(|c| noise_cov(py, c, "disturbance", "ne", ne))
-                .transpose()?;
+            let add = gaussian_opt(py, additive, "additive", "nx", nx)?;
+            let dist = gaussian_opt(py, disturbance, "disturbance", "ne", ne)?;
             let shape: Vec<usize> = if single {
                 vec![t + 1, nx]
             } else {
@@ -805,8 +801,8 @@ impl PyModel {
                 n,
                 steps: t,
                 dt,
-                additive: add.as_ref(),
-                disturbance: dist.as_ref(),
+                additive: add.as_deref(),
+                disturbance: dist.as_deref(),
                 seed,
                 first_particle,
             };
@@ -911,24 +907,6 @@ impl PyModel {
         )?;
         PyTuple::new(py, [fx, fu, fe])
     }
-}
-
-/// A noise covariance of the right size for this model, validated and factored.
-fn noise_cov(
-    py: Python<'_>,
-    c: &Bound<'_, PyAny>,
-    what: &str,
-    dim: &str,
-    d: usize,
-) -> PyResult<Gaussian> {
-    let a = f64_array(py, c, "noise")?;
-    if a.shape() != [d, d] {
-        return Err(value_err(format!(
-            "noise: the {what} covariance must be ({d}, {d}) for this model ({dim} = {d}), got {}",
-            super::convert::shape_str(a.shape())
-        )));
-    }
-    Gaussian::new(&format!("noise ({what} covariance)"), a.as_slice()?, d).map_err(to_py)
 }
 
 /// `model_kinds()`: the model kinds known to the core.

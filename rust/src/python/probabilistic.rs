@@ -8,10 +8,10 @@ use super::convert::{
     slice_mut, value_err, BatchArgs,
 };
 use super::models::{with_model, AnyModel, PyModel};
+use super::noise::gaussian_opt;
 use crate::batch::{work, Rows};
 use crate::filters::{self, particle, Resampling, UkfParams};
 use crate::model::Model;
-use crate::noise::Gaussian;
 use crate::probabilistic::{
     density::{log_density_additive, log_density_disturbance, GaussianDensity},
     odometry, ErrorDist, OdometryModel, Parameterization, VelocityModel,
@@ -464,19 +464,6 @@ fn kf_predict<'py>(
     PyTuple::new(py, [xo, po])
 }
 
-fn gaussian_opt(
-    py: Python<'_>,
-    c: Option<&Bound<'_, PyAny>>,
-    what: &str,
-    d: usize,
-) -> PyResult<Option<Gaussian>> {
-    c.map(|c| {
-        let v = square(py, c, "noise", d, what)?;
-        Gaussian::new(&format!("noise ({what})"), &v, d).map_err(err)
-    })
-    .transpose()
-}
-
 /// Particle-filter predict: `(N, nx)` particles -> a new `(N, nx)` array of draws of
 /// `F(x_i, u, e) + eps` (public wrapper: `ParticleFilter.predict`).
 #[pyfunction]
@@ -506,14 +493,15 @@ fn pf_predict<'py>(
         let ur = block_rows(&ua, "u", &[nu], n, true, || {
             format!("({nu},) or ({n}, {nu})")
         })?;
-        let add = gaussian_opt(py, additive, "additive covariance, nx x nx", nx)?;
-        let dist = gaussian_opt(py, disturbance, "disturbance covariance, ne x ne", ne)?;
+        let add = gaussian_opt(py, additive, "additive", "nx", nx)?;
+        let dist = gaussian_opt(py, disturbance, "disturbance", "ne", ne)?;
         let out = out_array(py, &[n, nx], "particles")?;
         let o = slice_mut(&out);
         o.copy_from_slice(pa.as_slice()?);
+        let (add, dist) = (add.as_deref(), dist.as_deref());
         detached(
             py,
-            || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add.as_ref(), dist.as_ref(), seed)),
+            || with_model!(&pm.model, m => particle::predict(m, integ, o, ur, dt, add, dist, seed)),
         )?;
         Ok(out)
     })
