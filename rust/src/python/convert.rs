@@ -246,7 +246,9 @@ const COPY_MAX: usize = 32;
 /// The values of one argument of [`BatchArgs`]: a short row (at most [`COPY_MAX`]
 /// values: a state, an input, a robot's configuration) copied while the GIL is held, as
 /// rust-numpy's own `to_vec` reads, which costs less than the bookkeeping of a borrow;
-/// anything longer read in place under rust-numpy's shared borrow.
+/// anything longer read in place under rust-numpy's shared borrow. The copy lives on the
+/// stack on purpose (boxing it would be the allocation it saves).
+#[allow(clippy::large_enum_variant)]
 enum ArgValues<'py> {
     Copied {
         shape: [usize; 1],
