@@ -253,6 +253,9 @@ enum ArgValues<'py> {
     Copied {
         shape: [usize; 1],
         values: [f64; COPY_MAX],
+        /// The addresses the values were read from (`[start, end)`), for [`write`]'s
+        /// aliasing check (the borrow that would have caught it is not taken).
+        source: (usize, usize),
     },
     Borrowed(PyReadonlyArrayDyn<'py, f64>),
 }
@@ -267,7 +270,13 @@ impl<'py> ArgValues<'py> {
                 // GIL is held, into a copy (what `PyArrayMethods::to_vec` does); the copy
                 // is all the call reads afterwards.
                 values[..n].copy_from_slice(unsafe { a.as_slice() }?);
-                return Ok(Self::Copied { shape: [n], values });
+                let start = a.data() as usize;
+                let source = (start, start + n * std::mem::size_of::<f64>());
+                return Ok(Self::Copied {
+                    shape: [n],
+                    values,
+                    source,
+                });
             }
         }
         f64_array(py, obj, name).map(Self::Borrowed)
@@ -282,7 +291,7 @@ impl<'py> ArgValues<'py> {
 
     fn as_slice(&self) -> PyResult<&[f64]> {
         match self {
-            Self::Copied { shape, values } => Ok(&values[..shape[0]]),
+            Self::Copied { shape, values, .. } => Ok(&values[..shape[0]]),
             Self::Borrowed(a) => Ok(a.as_slice()?),
         }
     }
@@ -444,6 +453,17 @@ impl<'py> BatchArgs<'py> {
             arrays,
             len: args.len(),
             rows,
+        })
+    }
+
+    /// Whether `out` shares memory with an argument that was copied (a borrowed one is
+    /// caught by rust-numpy's borrow of `out`).
+    fn aliased_by(&self, out: &Bound<'_, PyArrayDyn<f64>>) -> bool {
+        let start = out.data() as usize;
+        let end = start + out.len() * std::mem::size_of::<f64>();
+        self.arrays.iter().flatten().any(|a| match a {
+            ArgValues::Copied { source, .. } => source.0 < end && start < source.1,
+            ArgValues::Borrowed(_) => false,
         })
     }
 
@@ -676,16 +696,20 @@ pub fn output<'py>(
     }
 }
 
-/// Run `f` on the output slice of `arr` (borrow-checked when it is the caller's `out`).
+/// Run `f` on the output slice of `arr` (borrow-checked when it is the caller's `out`,
+/// which may not overlap the call's `inputs`).
 pub fn write<F: FnOnce(&mut [f64]) -> PyResult<()>>(
     arr: &Bound<'_, PyArrayDyn<f64>>,
     given: bool,
+    inputs: &BatchArgs<'_>,
     f: F,
 ) -> PyResult<()> {
     if given {
-        let mut rw = arr.try_readwrite().map_err(|_| {
-            value_err("out: the array is not writeable or aliases an input argument")
-        })?;
+        let refuse = || value_err("out: the array is not writeable or aliases an input argument");
+        if inputs.aliased_by(arr) {
+            return Err(refuse());
+        }
+        let mut rw = arr.try_readwrite().map_err(|_| refuse())?;
         f(rw.as_slice_mut()?)
     } else {
         f(slice_mut(arr))

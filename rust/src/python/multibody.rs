@@ -293,7 +293,7 @@ impl PyRobot {
                 None => (out_array(py, shape, args[0].0)?, false),
                 Some(o) => output(py, Some(o), shape)?,
             };
-            write(&arr, given, |o| {
+            write(&arr, given, &parsed, |o| {
                 match (rows, batched) {
                     (None, _) => {
                         let m = self.model();
