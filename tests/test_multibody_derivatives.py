@@ -89,6 +89,63 @@ def test_forward_dynamics_derivatives_against_pinocchio(pair):
     assert rel_err(minv[ix], pm_inv) < 1e-9
 
 
+def _pin_fext(pair, fe):
+    """Our wrenches (one ``[n; f]`` row per body, body frame) as Pinocchio's (one
+    ``Force(f, n)`` per joint, universe first; body k is the child of joint k)."""
+    pin, r = pair.pin, pair.r
+    body_of_joint = {n: k for k, n in enumerate(r.joint_names)}
+    out = [pin.Force.Zero()]
+    for n in list(pair.pm.names)[1:]:
+        row = fe[body_of_joint[n]]
+        out.append(pin.Force(row[3:], row[:3]))
+    return out
+
+
+def test_derivatives_with_external_forces(pair):
+    """With wrenches on every body: Pinocchio's overloads of computeRNEADerivatives /
+    computeABADerivatives taking ``fext`` (1e-9), central differences on the manifold
+    (1e-6), and batch rows (one set per row, or one shared set) equal to single calls."""
+    pin, pm, pd, r, iv = pair.pin, pair.pm, pair.pd, pair.r, pair.iv
+    ix = np.ix_(iv, iv)
+    (q, v, a, tau), (qp, vp, ap, taup) = pair.state(11)
+    fe = np.random.default_rng(4).normal(size=(len(r.body_names), 6))
+    fext = _pin_fext(pair, fe)
+    dq, dv, m = r.rnea_derivatives(q, v, a, f_ext=fe)
+    pq, pv, _ = pin.computeRNEADerivatives(pm, pd, qp, vp, ap, fext)
+    assert rel_err(dq[ix], pq) < 1e-9 and rel_err(dv[ix], pv) < 1e-9
+    assert rel_err(m, r.mass_matrix(q)) < 1e-14
+    assert rel_err(dq, r.rnea_derivatives(q, v, a)[0]) > 1e-6  # the wrenches count
+    fq, fv, minv = r.forward_dynamics_derivatives(q, v, tau, f_ext=fe)
+    pq, pv, _ = pin.computeABADerivatives(pm, pd, qp, vp, taup, fext)
+    assert rel_err(fq[ix], pq) < 1e-9 and rel_err(fv[ix], pv) < 1e-9
+    h = 1e-6
+    eye = np.eye(r.nv) * h
+    qs = np.tile(q, (r.nv, 1))
+    qplus, qminus = r.integrate(qs, eye), r.integrate(qs, -eye)
+    num = (r.rnea(qplus, v, a, f_ext=fe) - r.rnea(qminus, v, a, f_ext=fe)).T / (2 * h)
+    assert rel_err(dq, num) < 1e-6
+    num = (r.forward_dynamics(qplus, v, tau, f_ext=fe)
+           - r.forward_dynamics(qminus, v, tau, f_ext=fe)).T / (2 * h)
+    assert rel_err(fq, num) < 1e-6
+    states = [pair.state(30 + k)[0] for k in range(3)]
+    Q, V, A, T = (np.array([s[j] for s in states]) for j in range(4))
+    fes = np.random.default_rng(5).normal(size=(3, len(r.body_names), 6))
+    for f, row in ((fes, lambda k: fes[k]), (fe, lambda k: fe)):
+        bq, bv, bm = r.rnea_derivatives(Q, V, A, f_ext=f)
+        cq, cv, cm = r.forward_dynamics_derivatives(Q, V, T, f_ext=f)
+        for k in range(3):
+            one = r.rnea_derivatives(Q[k], V[k], A[k], f_ext=row(k))
+            assert np.array_equal(bq[k], one[0]) and np.array_equal(bv[k], one[1])
+            one = r.forward_dynamics_derivatives(Q[k], V[k], T[k], f_ext=row(k))
+            assert np.array_equal(cq[k], one[0]) and np.array_equal(cv[k], one[1])
+    with pytest.raises(ValueError, match=r"^f_ext: expected shape"):
+        r.rnea_derivatives(q, v, a, f_ext=fe[:-1])
+    with pytest.raises(ValueError, match=r"^f_ext: expected shape"):
+        r.forward_dynamics_derivatives(q, v, tau, f_ext=fes)  # one state, many sets
+    with pytest.raises(ValueError, match=r"^f_ext: expected finite"):
+        r.rnea_derivatives(q, v, a, f_ext=np.full_like(fe, np.nan))
+
+
 def test_derivatives_are_finite_differences_on_the_manifold(pair):
     r = pair.r
     (q, v, a, tau), _ = pair.state(3)

@@ -214,10 +214,12 @@ class Robot:
         self, q: ArrayLike, v: ArrayLike, out: _F | None = None
     ) -> NDArray[np.float64]: ...
     def _rnea_derivatives(
-        self, q: ArrayLike, v: ArrayLike, a: ArrayLike, out: _F | None = None
+        self, q: ArrayLike, v: ArrayLike, a: ArrayLike, f_ext: ArrayLike | None = None,
+        out: _F | None = None,
     ) -> NDArray[np.float64]: ...
     def _aba_derivatives(
-        self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, out: _F | None = None
+        self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, f_ext: ArrayLike | None = None,
+        out: _F | None = None,
     ) -> NDArray[np.float64]: ...
     def frame_jacobian(
         self, q: ArrayLike, frame: str | int, reference: str = "local", out: _F | None = None

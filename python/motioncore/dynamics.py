@@ -241,22 +241,26 @@ class Robot(_core.Robot):
         the centre of mass, world axes (Pinocchio's ``computeCentroidalMomentum``)."""
         return self._centroidal_momentum(q, v)
 
-    def rnea_derivatives(self, q: Any, v: Any, a: Any, out: Any = None) -> tuple[Any, Any, Any]:
+    def rnea_derivatives(self, q: Any, v: Any, a: Any, f_ext: Any = None,
+                         out: Any = None) -> tuple[Any, Any, Any]:
         """Exact derivatives of :meth:`rnea`: ``(dtau_dq, dtau_dv, dtau_da = M)``, each
         ``(nv, nv)`` (or ``(N, nv, nv)``), the ``q`` derivative in the tangent space
-        (Pinocchio's ``computeRNEADerivatives``). ``out``: a float64 array ``(3, nv, nv)``
-        (or ``(N, 3, nv, nv)``) the three are views of."""
-        d = self._rnea_derivatives(q, v, a, out=out)
+        (Pinocchio's ``computeRNEADerivatives``). ``f_ext``: external wrenches as
+        :meth:`rnea` takes them (``(n_bodies, 6)`` ``[n; f]`` in each body's frame, or one
+        set per row ``(N, n_bodies, 6)``); they move with their bodies, so they enter
+        ``dtau_dq``. ``out``: a float64 array ``(3, nv, nv)`` (or ``(N, 3, nv, nv)``) the
+        three are views of."""
+        d = self._rnea_derivatives(q, v, a, f_ext, out=out)
         return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
 
     def forward_dynamics_derivatives(
-        self, q: Any, v: Any, tau: Any, out: Any = None
+        self, q: Any, v: Any, tau: Any, f_ext: Any = None, out: Any = None
     ) -> tuple[Any, Any, Any]:
         """Exact derivatives of :meth:`forward_dynamics`: ``(da_dq, da_dv, da_dtau =
         M^-1)``, each ``(nv, nv)`` (or ``(N, nv, nv)``), the ``q`` derivative in the tangent
-        space (Pinocchio's ``computeABADerivatives``). ``out`` as in
+        space (Pinocchio's ``computeABADerivatives``). ``f_ext`` and ``out`` as in
         :meth:`rnea_derivatives`."""
-        d = self._aba_derivatives(q, v, tau, out=out)
+        d = self._aba_derivatives(q, v, tau, f_ext, out=out)
         return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
 
     def com_velocity(self, q: Any, v: Any) -> Any:

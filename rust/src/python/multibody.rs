@@ -333,8 +333,46 @@ impl PyRobot {
         };
         fext_arg(py, f_ext, q, m.nq(), m.nb(), what)
     }
+
+    /// `f_ext` checked by [`Self::fext`] and seen as rows of `6 nb` values (`(6 nb,)`
+    /// shared, or `(N, 6 nb)` one set per row), a further row argument of [`Self::run`]
+    /// for the algorithms whose batches run row by row.
+    fn fext_rows<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(a) = self.fext(py, q, f_ext)? else {
+            return Ok(None);
+        };
+        let len = 6 * self.model().nb();
+        let shape: &[usize] = match a.shape() {
+            [r, _, _] => &[*r, len],
+            _ => &[len],
+        };
+        Ok(Some(
+            a.as_untyped().call_method1("reshape", (shape.to_vec(),))?,
+        ))
+    }
+
+    /// `args` with the row argument `f_ext` of [`Self::fext_rows`] after them when given:
+    /// `(arguments, how many)`.
+    fn with_fext_row<'a, 'py>(
+        &self,
+        args: [RowArg<'a, 'py>; 3],
+        fe: &'a Option<Bound<'py, PyAny>>,
+    ) -> ([RowArg<'a, 'py>; 4], usize) {
+        let len = 6 * self.model().nb();
+        match fe {
+            Some(f) => ([args[0], args[1], args[2], ("f_ext", f, len)], 4),
+            None => ([args[0], args[1], args[2], args[2]], 3),
+        }
+    }
 }
 
+/// A row argument of [`PyRobot::run`]: `(name, object, row length)`.
+type RowArg<'a, 'py> = (&'a str, &'a Bound<'py, PyAny>, usize);
 /// One configuration: `(model, workspace, argument rows, result row)`.
 type Single<'a> = dyn Fn(&Model, &mut Workspace, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
 /// A batch: `(model, N, arguments, results)`.
@@ -1010,60 +1048,90 @@ impl PyRobot {
         )
     }
 
-    /// `[dtau/dq, dtau/dv, M]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, a)`: exact
-    /// derivatives of `rnea`, `q` in the tangent space (Pinocchio's
-    /// `computeRNEADerivatives`). `Robot.rnea_derivatives` splits it.
-    #[pyo3(signature = (q, v, a, out=None))]
+    /// `[dtau/dq, dtau/dv, M]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, a)`, with
+    /// external wrenches `f_ext` as `rnea` takes them: exact derivatives of `rnea`, `q` in
+    /// the tangent space (Pinocchio's `computeRNEADerivatives`).
+    /// `Robot.rnea_derivatives` splits it.
+    #[pyo3(signature = (q, v, a, f_ext=None, out=None))]
     fn _rnea_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         a: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let (nq, nv) = self.dims();
+            let fe = self.fext_rows(py, q, f_ext)?;
+            let args = self.with_fext_row([("q", q, nq), ("v", v, nv), ("a", a, nv)], &fe);
             self.run(
                 py,
                 "rnea_derivatives",
-                &[("q", q, nq), ("v", v, nv), ("a", a, nv)],
+                &args.0[..args.1],
                 &[3, nv, nv],
                 out,
                 &|m, w, s, o| {
                     let (d0, rest) = o.split_at_mut(nv * nv);
                     let (d1, d2) = rest.split_at_mut(nv * nv);
-                    derivatives::rnea_derivatives(m, w.derivatives(m), s[0], s[1], s[2], d0, d1, d2)
+                    let fs = s.get(3).copied();
+                    derivatives::rnea_derivatives_flat(
+                        m,
+                        w.derivatives(m),
+                        s[0],
+                        s[1],
+                        s[2],
+                        fs,
+                        d0,
+                        d1,
+                        d2,
+                    )
                 },
                 None,
             )
         })
     }
 
-    /// `[da/dq, da/dv, M^-1]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, tau)`: exact
-    /// derivatives of `forward_dynamics`, `q` in the tangent space (Pinocchio's
-    /// `computeABADerivatives`). `Robot.forward_dynamics_derivatives` splits it.
-    #[pyo3(signature = (q, v, tau, out=None))]
+    /// `[da/dq, da/dv, M^-1]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, tau)`, with
+    /// external wrenches `f_ext` as `forward_dynamics` takes them: exact derivatives of
+    /// `forward_dynamics`, `q` in the tangent space (Pinocchio's `computeABADerivatives`).
+    /// `Robot.forward_dynamics_derivatives` splits it.
+    #[pyo3(signature = (q, v, tau, f_ext=None, out=None))]
     fn _aba_derivatives<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         v: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let (nq, nv) = self.dims();
+            let fe = self.fext_rows(py, q, f_ext)?;
+            let args = self.with_fext_row([("q", q, nq), ("v", v, nv), ("tau", tau, nv)], &fe);
             self.run(
                 py,
                 "aba_derivatives",
-                &[("q", q, nq), ("v", v, nv), ("tau", tau, nv)],
+                &args.0[..args.1],
                 &[3, nv, nv],
                 out,
                 &|m, w, s, o| {
                     let (d0, rest) = o.split_at_mut(nv * nv);
                     let (d1, d2) = rest.split_at_mut(nv * nv);
-                    derivatives::aba_derivatives(m, w.derivatives(m), s[0], s[1], s[2], d0, d1, d2)
+                    let fs = s.get(3).copied();
+                    derivatives::aba_derivatives_flat(
+                        m,
+                        w.derivatives(m),
+                        s[0],
+                        s[1],
+                        s[2],
+                        fs,
+                        d0,
+                        d1,
+                        d2,
+                    )
                 },
                 None,
             )
