@@ -360,3 +360,55 @@ def test_coriolis_matrix(pair):
     c_pin = pin.computeCoriolisMatrix(pm, pd, qp, vp)
     assert rel_err(c[np.ix_(pair.iv, pair.iv)], c_pin) < TOL
     assert np.array_equal(r.coriolis_matrix(np.stack([q, q]), v)[1], c)
+
+
+_INERTIAL = ('<inertial><origin xyz="{o}" rpy="0.1 -0.2 0.3"/><mass value="{m}"/>'
+             '<inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.02" iyz="0.002" izz="0.01"/>'
+             '</inertial>')
+FLOATING_JOINT_URDF = f"""<robot name="held">
+  <link name="a"/>
+  <link name="b">{_INERTIAL.format(o="0.1 0 0.05", m=1.5)}</link>
+  <link name="c">{_INERTIAL.format(o="0 0.05 0.1", m=0.7)}</link>
+  <link name="d">{_INERTIAL.format(o="0.02 0.03 0.2", m=0.4)}</link>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 0.3" rpy="0 0 0.4"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/></joint>
+  <joint name="free" type="floating"><parent link="b"/><child link="c"/>
+    <origin xyz="0.4 0.1 0" rpy="0.3 0 0"/></joint>
+  <joint name="j3" type="revolute"><parent link="c"/><child link="d"/>
+    <origin xyz="0 0 0.25"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/></joint>
+</robot>"""
+
+
+def test_a_floating_joint_inside_the_tree_against_pinocchio():
+    """A URDF ``floating`` joint below a revolute one (an object held by an arm) is a
+    free flyer where it stands, as Pinocchio's URDF reader makes it: nq = 9, nv = 8;
+    rnea, mass matrix, forward dynamics, both derivatives and integrate agree with
+    Pinocchio to 1e-9, and a non-unit quaternion of that joint is refused, naming it."""
+    pin = pytest.importorskip("pinocchio")
+    pm = pin.buildModelFromXML(FLOATING_JOINT_URDF)
+    pd = pm.createData()
+    r = Robot.from_urdf_string(FLOATING_JOINT_URDF)
+    assert (r.nq, r.nv) == (pm.nq, pm.nv) == (9, 8)
+    assert r.joint_names == list(pm.names)[1:]
+    assert r.joint_types == ["revolute", "free_flyer", "revolute"]
+    rng = np.random.default_rng(2)
+    quat = rng.normal(size=4)
+    q = np.r_[0.3, rng.normal(size=3), quat / np.linalg.norm(quat), -0.7]
+    v, a, tau = rng.normal(size=(3, r.nv))
+    assert rel_err(r.rnea(q, v, a), pin.rnea(pm, pd, q, v, a)) < TOL
+    m_pin = pin.crba(pm, pd, q)
+    assert rel_err(r.mass_matrix(q), np.triu(m_pin) + np.triu(m_pin, 1).T) < TOL
+    assert rel_err(r.forward_dynamics(q, v, tau), pin.aba(pm, pd, q, v, tau)) < TOL
+    dq, dv, _ = r.rnea_derivatives(q, v, a)
+    pq, pv, _ = pin.computeRNEADerivatives(pm, pd, q, v, a)
+    assert rel_err(dq, pq) < TOL and rel_err(dv, pv) < TOL
+    fq, fv, _ = r.forward_dynamics_derivatives(q, v, tau)
+    pq, pv, _ = pin.computeABADerivatives(pm, pd, q, v, tau)
+    assert rel_err(fq, pq) < TOL and rel_err(fv, pv) < TOL
+    assert rel_err(r.integrate(q, 0.1 * v), pin.integrate(pm, q, 0.1 * v)) < TOL
+    bad = q.copy()
+    bad[4:8] *= 2.0
+    with pytest.raises(ValueError, match=r"free"):
+        r.rnea(bad, v, a)

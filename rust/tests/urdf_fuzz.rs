@@ -284,14 +284,16 @@ fn mutated_urdfs_load_or_fail_cleanly() {
             let fixed = from_urdf_str(&text);
             let floating = from_urdf_str_floating(&text);
             if let Ok(m) = &fixed {
-                // what loaded is a tree of the file's joints: never more joints than written
+                // what loaded is a tree of the file's joints: never more joints than
+                // written, and as many coordinates as those joints have
                 let joints = text.matches("<joint").count();
-                assert!(
-                    m.nq() <= joints,
-                    "{} joints from {joints} <joint> tags",
-                    m.nq()
+                let n = m.joint_names().len();
+                assert!(n <= joints, "{n} joints from {joints} <joint> tags");
+                assert_eq!(m.joint_types().len(), n);
+                assert_eq!(
+                    m.nq(),
+                    m.joint_types().iter().map(|t| t.nq()).sum::<usize>()
                 );
-                assert!(m.nq() == m.joint_names().len());
             }
             (fixed.is_ok(), floating.is_ok())
         }));

@@ -452,7 +452,8 @@ fn urdf_errors_name_the_culprit() {
         links,
     ));
     assert!(e.contains("\"d\"") && e.contains("positive"), "{e}");
-    let fl = r#"<joint name="free" type="floating"><parent link="a"/><child link="b"/></joint>"#;
+    // (a `floating` joint is a free flyer; `planar` is refused, naming the joint)
+    let fl = r#"<joint name="free" type="planar"><parent link="a"/><child link="b"/></joint>"#;
     let e = from_urdf_str(&base(&(fl.to_string() + &j("j2", "b", "c")), "")).unwrap_err();
     assert!(
         matches!(e, Error::Unsupported(_)) && e.to_string().contains("free"),

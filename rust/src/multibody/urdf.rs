@@ -123,10 +123,10 @@ pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f6
             return Err(Error::invalid(&what, "duplicate joint name"));
         }
         match j.kind {
-            UrdfJointType::Floating | UrdfJointType::Planar | UrdfJointType::Spherical => {
+            UrdfJointType::Planar | UrdfJointType::Spherical => {
                 return Err(Error::Unsupported(format!(
-                    "{what}: joint type {:?} is not supported inside the tree (supported: revolute, \
-                     continuous, prismatic, fixed). Floating base: the floating-base loaders \
+                    "{what}: joint type {:?} is not supported (supported: revolute, continuous, \
+                     prismatic, floating, fixed). Floating base: the floating-base loaders \
                      (Python: floating_base=True) make the root link free-flying",
                     j.kind.as_str()
                 )))
@@ -223,6 +223,18 @@ pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f6
             UrdfJointType::Fixed => {
                 b.attach_inertia(pbody, &origin, &link_inertia(&robot.links[c]));
                 (pbody, origin)
+            }
+            // Six degrees of freedom anywhere in the tree, as Pinocchio's URDF reader maps
+            // it (`JointModelFreeFlyer`); limits do not apply.
+            UrdfJointType::Floating => {
+                let body = b.add_free_flyer(
+                    &j.name,
+                    &robot.links[c].name,
+                    pbody,
+                    origin,
+                    link_inertia(&robot.links[c]),
+                )?;
+                (Some(body), Se3::identity())
             }
             t => {
                 let kind = match t {
