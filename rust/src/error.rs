@@ -86,6 +86,8 @@ pub enum RowNamed {
     Row,
     /// `row k of the batch` (the rigid-body batches, whose rows are configurations).
     OfTheBatch,
+    /// `matrix k` (a batch of matrices, e.g. of null spaces).
+    Matrix,
 }
 
 /// The message of `e` at row `row`: the row follows what came for an error that names
@@ -96,22 +98,23 @@ pub enum RowNamed {
 /// With [`RowNamed::OfTheBatch`] the row is `row 3 of the batch` and leads the message of
 /// an [`Error::Invalid`] or [`Error::Singular`] (`"singular: row 3 of the batch: ..."`).
 fn row_text(row: usize, e: &Error, named: RowNamed) -> String {
-    let of = match named {
-        RowNamed::Row => "",
-        RowNamed::OfTheBatch => " of the batch",
+    let (word, of) = match named {
+        RowNamed::Row => ("row", ""),
+        RowNamed::OfTheBatch => ("row", " of the batch"),
+        RowNamed::Matrix => ("matrix", ""),
     };
     match e {
-        Error::Invalid { arg, msg } => format!("{arg}: row {row}{of}: {msg}"),
+        Error::Invalid { arg, msg } => format!("{arg}: {word} {row}{of}: {msg}"),
         Error::Singular(msg) if named == RowNamed::OfTheBatch => {
-            format!("singular: row {row}{of}: {msg}")
+            format!("singular: {word} {row}{of}: {msg}")
         }
         Error::Shape { .. }
         | Error::NonFinite { .. }
         | Error::Type { .. }
         | Error::TooLarge { .. } => {
-            format!("{e} in row {row}{of}")
+            format!("{e} in {word} {row}{of}")
         }
-        _ => format!("{e} (row {row}{of})"),
+        _ => format!("{e} ({word} {row}{of})"),
     }
 }
 
@@ -129,6 +132,11 @@ impl Error {
     /// `"singular: row 3 of the batch: {msg}"` (the rigid-body batches).
     pub fn at_batch_row(self, row: usize) -> Self {
         self.at(row, RowNamed::OfTheBatch)
+    }
+
+    /// [`Error::at_row`] with the row named `matrix k` (a batch of matrices).
+    pub fn at_matrix(self, k: usize) -> Self {
+        self.at(k, RowNamed::Matrix)
     }
 
     fn at(self, row: usize, named: RowNamed) -> Self {

@@ -13,9 +13,11 @@
 //! (tests below).
 
 use super::chained::{BicycleChained, UnicycleChained};
-use super::constraints::{Bicycle, Unicycle, SINGULAR_COS};
-use crate::batch::{for_each_group, work};
-use crate::error::{Error, Result};
+use super::constraints::{
+    check_null_space_rows, null_space, Bicycle, NullSpace, Unicycle, SINGULAR_COS,
+};
+use crate::batch::{for_each_group, par_items, work};
+use crate::error::{check_len, Error, Result};
 use crate::lanes::{F64x8, LANES};
 use crate::simd_dispatch::{self, LaneKernel};
 
@@ -418,6 +420,49 @@ pub fn bicycle_g_rows(b: &Bicycle, q: &[f64], out: &mut [f64]) -> Result<()> {
         }),
         |a, _| b.g(&arr::<4>(a), &mut [0.0; 8]),
     )
+}
+
+/// [`null_space`] of each of `count` matrices `n x k` (row-major, one after the other), in
+/// parallel. Their numerical ranks must agree, so that the bases stack to
+/// `count x n x (n - rank)`; otherwise the error names the first matrix whose rank differs
+/// from that of matrix 0.
+pub fn null_space_batch(
+    a: &[f64],
+    count: usize,
+    n: usize,
+    k: usize,
+    tol: Option<f64>,
+) -> Result<Vec<NullSpace>> {
+    if n == 0 || k == 0 {
+        return Err(Error::shape(
+            "A",
+            "shape (N, n, k) with n, k >= 1",
+            format!("({count}, {n}, {k})"),
+        ));
+    }
+    check_len("A", a, count * n * k)?;
+    check_null_space_rows(n)?;
+    let mut slots: Vec<Option<NullSpace>> = (0..count).map(|_| None).collect();
+    let tasks: Vec<_> = a.chunks(n * k).zip(slots.iter_mut()).collect();
+    par_items(tasks, &|j, (m, slot)| {
+        *slot = Some(null_space(m, n, k, tol).map_err(|e| e.at_matrix(j))?);
+        Ok(())
+    })?;
+    let all: Vec<NullSpace> = slots.into_iter().flatten().collect();
+    if let Some(r0) = all.first().map(|x| x.rank) {
+        if let Some((j, o)) = all.iter().enumerate().find(|(_, x)| x.rank != r0) {
+            return Err(Error::invalid(
+                "A",
+                format!(
+                    "the matrices of the batch have different numerical ranks: matrix 0 has \
+                     rank {r0}, matrix {j} rank {} (singular values {:?}, tol {:.3e}); their \
+                     null spaces do not stack",
+                    o.rank, o.singular_values, o.tol
+                ),
+            ));
+        }
+    }
+    Ok(all)
 }
 
 #[cfg(test)]

@@ -160,7 +160,7 @@ pub struct NullSpace {
 /// and `8 n^2` bytes, so a larger `n` would hang or exhaust memory instead of answering.
 pub const MAX_NULL_SPACE_ROWS: usize = 1024;
 
-fn check_null_space_rows(n: usize) -> Result<()> {
+pub(crate) fn check_null_space_rows(n: usize) -> Result<()> {
     if n > MAX_NULL_SPACE_ROWS {
         return Err(Error::TooLarge {
             arg: "A".to_string(),
@@ -232,56 +232,6 @@ pub fn null_space(a: &[f64], n: usize, k: usize, tol: Option<f64>) -> Result<Nul
         tol,
         singular_values: sorted,
     })
-}
-
-/// [`null_space`] of each of `count` matrices `n x k` (row-major, one after the other), in
-/// parallel. Their numerical ranks must agree, so that the bases stack to
-/// `count x n x (n - rank)`; otherwise the error names the first matrix whose rank differs
-/// from that of matrix 0.
-pub fn null_space_batch(
-    a: &[f64],
-    count: usize,
-    n: usize,
-    k: usize,
-    tol: Option<f64>,
-) -> Result<Vec<NullSpace>> {
-    use rayon::prelude::*;
-    if n == 0 || k == 0 {
-        return Err(Error::shape(
-            "A",
-            "shape (N, n, k) with n, k >= 1",
-            format!("({count}, {n}, {k})"),
-        ));
-    }
-    check_len("A", a, count * n * k)?;
-    check_null_space_rows(n)?;
-    let all: Vec<NullSpace> = a
-        .par_chunks(n * k)
-        .enumerate()
-        .map(|(j, m)| {
-            null_space(m, n, k, tol).map_err(|e| match e {
-                Error::NonFinite { arg, got } => Error::NonFinite {
-                    arg,
-                    got: format!("{got} in matrix {j}"),
-                },
-                other => other,
-            })
-        })
-        .collect::<Result<_>>()?;
-    if let Some(r0) = all.first().map(|x| x.rank) {
-        if let Some((j, o)) = all.iter().enumerate().find(|(_, x)| x.rank != r0) {
-            return Err(Error::invalid(
-                "A",
-                format!(
-                    "the matrices of the batch have different numerical ranks: matrix 0 has \
-                     rank {r0}, matrix {j} rank {} (singular values {:?}, tol {:.3e}); their \
-                     null spaces do not stack",
-                    o.rank, o.singular_values, o.tol
-                ),
-            ));
-        }
-    }
-    Ok(all)
 }
 
 #[cfg(test)]

@@ -236,7 +236,7 @@ fn _nh_null_space_batch<'py>(
         };
         let s = a.as_slice()?;
         let all = detached(py, || {
-            crate::nonholonomic::constraints::null_space_batch(s, count, n, k, tol)
+            crate::nonholonomic::batch::null_space_batch(s, count, n, k, tol)
         })?;
         let (dim, rank, nsv) = all
             .first()
