@@ -346,7 +346,7 @@ def _inertia(v: Any, name: str) -> tuple[tuple[float, float, float], ...]:
         raise InvalidArgumentError(f"{name}: expected a symmetric matrix, got {a.tolist()}")
     if np.linalg.eigvalsh(a).min() <= 0.0:
         raise InvalidArgumentError(f"{name}: expected a positive definite matrix, got {a.tolist()}")
-    return tuple(tuple(float(x) for x in row) for row in a)  # type: ignore[return-value]
+    return tuple(tuple(float(x) for x in row) for row in a)  # type: ignore[return-value, misc]
 
 
 def _choice(obj: Any, name: str, options: tuple[str, ...]) -> None:

@@ -48,7 +48,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, cast
 
 from motioncore import _core
 from motioncore.errors import ArgumentTypeError, ShapeError, check_finite, real_array
@@ -122,8 +122,8 @@ class Robot(_core.Robot):
     def __new__(cls, source: Any, kind: str = "urdf", base: Any = None, tool: Any = None,
                 gravity: Sequence[float] | None = None, floating_base: bool = False,
                 allow_indefinite_inertia: bool | None = None) -> Robot:
-        obj = super().__new__(cls, source, kind, base, tool, gravity, floating_base,
-                              allow_indefinite_inertia)
+        obj = cast(Robot, super().__new__(cls, source, kind, base, tool, gravity,
+                                          floating_base, allow_indefinite_inertia))
         # What rebuilds it elsewhere (pickling, e.g. for motioncore.distributed): the URDF
         # text rather than a path, which may not exist on another machine.
         if kind == "urdf":

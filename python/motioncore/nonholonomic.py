@@ -173,14 +173,14 @@ def null_space(A: ArrayLike, tol: float | None = None, *, expect_rank: int | Non
         return NullSpace(basis, int(rank), t, sv)
     if arr.ndim != 2:
         raise ShapeError(f"A: expected shape (n, k) or (N, n, k), got {arr.shape}")
-    basis, rank, t, sv = _core._nh_null_space(arr, tol)
-    if expect_rank is not None and rank != expect_rank:
+    basis1, rank1, tol1, sv1 = _core._nh_null_space(arr, tol)
+    if expect_rank is not None and rank1 != expect_rank:
         raise InvalidArgumentError(
-            f"A: rank-deficient constraint matrix: numerical rank {rank}, expected "
-            f"{expect_rank} (singular values {list(sv)}, tol {t:.3g}); the constraints are "
+            f"A: rank-deficient constraint matrix: numerical rank {rank1}, expected "
+            f"{expect_rank} (singular values {list(sv1)}, tol {tol1:.3g}); the constraints are "
             "not linearly independent"
         )
-    return NullSpace(basis, int(rank), float(t), np.asarray(sv))
+    return NullSpace(basis1, int(rank1), float(tol1), np.asarray(sv1))
 
 
 class Holonomy(NamedTuple):
@@ -479,7 +479,8 @@ class UserDynamics:
     def vdot(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
         """(11.34): ``vdot = M^{-1} (G^T S tau - m)``."""
         t = self.terms(q, v)
-        return np.linalg.solve(t.M, t.GtS @ self._q(tau, "tau", self.m) - t.m)
+        return np.asarray(np.linalg.solve(t.M, t.GtS @ self._q(tau, "tau", self.m) - t.m),
+                          dtype=np.float64)
 
     def deriv(self, x: ArrayLike, tau: ArrayLike) -> Array:
         """State-space reduced model (11.33–11.34), ``x = [q, v]``."""
@@ -500,13 +501,13 @@ class UserDynamics:
                 f"singular: G^T(q) S(q) is singular at q = {list(np.asarray(q, float))} "
                 f"(singular values {list(sv)}); partial feedback linearization (11.35) needs "
                 "det(G^T S) != 0")
-        return np.linalg.solve(t.GtS, t.M @ aa + t.m)
+        return np.asarray(np.linalg.solve(t.GtS, t.M @ aa + t.m), dtype=np.float64)
 
     def pseudo_velocities(self, q: ArrayLike, qdot: ArrayLike) -> Array:
         """(11.38): ``v = (G^T G)^{-1} G^T qdot`` (least squares)."""
         G = self.G(q)
         qd = self._q(qdot, "qdot")
-        return np.linalg.solve(G.T @ G, G.T @ qd)
+        return np.asarray(np.linalg.solve(G.T @ G, G.T @ qd), dtype=np.float64)
 
     def __repr__(self) -> str:
         return f"UserDynamics(n={self.n}, m={self.m})"

@@ -100,5 +100,5 @@ def run(outdir: Path, quick: bool = False) -> list[Path]:
     fig.savefig(png, dpi=110)
     plt.close(fig)
     npz = outdir / FILES[1]
-    np.savez(npz, **r)
+    np.savez(npz, **r)  # type: ignore[arg-type]  # numpy's stub reads **r as allow_pickle
     return [png, npz]

@@ -40,9 +40,9 @@ def run(outdir: Path, quick: bool = False) -> list[Path]:
     outdir = Path(outdir)
     preset = cfg.load_toml(RobotDynamics.presets()["puma560"]).config.toml_params()
     # a 0.15 m tool along the last joint axis, so that the wrist's motion shows
-    tool = np.eye(4)
-    tool[2, 3] = 0.15
-    robot = Robot.from_dh(preset["dh"], tool=tool)
+    tool_pose = np.eye(4)
+    tool_pose[2, 3] = 0.15
+    robot = Robot.from_dh(preset["dh"], tool=tool_pose)
     model = RobotDynamics(robot, integrator="rk4", controller="computed_torque",
                           kp=[25.0] * 6, kd=[10.0] * 6)
     n = 200 if quick else 1000

@@ -21,7 +21,7 @@ import numpy as np
 from motioncore.models import Unicycle
 from motioncore.noise import Additive, Disturbance
 
-CASES = [
+CASES: list[tuple[str, str, Additive | Disturbance]] = [
     ("additive", "additive noise, R = diag(0.05, 0.05, 0.1)", Additive.diag([0.05, 0.05, 0.1])),
     ("nonlinear_accurate", "speed/heading noise, R = diag(0.001, 0.0005)",
      Disturbance.diag([0.001, 0.0005])),
@@ -61,6 +61,6 @@ def run(outdir: Path, quick: bool = False) -> list[Path]:
         plt.close(fig)
         files.append(path)
     npz = outdir / FILES[-1]
-    np.savez_compressed(npz, **data)
+    np.savez_compressed(npz, **data)  # type: ignore[arg-type]  # numpy's stub: allow_pickle
     files.append(npz)
     return files

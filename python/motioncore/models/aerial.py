@@ -78,7 +78,7 @@ class _Vehicle(MotionModel):
     @property
     def inertia(self) -> Array:
         """Inertia tensor (3, 3) about the centre of mass, body FRD (kg m^2)."""
-        return np.array(self._config.inertia, dtype=float)  # type: ignore[attr-defined]
+        return np.array(self._config.inertia, dtype=np.float64)  # type: ignore[attr-defined]
 
 
 class RigidBody(_Vehicle):
@@ -150,7 +150,7 @@ class Quadrotor(_Vehicle):
         """Arm angles (rad) from body x toward body y."""
         c = self._config
         if c.arm_angles is not None:  # type: ignore[attr-defined]
-            return np.array(c.arm_angles, dtype=float)  # type: ignore[attr-defined]
+            return np.array(c.arm_angles, dtype=np.float64)  # type: ignore[attr-defined]
         deg = (45.0, -45.0, -135.0, 135.0) if c.layout == "x" else (0.0, -90.0, 180.0, 90.0)  # type: ignore[attr-defined]
         return np.radians(deg)
 
@@ -164,7 +164,7 @@ class Quadrotor(_Vehicle):
     @property
     def spin(self) -> Array:
         """Spin directions (+1 clockwise seen from above)."""
-        return np.array(self._config.spin, dtype=float)  # type: ignore[attr-defined]
+        return np.array(self._config.spin, dtype=np.float64)  # type: ignore[attr-defined]
 
     @property
     def mixing_matrix(self) -> Array:
@@ -175,7 +175,7 @@ class Quadrotor(_Vehicle):
     @property
     def mixing_inverse(self) -> Array:
         """``A^-1``: rotor thrusts of a collective thrust and body moments."""
-        return np.linalg.inv(self.mixing_matrix)
+        return np.asarray(np.linalg.inv(self.mixing_matrix), dtype=np.float64)
 
     def mix(self, thrusts: ArrayLike) -> Array:
         """Collective thrust and body moments ``[T, M]`` of rotor thrusts ``(..., 4)``."""

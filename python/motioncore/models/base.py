@@ -8,7 +8,7 @@ from __future__ import annotations
 import secrets
 import sys
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -45,7 +45,7 @@ class MotionModel(_core.Model):
                 f"{cls.__name__}: expected a {cls.config_class.__name__}, "
                 f"got {type(config).__name__}"
             )
-        obj = super().__new__(cls, config.kind, config.params(), integrator)
+        obj = cast(MotionModel, super().__new__(cls, config.kind, config.params(), integrator))
         obj._config = config
         return obj
 
