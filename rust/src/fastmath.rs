@@ -41,15 +41,32 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() >= 1e5 || x.is_nan() {
         return x.sin_cos();
     }
-    let k = (x * std::f64::consts::FRAC_2_PI).round_ties_even();
+    let (k, q) = quadrant(x);
     let r = ((x - k * P1) - k * P2) - k * P3;
     let (s, c) = kernel::<false>(r);
-    match (k as i64) & 3 {
+    match q {
         0 => (s, c),
         1 => (c, -s),
         2 => (-s, -c),
         _ => (-c, s),
     }
+}
+
+/// `1.5 * 2^52`: for `|y| < 2^51`, `(y + ROUND) - ROUND` is `y` rounded to the nearest
+/// integer, ties to even (the sum's unit in the last place is 1), and the low bits of
+/// the sum's representation are that integer modulo a power of two.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+
+/// `k = round_ties_even(x 2/pi)` and the quadrant `k mod 4` (in `0..4`), for `|x| < 1e5`
+/// (other `x` give some values, unused: the callers redo them). The same `k` as
+/// `f64::round_ties_even`, signed zeros included, but plain additions: at the portable
+/// level `round_ties_even` is a call into libm (no rounding instruction before SSE4.1).
+#[inline(always)]
+pub(crate) fn quadrant(x: f64) -> (f64, u64) {
+    let y = x * std::f64::consts::FRAC_2_PI;
+    let big = y + ROUND;
+    let k = (big - ROUND).copysign(y);
+    (k, big.to_bits() & 3)
 }
 
 /// The two series on the reduced argument `|r| <= pi/4`, in fusion mode `F` ([`mad`]).

@@ -46,6 +46,17 @@ impl<const F: bool> F64x8<F> {
     pub fn splat(v: f64) -> Self {
         F64x8([v; LANES])
     }
+    /// The lanes `f(0), ..., f(7)`: a plain loop, inlined with `f` into the dispatch clone
+    /// when `f` is an `#[inline(always)]` closure (`std::array::from_fn` is not: its
+    /// internals stay out of line, compiled for the baseline).
+    #[inline(always)]
+    pub fn from_fn(f: impl Fn(usize) -> f64) -> Self {
+        let mut o = [0.0; LANES];
+        for (l, v) in o.iter_mut().enumerate() {
+            *v = f(l);
+        }
+        F64x8(o)
+    }
     /// Apply `f` lane by lane.
     #[inline(always)]
     pub fn map(self, f: impl Fn(f64) -> f64) -> Self {
@@ -62,6 +73,7 @@ impl<const F: bool> F64x8<F> {
         for i in 0..LANES {
             o[i] = mad::<F>(a.0[i], b.0[i], c.0[i]);
         }
+        lane_op_end();
         F64x8(o)
     }
 }
@@ -82,6 +94,26 @@ pub fn retype<const F: bool, const G: bool>(s: &[F64x8<F>]) -> &[F64x8<G>] {
     unsafe { std::slice::from_raw_parts(s.as_ptr().cast::<F64x8<G>>(), s.len()) }
 }
 
+/// An empty statement the loop vectorizer cannot widen, ending every lane operation.
+///
+/// A loop over a slice of lanes (`for i in 0..n { y[i] = x[i] + k[i] * h }`) is one
+/// loop once the 8-lane loops inside are unrolled; with AVX-512 enabled, LLVM's loop
+/// vectorizer then vectorizes it *across* `i`, loading lane `l` of 8 consecutive
+/// elements with a gather (8 gathers per operand), where the lanes are already the
+/// vector: measured, the quadrotor's RK4 batch in the AVX-512 clone took 1.5 times the
+/// AVX2 clone's time. (A `target-cpu` that prefers no gathers avoids it; the portable
+/// build's baseline does not.) The loop vectorizer leaves loops with an inline-assembly
+/// statement alone; the statement is empty (no instruction) and touches neither memory
+/// nor flags, so the lanes' own vector instructions are unchanged.
+#[inline(always)]
+fn lane_op_end() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: an empty statement: no instruction, no memory, registers or flags touched.
+    unsafe {
+        std::arch::asm!("", options(nomem, nostack, preserves_flags));
+    }
+}
+
 macro_rules! binop {
     ($tr:ident, $f:ident, $atr:ident, $af:ident, $op:tt) => {
         impl<const F: bool> $tr for F64x8<F> {
@@ -92,6 +124,7 @@ macro_rules! binop {
                 for i in 0..LANES {
                     o[i] = self.0[i] $op r.0[i];
                 }
+                lane_op_end();
                 F64x8(o)
             }
         }
@@ -101,6 +134,7 @@ macro_rules! binop {
                 for i in 0..LANES {
                     self.0[i] = self.0[i] $op r.0[i];
                 }
+                lane_op_end();
             }
         }
     };
@@ -114,7 +148,12 @@ impl<const F: bool> Neg for F64x8<F> {
     type Output = F64x8<F>;
     #[inline(always)]
     fn neg(self) -> F64x8<F> {
-        self.map(|v| -v)
+        let mut o = self.0;
+        for v in o.iter_mut() {
+            *v = -*v;
+        }
+        lane_op_end();
+        F64x8(o)
     }
 }
 
@@ -133,16 +172,14 @@ pub fn sin_cos<const F: bool>(x: F64x8<F>) -> (F64x8<F>, F64x8<F>) {
     let mut c = [0.0; LANES];
     for i in 0..LANES {
         let xi = x.0[i];
-        let k = (xi * std::f64::consts::FRAC_2_PI).round_ties_even();
+        let (k, q) = crate::fastmath::quadrant(xi);
         let r = ((xi - k * P1) - k * P2) - k * P3;
         let (si, ci) = crate::fastmath::kernel::<F>(r);
-        // Quadrant q = k mod 4, in floating point.
-        let q = k - 4.0 * (k * 0.25).floor();
-        let odd = q == 1.0 || q == 3.0;
+        let odd = q == 1 || q == 3;
         let a = if odd { ci } else { si };
         let b = if odd { si } else { ci };
-        s[i] = if q >= 2.0 { -a } else { a };
-        c[i] = if q == 1.0 || q == 2.0 { -b } else { b };
+        s[i] = if q >= 2 { -a } else { a };
+        c[i] = if q == 1 || q == 2 { -b } else { b };
     }
     let mut big = false;
     for v in x.0 {

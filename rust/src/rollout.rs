@@ -328,9 +328,12 @@ impl<M: Model> LaneKernel for LaneGroup<'_, M> {
         let (es, z) = rest.split_at_mut(ne);
         let mut rng = lane_rng(args.seed, args.first_particle + first as u64);
         // Lanes beyond the last particle repeat it (and are not written out).
-        let p_of = |l: usize| first + l.min(np - 1);
+        let last = np - 1;
         for (i, x) in xs.iter_mut().enumerate() {
-            *x = F64x8(std::array::from_fn(|l| args.x0.row(p_of(l), nx)[i]));
+            *x = F64x8::from_fn(
+                #[inline(always)]
+                |l| args.x0.row(first + l.min(last), nx)[i],
+            );
         }
         for p in 0..np {
             chunk[p * block..p * block + nx].copy_from_slice(args.x0.row(first + p, nx));
@@ -345,9 +348,10 @@ impl<M: Model> LaneKernel for LaneGroup<'_, M> {
                 }
                 Rows::PerRow(_) => {
                     for (j, v) in us.iter_mut().enumerate() {
-                        *v = F64x8(std::array::from_fn(|l| {
-                            args.inputs.row(p_of(l), t * nu)[k * nu + j]
-                        }));
+                        *v = F64x8::from_fn(
+                            #[inline(always)]
+                            |l| args.inputs.row(first + l.min(last), t * nu)[k * nu + j],
+                        );
                     }
                 }
             }
@@ -355,7 +359,10 @@ impl<M: Model> LaneKernel for LaneGroup<'_, M> {
                 g.sample_lanes(&mut rng, z, es);
             } else if let Some(r) = given.disturbance {
                 for (j, v) in es.iter_mut().enumerate() {
-                    *v = F64x8(std::array::from_fn(|l| r.row(p_of(l), t * ne)[k * ne + j]));
+                    *v = F64x8::from_fn(
+                        #[inline(always)]
+                        |l| r.row(first + l.min(last), t * ne)[k * ne + j],
+                    );
                 }
             }
             step_lanes(model, integrator, xs, us, es, args.dt, xn, wstep);
@@ -363,7 +370,10 @@ impl<M: Model> LaneKernel for LaneGroup<'_, M> {
                 g.add_sample_lanes(&mut rng, z, xn);
             } else if let Some(r) = given.additive {
                 for (i, v) in xn.iter_mut().enumerate() {
-                    *v += F64x8(std::array::from_fn(|l| r.row(p_of(l), t * nx)[k * nx + i]));
+                    *v += F64x8::from_fn(
+                        #[inline(always)]
+                        |l| r.row(first + l.min(last), t * nx)[k * nx + i],
+                    );
                 }
             }
             for p in 0..np {

@@ -20,7 +20,7 @@
 use super::data::Data;
 use super::model::Model;
 use super::num::Num;
-use super::spatial::{ArtInertia, Force, Motion};
+use super::spatial::{dot3, neg3, ArtInertia, Force, Motion};
 use crate::error::{Error, Result};
 use nalgebra::Matrix6;
 
@@ -229,7 +229,7 @@ pub(crate) fn aba_kernel<T: Num>(
         data.pa[p] += pap;
     }
     // Pass 3 (Table 7.1, lines 20-24).
-    let a0 = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
+    let a0 = Motion::new(nalgebra::Vector3::zeros(), neg3(&model.gravity));
     for i in 0..nb {
         let x = &data.li_m_i[i];
         let ap = match model.parent[i] {
@@ -240,14 +240,14 @@ pub(crate) fn aba_kernel<T: Num>(
         let ni = model.nv_joint(i);
         if ni == 1 {
             let u = &data.u[iv];
-            let qddi = (data.uu[iv] - (u.n.dot(&ap.w) + u.f.dot(&ap.v))) * data.dinv[iv];
+            let qddi = (data.uu[iv] - (dot3(&u.n, &ap.w) + dot3(&u.f, &ap.v))) * data.dinv[iv];
             qdd[iv] = qddi;
             data.a[i] = ap + model.motion_subspace(iv).scale(qddi);
         } else {
             let mut r = [T::zero(); 6];
             for k in 0..ni {
                 let u = &data.u[iv + k];
-                r[k] = data.uu[iv + k] - (u.n.dot(&ap.w) + u.f.dot(&ap.v));
+                r[k] = data.uu[iv + k] - (dot3(&u.n, &ap.w) + dot3(&u.f, &ap.v));
             }
             let dinv = &data.dinv6[i];
             for k in 0..ni {

@@ -21,7 +21,10 @@
 //! subspace `S_i` (Table 4.1) has one column per velocity of the joint.
 
 use super::num::Num;
-use super::spatial::{axis_rotation, Force, Inertia, Motion, Se3};
+use super::spatial::{
+    add3, axis_rotation, dot3, em, ev, m3, mat_mul, mat_vec, scale3, sub3, v3, Force, Inertia,
+    Motion, Se3,
+};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
 
@@ -239,37 +242,27 @@ impl<T: Num> Model<T> {
         let o = &self.origin[i];
         let iq = self.idx_q[i];
         match self.kind[i] {
-            JointType::Prismatic => Se3::new(o.rot, o.pos + o.rot * (self.axis[i] * q[iq])),
+            JointType::Prismatic => Se3::new(
+                o.rot,
+                add3(&o.pos, &mat_vec(&o.rot, &scale3(&self.axis[i], q[iq]))),
+            ),
             JointType::FreeFlyer => o.mul(&free_flyer_pose(&q[iq..iq + 7])),
             _ => {
                 let (s, c) = q[iq].joint_sin_cos();
                 let r = &o.rot;
+                let [c0, c1, c2] = em(r);
+                // `a c + b s` and `a c - b s` of columns.
+                #[inline(always)]
+                fn lin<T: Num>(a: &[T; 3], b: &[T; 3], c: T, s: T, plus: bool) -> [T; 3] {
+                    let (ac, bs) = (scale3(&v3(*a), c), scale3(&v3(*b), s));
+                    ev(&if plus { add3(&ac, &bs) } else { sub3(&ac, &bs) })
+                }
                 let rot = match self.axis_kind[i] {
-                    AxisKind::Z => {
-                        let (c0, c1) = (r.column(0), r.column(1));
-                        Matrix3::from_columns(&[
-                            c0 * c + c1 * s,
-                            c1 * c - c0 * s,
-                            r.column(2).clone_owned(),
-                        ])
-                    }
-                    AxisKind::X => {
-                        let (c1, c2) = (r.column(1), r.column(2));
-                        Matrix3::from_columns(&[
-                            r.column(0).clone_owned(),
-                            c1 * c + c2 * s,
-                            c2 * c - c1 * s,
-                        ])
-                    }
-                    AxisKind::Y => {
-                        let (c0, c2) = (r.column(0), r.column(2));
-                        Matrix3::from_columns(&[
-                            c0 * c - c2 * s,
-                            r.column(1).clone_owned(),
-                            c0 * s + c2 * c,
-                        ])
-                    }
-                    AxisKind::General => r * axis_rotation(&self.axis[i], s, c),
+                    AxisKind::Z => m3([lin(&c0, &c1, c, s, true), lin(&c1, &c0, c, s, false), c2]),
+                    AxisKind::X => m3([c0, lin(&c1, &c2, c, s, true), lin(&c2, &c1, c, s, false)]),
+                    // `c0 s + c2 c`, as the sum `c2 c + c0 s` (the same bits).
+                    AxisKind::Y => m3([lin(&c0, &c2, c, s, false), c1, lin(&c2, &c0, c, s, true)]),
+                    AxisKind::General => mat_mul(r, &axis_rotation(&self.axis[i], s, c)),
                 };
                 Se3::new(rot, o.pos)
             }
@@ -302,7 +295,7 @@ impl<T: Num> Model<T> {
     pub(crate) fn dof_project(&self, k: usize, f: &Force<T>) -> T {
         let i = self.dof_joint[k];
         match self.kind[i] {
-            JointType::Prismatic => self.axis[i].dot(&f.f),
+            JointType::Prismatic => dot3(&self.axis[i], &f.f),
             JointType::FreeFlyer => {
                 let j = k - self.idx_v[i];
                 if j < 3 {
@@ -311,7 +304,7 @@ impl<T: Num> Model<T> {
                     f.n[j - 3]
                 }
             }
-            _ => self.axis[i].dot(&f.n),
+            _ => dot3(&self.axis[i], &f.n),
         }
     }
 
@@ -320,12 +313,12 @@ impl<T: Num> Model<T> {
     pub(crate) fn project(&self, i: usize, f: &Force<T>, out: &mut [T]) {
         let iv = self.idx_v[i];
         match self.kind[i] {
-            JointType::Prismatic => out[iv] = self.axis[i].dot(&f.f),
+            JointType::Prismatic => out[iv] = dot3(&self.axis[i], &f.f),
             JointType::FreeFlyer => {
                 out[iv..iv + 3].copy_from_slice(f.f.as_slice());
                 out[iv + 3..iv + 6].copy_from_slice(f.n.as_slice());
             }
-            _ => out[iv] = self.axis[i].dot(&f.n),
+            _ => out[iv] = dot3(&self.axis[i], &f.n),
         }
     }
 

@@ -164,7 +164,7 @@ thread_local! {
     static WORK: RefCell<Vec<Cached>> = const { RefCell::new(Vec::new()) };
 }
 
-/// Workspaces kept per thread (the least recently created is dropped first).
+/// Workspaces kept per thread (the least recently used is dropped first).
 const CACHED: usize = 16;
 
 /// How the dynamics call RNEA and ABA: [`Inlined`] compiles their bodies into the caller (the
@@ -335,25 +335,33 @@ impl RobotDynamics {
 
     /// Run `f` on this thread's workspace for scalar `T` (made on first use). Always
     /// inlined with `f`, so that a lane rollout compiles the dynamics into its SIMD-dispatch
-    /// clone; the cache lookup is [`Self::work_index`].
+    /// clone: the workspace is taken out of the thread's cache ([`Self::work_index`]) and
+    /// `f` runs here, not in a closure of `LocalKey::with` (a function of its own, compiled
+    /// for the baseline instructions); then the workspace goes back, as the most recently
+    /// used. (A nested call for the same model and scalar makes a workspace of its own.)
     #[inline(always)]
     fn with_work<T: Num + 'static, R>(&self, f: impl FnOnce(&mut Work<T>) -> R) -> R {
-        WORK.with(
-            #[inline(always)]
-            |cell| {
-                let mut cache = cell.borrow_mut();
-                let k = self.work_index::<T>(&mut cache);
-                let w = cache[k]
-                    .2
-                    .downcast_mut::<Work<T>>()
-                    .expect("workspace of its type");
-                f(w)
-            },
-        )
+        let mut entry = WORK.with(|cell| {
+            let mut cache = cell.borrow_mut();
+            let k = self.work_index::<T>(&mut cache);
+            cache.remove(k)
+        });
+        let r = f(entry
+            .2
+            .downcast_mut::<Work<T>>()
+            .expect("workspace of its type"));
+        WORK.with(|cell| {
+            let mut cache = cell.borrow_mut();
+            if cache.len() >= CACHED {
+                cache.remove(0);
+            }
+            cache.push(entry);
+        });
+        r
     }
 
     /// The index of this model's workspace for scalar `T` in this thread's `cache`, made
-    /// on first use (the least recently created dropped when the cache is full).
+    /// on first use (the least recently used dropped when the cache is full).
     fn work_index<T: Num + 'static>(&self, cache: &mut Vec<Cached>) -> usize {
         let tid = TypeId::of::<T>();
         if let Some(k) = cache

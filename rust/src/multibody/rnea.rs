@@ -19,7 +19,7 @@
 use super::data::Data;
 use super::model::Model;
 use super::num::Num;
-use super::spatial::{Force, Motion};
+use super::spatial::{neg3, Force, Motion};
 use crate::error::Result;
 
 /// Inverse dynamics: joint forces `tau` (N m or N) that produce the accelerations `a` at
@@ -117,7 +117,7 @@ pub(crate) fn rnea_kernel<T: Num>(
 ) {
     let nb = model.nb();
     let g = if gravity {
-        -model.gravity
+        neg3(&model.gravity)
     } else {
         nalgebra::Vector3::zeros()
     };

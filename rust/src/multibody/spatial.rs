@@ -18,13 +18,189 @@
 //! dense 6x6 matrices in the hot path.
 
 use super::num::Num;
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{ArrayStorage, Matrix3, Matrix6, Vector3, Vector6};
+
+// The small products of the hot paths, written out entry by entry and always inlined.
+// nalgebra's generic operators over a large scalar (the 8 lanes) are not inlined into
+// the SIMD-dispatch clones (`crate::simd_dispatch`), so they would run with the
+// baseline instructions; these are one implementation for every scalar (`f64`, dual
+// numbers, lanes), each sum taken left to right as nalgebra's `Mul` and `tr_mul` take
+// it (so the `f64` results are the same bits as nalgebra's).
+
+/// The entries of a 3-vector.
+#[inline(always)]
+pub(crate) fn ev<T: Num>(v: &Vector3<T>) -> [T; 3] {
+    v.data.0[0]
+}
+
+/// The columns of a 3x3 matrix (`m[c][r]` is the entry of row `r`, column `c`).
+#[inline(always)]
+pub(crate) fn em<T: Num>(m: &Matrix3<T>) -> [[T; 3]; 3] {
+    m.data.0
+}
+
+/// A 3-vector of its entries.
+#[inline(always)]
+pub(crate) fn v3<T: Num>(v: [T; 3]) -> Vector3<T> {
+    Vector3::from_array_storage(ArrayStorage([v]))
+}
+
+/// A 3x3 matrix of its columns.
+#[inline(always)]
+pub(crate) fn m3<T: Num>(c: [[T; 3]; 3]) -> Matrix3<T> {
+    Matrix3::from_array_storage(ArrayStorage(c))
+}
+
+/// `a + b` of 3-vectors.
+#[inline(always)]
+pub fn add3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    let (a, b) = (ev(a), ev(b));
+    v3([a[0] + b[0], a[1] + b[1], a[2] + b[2]])
+}
+
+/// `a - b` of 3-vectors.
+#[inline(always)]
+pub fn sub3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    let (a, b) = (ev(a), ev(b));
+    v3([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+}
+
+/// `a s` of a 3-vector and a scalar.
+#[inline(always)]
+pub fn scale3<T: Num>(a: &Vector3<T>, s: T) -> Vector3<T> {
+    let a = ev(a);
+    v3([a[0] * s, a[1] * s, a[2] * s])
+}
+
+/// `-a` of a 3-vector.
+#[inline(always)]
+pub fn neg3<T: Num>(a: &Vector3<T>) -> Vector3<T> {
+    let a = ev(a);
+    v3([-a[0], -a[1], -a[2]])
+}
+
+/// `a . b` of 3-vectors.
+#[inline(always)]
+pub fn dot3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> T {
+    let (a, b) = (ev(a), ev(b));
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a x b` of 3-vectors.
+#[inline(always)]
+pub fn cross3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    let (a, b) = (ev(a), ev(b));
+    v3([
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ])
+}
+
+/// `m v` of a 3x3 matrix and a 3-vector.
+#[inline(always)]
+pub fn mat_vec<T: Num>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    let (m, v) = (em(m), ev(v));
+    let mut o = [T::zero(); 3];
+    for (r, o) in o.iter_mut().enumerate() {
+        *o = m[0][r] * v[0] + m[1][r] * v[1] + m[2][r] * v[2];
+    }
+    v3(o)
+}
+
+/// `m^T v` of a 3x3 matrix and a 3-vector.
+#[inline(always)]
+pub fn mat_tr_vec<T: Num>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    let (m, v) = (em(m), ev(v));
+    let mut o = [T::zero(); 3];
+    for (c, o) in o.iter_mut().enumerate() {
+        *o = m[c][0] * v[0] + m[c][1] * v[1] + m[c][2] * v[2];
+    }
+    v3(o)
+}
+
+/// `a b` of 3x3 matrices.
+#[inline(always)]
+pub fn mat_mul<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (a, b) = (em(a), em(b));
+    let mut o = [[T::zero(); 3]; 3];
+    for c in 0..3 {
+        for r in 0..3 {
+            o[c][r] = a[0][r] * b[c][0] + a[1][r] * b[c][1] + a[2][r] * b[c][2];
+        }
+    }
+    m3(o)
+}
+
+/// `a b^T` of 3x3 matrices.
+#[inline(always)]
+pub fn mat_mul_tr<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (a, b) = (em(a), em(b));
+    let mut o = [[T::zero(); 3]; 3];
+    for c in 0..3 {
+        for r in 0..3 {
+            o[c][r] = a[0][r] * b[0][c] + a[1][r] * b[1][c] + a[2][r] * b[2][c];
+        }
+    }
+    m3(o)
+}
+
+/// `m^T` of a 3x3 matrix.
+#[inline(always)]
+pub fn mat_tr<T: Num>(m: &Matrix3<T>) -> Matrix3<T> {
+    let m = em(m);
+    let mut o = m;
+    for c in 0..3 {
+        for r in 0..3 {
+            o[c][r] = m[r][c];
+        }
+    }
+    m3(o)
+}
+
+/// `a + b` of 3x3 matrices.
+#[inline(always)]
+pub fn mat_add<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (mut a, b) = (em(a), em(b));
+    for c in 0..3 {
+        for r in 0..3 {
+            a[c][r] += b[c][r];
+        }
+    }
+    m3(a)
+}
+
+/// `a - b` of 3x3 matrices.
+#[inline(always)]
+pub fn mat_sub<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (mut a, b) = (em(a), em(b));
+    for c in 0..3 {
+        for r in 0..3 {
+            a[c][r] -= b[c][r];
+        }
+    }
+    m3(a)
+}
+
+/// `u w^T` of 3-vectors.
+#[inline(always)]
+pub fn outer3<T: Num>(u: &Vector3<T>, w: &Vector3<T>) -> Matrix3<T> {
+    let (u, w) = (ev(u), ev(w));
+    let mut o = [[T::zero(); 3]; 3];
+    for c in 0..3 {
+        for r in 0..3 {
+            o[c][r] = u[r] * w[c];
+        }
+    }
+    m3(o)
+}
 
 /// The skew-symmetric matrix `[a]x` with `[a]x b = a x b`.
 #[inline(always)]
 pub fn skew<T: Num>(a: &Vector3<T>) -> Matrix3<T> {
     let z = T::zero();
-    Matrix3::new(z, -a.z, a.y, a.z, z, -a.x, -a.y, a.x, z)
+    let a = ev(a);
+    m3([[z, a[2], -a[1]], [-a[2], z, a[0]], [a[1], -a[0], z]])
 }
 
 /// A spatial motion vector `[w; v]` (angular; linear at the frame origin).
@@ -75,24 +251,30 @@ impl<T: Num> Motion<T> {
     /// `self * s` for a scalar `s`.
     #[inline(always)]
     pub fn scale(&self, s: T) -> Self {
-        Self::new(self.w * s, self.v * s)
+        Self::new(scale3(&self.w, s), scale3(&self.v, s))
     }
     /// Motion cross product `self x m` (Featherstone eq. 2.31):
     /// `[w x mw; w x mv + v x mw]`.
     #[inline(always)]
     pub fn cross_motion(&self, m: &Motion<T>) -> Motion<T> {
-        Motion::new(self.w.cross(&m.w), self.w.cross(&m.v) + self.v.cross(&m.w))
+        Motion::new(
+            cross3(&self.w, &m.w),
+            add3(&cross3(&self.w, &m.v), &cross3(&self.v, &m.w)),
+        )
     }
     /// Force cross product `self x* f` (Featherstone eq. 2.32):
     /// `[w x n + v x f; w x f]`.
     #[inline(always)]
     pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
-        Force::new(self.w.cross(&f.n) + self.v.cross(&f.f), self.w.cross(&f.f))
+        Force::new(
+            add3(&cross3(&self.w, &f.n), &cross3(&self.v, &f.f)),
+            cross3(&self.w, &f.f),
+        )
     }
     /// The power `self . f` of a force on this motion.
     #[inline(always)]
     pub fn dot(&self, f: &Force<T>) -> T {
-        self.w.dot(&f.n) + self.v.dot(&f.f)
+        dot3(&self.w, &f.n) + dot3(&self.v, &f.f)
     }
     /// The 6x6 matrix `[self]x` of the motion cross product.
     pub fn cross_matrix(&self) -> Matrix6<T> {
@@ -109,21 +291,21 @@ impl<T: Num> std::ops::Add for Motion<T> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        Self::new(self.w + o.w, self.v + o.v)
+        Self::new(add3(&self.w, &o.w), add3(&self.v, &o.v))
     }
 }
 impl<T: Num> std::ops::Sub for Motion<T> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        Self::new(self.w - o.w, self.v - o.v)
+        Self::new(sub3(&self.w, &o.w), sub3(&self.v, &o.v))
     }
 }
 impl<T: Num> std::ops::Neg for Motion<T> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        Self::new(-self.w, -self.v)
+        Self::new(neg3(&self.w), neg3(&self.v))
     }
 }
 
@@ -157,7 +339,7 @@ impl<T: Num> Force<T> {
     /// `self * s` for a scalar `s`.
     #[inline(always)]
     pub fn scale(&self, s: T) -> Self {
-        Self::new(self.n * s, self.f * s)
+        Self::new(scale3(&self.n, s), scale3(&self.f, s))
     }
     /// The 6x6 matrix `f x̄*` with `(f x̄*) m = m x* f` (used by the Coriolis factorization).
     pub fn cross_bar_matrix(&self) -> Matrix6<T> {
@@ -176,28 +358,28 @@ impl<T: Num> std::ops::Add for Force<T> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        Self::new(self.n + o.n, self.f + o.f)
+        Self::new(add3(&self.n, &o.n), add3(&self.f, &o.f))
     }
 }
 impl<T: Num> std::ops::Sub for Force<T> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        Self::new(self.n - o.n, self.f - o.f)
+        Self::new(sub3(&self.n, &o.n), sub3(&self.f, &o.f))
     }
 }
 impl<T: Num> std::ops::AddAssign for Force<T> {
     #[inline(always)]
     fn add_assign(&mut self, o: Self) {
-        self.n += o.n;
-        self.f += o.f;
+        self.n = add3(&self.n, &o.n);
+        self.f = add3(&self.f, &o.f);
     }
 }
 impl<T: Num> std::ops::SubAssign for Force<T> {
     #[inline(always)]
     fn sub_assign(&mut self, o: Self) {
-        self.n -= o.n;
-        self.f -= o.f;
+        self.n = sub3(&self.n, &o.n);
+        self.f = sub3(&self.f, &o.f);
     }
 }
 
@@ -235,7 +417,10 @@ impl<T: Num> Se3<T> {
     /// `self * o` (`a_M_b * b_M_c = a_M_c`).
     #[inline(always)]
     pub fn mul(&self, o: &Se3<T>) -> Se3<T> {
-        Se3::new(self.rot * o.rot, self.rot * o.pos + self.pos)
+        Se3::new(
+            mat_mul(&self.rot, &o.rot),
+            add3(&mat_vec(&self.rot, &o.pos), &self.pos),
+        )
     }
     /// The inverse transform `child_M_parent`.
     #[inline]
@@ -246,34 +431,34 @@ impl<T: Num> Se3<T> {
     /// A point in child coordinates, in parent coordinates.
     #[inline(always)]
     pub fn act_point(&self, p: &Vector3<T>) -> Vector3<T> {
-        self.rot * p + self.pos
+        add3(&mat_vec(&self.rot, p), &self.pos)
     }
     /// A motion in child coordinates, in parent coordinates (`^pX_c m`).
     #[inline(always)]
     pub fn act_motion(&self, m: &Motion<T>) -> Motion<T> {
-        let w = self.rot * m.w;
-        Motion::new(w, self.rot * m.v + self.pos.cross(&w))
+        let w = mat_vec(&self.rot, &m.w);
+        Motion::new(w, add3(&mat_vec(&self.rot, &m.v), &cross3(&self.pos, &w)))
     }
     /// A motion in parent coordinates, in child coordinates (`^cX_p m`, eq. 2.24).
     #[inline(always)]
     pub fn act_inv_motion(&self, m: &Motion<T>) -> Motion<T> {
         Motion::new(
-            self.rot.tr_mul(&m.w),
-            self.rot.tr_mul(&(m.v - self.pos.cross(&m.w))),
+            mat_tr_vec(&self.rot, &m.w),
+            mat_tr_vec(&self.rot, &sub3(&m.v, &cross3(&self.pos, &m.w))),
         )
     }
     /// A force in child coordinates, in parent coordinates (`^pX_c^* f = ^cX_p^T f`).
     #[inline(always)]
     pub fn act_force(&self, f: &Force<T>) -> Force<T> {
-        let ff = self.rot * f.f;
-        Force::new(self.rot * f.n + self.pos.cross(&ff), ff)
+        let ff = mat_vec(&self.rot, &f.f);
+        Force::new(add3(&mat_vec(&self.rot, &f.n), &cross3(&self.pos, &ff)), ff)
     }
     /// A force in parent coordinates, in child coordinates (`^cX_p^* f`).
     #[inline(always)]
     pub fn act_inv_force(&self, f: &Force<T>) -> Force<T> {
         Force::new(
-            self.rot.tr_mul(&(f.n - self.pos.cross(&f.f))),
-            self.rot.tr_mul(&f.f),
+            mat_tr_vec(&self.rot, &sub3(&f.n, &cross3(&self.pos, &f.f))),
+            mat_tr_vec(&self.rot, &f.f),
         )
     }
     /// The 4x4 homogeneous matrix, row-major, into `out` (16 values).
@@ -380,18 +565,22 @@ impl<T: Num> Inertia<T> {
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
         Force::new(
-            self.ibar * m.w + self.h.cross(&m.v),
-            m.v * self.mass - self.h.cross(&m.w),
+            add3(&mat_vec(&self.ibar, &m.w), &cross3(&self.h, &m.v)),
+            sub3(&scale3(&m.v, self.mass), &cross3(&self.h, &m.w)),
         )
     }
     /// This inertia, given in child coordinates, expressed in parent coordinates by
     /// `a = parent_M_child`: `^pX_c^* I ^cX_p` (Table 2.5, `X^T I X`), without division.
-    #[inline]
+    #[inline(always)]
     pub fn transformed(&self, a: &Se3<T>) -> Inertia<T> {
-        let rh = a.rot * self.h;
-        let h2 = rh + a.pos * self.mass;
+        let rh = mat_vec(&a.rot, &self.h);
+        let h2 = add3(&rh, &scale3(&a.pos, self.mass));
         let sp = skew(&a.pos);
-        let ibar = a.rot * self.ibar * a.rot.transpose() - skew(&rh) * sp - sp * skew(&h2);
+        let rir = mat_mul_tr(&mat_mul(&a.rot, &self.ibar), &a.rot);
+        let ibar = mat_sub(
+            &mat_sub(&rir, &mat_mul(&skew(&rh), &sp)),
+            &mat_mul(&sp, &skew(&h2)),
+        );
         Inertia {
             mass: self.mass,
             h: h2,
@@ -399,12 +588,12 @@ impl<T: Num> Inertia<T> {
         }
     }
     /// The sum of two inertias in the same frame.
-    #[inline]
+    #[inline(always)]
     pub fn add(&self, o: &Inertia<T>) -> Inertia<T> {
         Inertia {
             mass: self.mass + o.mass,
-            h: self.h + o.h,
-            ibar: self.ibar + o.ibar,
+            h: add3(&self.h, &o.h),
+            ibar: mat_add(&self.ibar, &o.ibar),
         }
     }
     /// The dense 6x6 matrix `[Ibar [h]x; -[h]x m 1]`.
@@ -442,21 +631,28 @@ impl Inertia<f64> {
 /// `R S R^T` for a symmetric `S` (only the upper triangle is computed).
 #[inline(always)]
 fn rot_sym<T: Num>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
-    let t = r * s;
-    let e =
-        |i: usize, j: usize| t[(i, 0)] * r[(j, 0)] + t[(i, 1)] * r[(j, 1)] + t[(i, 2)] * r[(j, 2)];
-    let (m00, m01, m02, m11, m12, m22) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
-    Matrix3::new(m00, m01, m02, m01, m11, m12, m02, m12, m22)
+    let t = em(&mat_mul(r, s));
+    let rc = em(r);
+    let mut o = [[T::zero(); 3]; 3];
+    for i in 0..3 {
+        for j in i..3 {
+            let e = t[0][i] * rc[0][j] + t[1][i] * rc[1][j] + t[2][i] * rc[2][j];
+            o[j][i] = e;
+            o[i][j] = e;
+        }
+    }
+    m3(o)
 }
 
 /// `[p]x M`, column by column.
 #[inline(always)]
 fn cross_cols<T: Num>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
-    Matrix3::from_columns(&[
-        p.cross(&m.column(0)),
-        p.cross(&m.column(1)),
-        p.cross(&m.column(2)),
-    ])
+    let m = em(m);
+    let mut o = m;
+    for (o, m) in o.iter_mut().zip(m) {
+        *o = ev(&cross3(p, &v3(m)));
+    }
+    m3(o)
 }
 
 /// A symmetric 6x6 articulated-body inertia `[A B; B^T D]` in 3x3 blocks (ABA, ch. 7).
@@ -472,65 +668,69 @@ pub struct ArtInertia<T: Num> {
 
 impl<T: Num> ArtInertia<T> {
     /// A rigid-body inertia as an articulated inertia.
-    #[inline]
+    #[inline(always)]
     pub fn from_rigid(i: &Inertia<T>) -> Self {
         let sh = skew(&i.h);
+        let (m, z) = (i.mass, T::zero());
         Self {
             a: i.ibar,
             b: sh,
-            d: Matrix3::from_diagonal_element(i.mass),
+            d: m3([[m, z, z], [z, m, z], [z, z, m]]),
         }
     }
     /// `I m` (a force).
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion<T>) -> Force<T> {
         Force::new(
-            self.a * m.w + self.b * m.v,
-            self.b.tr_mul(&m.w) + self.d * m.v,
+            add3(&mat_vec(&self.a, &m.w), &mat_vec(&self.b, &m.v)),
+            add3(&mat_tr_vec(&self.b, &m.w), &mat_vec(&self.d, &m.v)),
         )
     }
     /// `self - u u^T / d` for a force-like 6-vector `u` (the articulated update, eq. 7.xx).
     #[inline(always)]
     pub fn sub_rank1(&self, u: &Force<T>, dinv: T) -> Self {
-        let un = u.n * dinv;
-        let uf = u.f * dinv;
+        let un = scale3(&u.n, dinv);
+        let uf = scale3(&u.f, dinv);
         Self {
-            a: self.a - un * u.n.transpose(),
-            b: self.b - un * u.f.transpose(),
-            d: self.d - uf * u.f.transpose(),
+            a: mat_sub(&self.a, &outer3(&un, &u.n)),
+            b: mat_sub(&self.b, &outer3(&un, &u.f)),
+            d: mat_sub(&self.d, &outer3(&uf, &u.f)),
         }
     }
     /// `self - u w^T` for force-like 6-vectors `u`, `w` (one term of the symmetric
     /// `U D^-1 U^T` of a joint with several velocities).
-    #[inline]
+    #[inline(always)]
     pub fn sub_outer(&self, u: &Force<T>, w: &Force<T>) -> Self {
         Self {
-            a: self.a - u.n * w.n.transpose(),
-            b: self.b - u.n * w.f.transpose(),
-            d: self.d - u.f * w.f.transpose(),
+            a: mat_sub(&self.a, &outer3(&u.n, &w.n)),
+            b: mat_sub(&self.b, &outer3(&u.n, &w.f)),
+            d: mat_sub(&self.d, &outer3(&u.f, &w.f)),
         }
     }
     /// This inertia, in child coordinates, in parent coordinates by `a = parent_M_child`:
     /// `^cX_p^T I ^cX_p`, computed blockwise as rotation then translation.
-    #[inline]
+    #[inline(always)]
     pub fn transformed(&self, x: &Se3<T>) -> Self {
         let r = &x.rot;
         let a1 = rot_sym(r, &self.a);
-        let b1 = r * self.b * r.transpose();
+        let b1 = mat_mul_tr(&mat_mul(r, &self.b), r);
         let d1 = rot_sym(r, &self.d);
         let p = &x.pos;
         // T^T [A B; B^T D] T with T = [1 0; -[p] 1]:
         // B' = B + [p] D, A' = A + [p] B^T - B' [p] = A + [p] B^T + ([p] B'^T)^T
-        let bpd = b1 + cross_cols(p, &d1);
-        let a = a1 + cross_cols(p, &b1.transpose()) + cross_cols(p, &bpd.transpose()).transpose();
+        let bpd = mat_add(&b1, &cross_cols(p, &d1));
+        let a = mat_add(
+            &mat_add(&a1, &cross_cols(p, &mat_tr(&b1))),
+            &mat_tr(&cross_cols(p, &mat_tr(&bpd))),
+        );
         Self { a, b: bpd, d: d1 }
     }
     /// `self += o`.
     #[inline(always)]
     pub fn add_assign(&mut self, o: &Self) {
-        self.a += o.a;
-        self.b += o.b;
-        self.d += o.d;
+        self.a = mat_add(&self.a, &o.a);
+        self.b = mat_add(&self.b, &o.b);
+        self.d = mat_add(&self.d, &o.d);
     }
     /// The dense 6x6 matrix.
     pub fn to_matrix(&self) -> Matrix6<T> {

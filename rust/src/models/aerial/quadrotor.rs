@@ -194,13 +194,11 @@ impl Quadrotor {
     #[inline(always)]
     fn unmix<T: Arith>(&self, u: &[T]) -> [T; 4] {
         let m = &self.mixing_inv;
-        let r = |i: usize| {
-            T::c(m[i][0]) * u[0]
-                + T::c(m[i][1]) * u[1]
-                + T::c(m[i][2]) * u[2]
-                + T::c(m[i][3]) * u[3]
-        };
-        [r(0), r(1), r(2), r(3)]
+        let mut t = [T::c(0.0); 4];
+        for (t, m) in t.iter_mut().zip(m) {
+            *t = T::c(m[0]) * u[0] + T::c(m[1]) * u[1] + T::c(m[2]) * u[2] + T::c(m[3]) * u[3];
+        }
+        t
     }
 
     #[inline(always)]
@@ -212,23 +210,23 @@ impl Quadrotor {
             let w = [x[13], x[14], x[15], x[16]];
             let cmd: [T; 4] = match self.inputs {
                 QuadInputs::Speeds => [u[0], u[1], u[2], u[3]],
-                QuadInputs::Thrusts => [0, 1, 2, 3].map(|i| (u[i] / kf).sqrt()),
-                QuadInputs::Wrench => self.unmix(u).map(|t| (t / kf).sqrt()),
+                QuadInputs::Thrusts => speeds(kf, [u[0], u[1], u[2], u[3]]),
+                QuadInputs::Wrench => speeds(kf, self.unmix(u)),
             };
             let it = T::c(1.0 / self.motor_lag);
             for i in 0..4 {
                 xdot[13 + i] = (cmd[i] - w[i]) * it;
             }
-            (w.map(|wi| kf * wi * wi), w)
+            (thrusts(kf, w), w)
         } else {
             let t: [T; 4] = match self.inputs {
-                QuadInputs::Speeds => [0, 1, 2, 3].map(|i| kf * u[i] * u[i]),
+                QuadInputs::Speeds => thrusts(kf, [u[0], u[1], u[2], u[3]]),
                 QuadInputs::Thrusts => [u[0], u[1], u[2], u[3]],
                 QuadInputs::Wrench => self.unmix(u),
             };
             let s = match self.inputs {
                 QuadInputs::Speeds => [u[0], u[1], u[2], u[3]],
-                _ if need_speed => t.map(|ti| (ti / kf).sqrt()),
+                _ if need_speed => speeds(kf, t),
                 _ => t,
             };
             (t, s)
@@ -298,6 +296,27 @@ impl Quadrotor {
     pub fn hover_speed(&self) -> f64 {
         (self.props.mass * self.gravity / (4.0 * self.k_f)).sqrt()
     }
+}
+
+/// Rotor thrusts `k_f w^2` of rotor speeds `w` (plain loops, not closures, so that the
+/// SIMD-dispatch clones inline them).
+#[inline(always)]
+fn thrusts<T: Arith>(kf: T, w: [T; 4]) -> [T; 4] {
+    let mut t = w;
+    for t in t.iter_mut() {
+        *t = kf * *t * *t;
+    }
+    t
+}
+
+/// Rotor speeds `sqrt(T / k_f)` of thrusts `T`.
+#[inline(always)]
+fn speeds<T: Arith>(kf: T, t: [T; 4]) -> [T; 4] {
+    let mut w = t;
+    for w in w.iter_mut() {
+        *w = (*w / kf).sqrt();
+    }
+    w
 }
 
 impl Model for Quadrotor {
