@@ -55,6 +55,7 @@ impl<const F: bool> F64x8<F> {
         for (l, v) in o.iter_mut().enumerate() {
             *v = f(l);
         }
+        lane_op_end();
         F64x8(o)
     }
     /// Apply `f` lane by lane.
@@ -64,6 +65,7 @@ impl<const F: bool> F64x8<F> {
         for v in o.iter_mut() {
             *v = f(*v);
         }
+        lane_op_end();
         F64x8(o)
     }
     /// `a b + c` lane by lane, in this type's fusion mode ([`mad`]).

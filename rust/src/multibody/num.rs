@@ -9,13 +9,14 @@
 //! [`F64x8`] of [`crate::lanes`], which runs 8 configurations per vector. Every algorithm
 //! of this module is written once over `Num`.
 //!
-//! The lanes run nalgebra's own code for the small products, so a lane does the
-//! operations of the single-configuration `f64` path in the same order, and
+//! The lanes run the same code as one configuration (the spatial algebra's own
+//! always-inlined small products, [`super::spatial`]), so a lane does the operations of
+//! the single-configuration `f64` path in the same order, and
 //! [`Num::joint_sin_cos`] is [`crate::fastmath::sin_cos`] for one configuration and its
 //! vector form [`crate::lanes::sin_cos`] (the same bits) on lanes: a lane equals its
 //! single row bit for bit.
 
-use crate::lanes::{sin_cos, F64x8, LANES};
+use crate::lanes::{sin_cos, F64x8};
 use crate::scalar::{Arith, Real};
 use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign};
 use num_traits::{One, Zero};
@@ -64,7 +65,11 @@ impl<const F: bool> Zero for F64x8<F> {
     }
     #[inline(always)]
     fn is_zero(&self) -> bool {
-        self.0.iter().all(|x| *x == 0.0)
+        let mut all = true;
+        for v in self.0 {
+            all &= v == 0.0;
+        }
+        all
     }
 }
 
@@ -82,15 +87,24 @@ impl<const F: bool> Num for F64x8<F> {
     }
     #[inline(always)]
     fn positive(self) -> bool {
-        (0..LANES).all(|l| self.0[l] > 0.0)
+        // Plain loops (no closures: see `crate::simd_dispatch`); NaN is not positive.
+        let mut all = true;
+        for v in self.0 {
+            all &= v > 0.0;
+        }
+        all
     }
     #[inline(always)]
     fn finite(self) -> bool {
-        (0..LANES).all(|l| self.0[l].is_finite())
+        let mut all = true;
+        for v in self.0 {
+            all &= v.is_finite();
+        }
+        all
     }
 }
 
-/// A forward-mode dual number with [`LANES`] derivative directions held in one [`F64x8`]:
+/// A forward-mode dual number with [`crate::lanes::LANES`] derivative directions held in one [`F64x8`]:
 /// `re + eps . e`. The multibody derivatives run the generic algorithms on it (8 columns
 /// of a Jacobian per pass); the derivative part of every operation is one lane
 /// operation. The value part is computed as the `f64` path computes it.

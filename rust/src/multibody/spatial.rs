@@ -25,69 +25,81 @@ use nalgebra::{ArrayStorage, Matrix3, Matrix6, Vector3, Vector6};
 // the SIMD-dispatch clones (`crate::simd_dispatch`), so they would run with the
 // baseline instructions; these are one implementation for every scalar (`f64`, dual
 // numbers, lanes), each sum taken left to right as nalgebra's `Mul` and `tr_mul` take
-// it (so the `f64` results are the same bits as nalgebra's).
+// it (so the `f64` results are the same bits as nalgebra's). Debug builds only hint
+// the inlining: there every inlined temporary keeps a stack slot of its own, and the
+// always-inlined dynamics of a lane rollout overflowed a test thread's stack.
 
 /// The entries of a 3-vector.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub(crate) fn ev<T: Num>(v: &Vector3<T>) -> [T; 3] {
     v.data.0[0]
 }
 
 /// The columns of a 3x3 matrix (`m[c][r]` is the entry of row `r`, column `c`).
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub(crate) fn em<T: Num>(m: &Matrix3<T>) -> [[T; 3]; 3] {
     m.data.0
 }
 
 /// A 3-vector of its entries.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub(crate) fn v3<T: Num>(v: [T; 3]) -> Vector3<T> {
     Vector3::from_array_storage(ArrayStorage([v]))
 }
 
 /// A 3x3 matrix of its columns.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub(crate) fn m3<T: Num>(c: [[T; 3]; 3]) -> Matrix3<T> {
     Matrix3::from_array_storage(ArrayStorage(c))
 }
 
 /// `a + b` of 3-vectors.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn add3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
     let (a, b) = (ev(a), ev(b));
     v3([a[0] + b[0], a[1] + b[1], a[2] + b[2]])
 }
 
 /// `a - b` of 3-vectors.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn sub3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
     let (a, b) = (ev(a), ev(b));
     v3([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
 }
 
 /// `a s` of a 3-vector and a scalar.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn scale3<T: Num>(a: &Vector3<T>, s: T) -> Vector3<T> {
     let a = ev(a);
     v3([a[0] * s, a[1] * s, a[2] * s])
 }
 
 /// `-a` of a 3-vector.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn neg3<T: Num>(a: &Vector3<T>) -> Vector3<T> {
     let a = ev(a);
     v3([-a[0], -a[1], -a[2]])
 }
 
 /// `a . b` of 3-vectors.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn dot3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> T {
     let (a, b) = (ev(a), ev(b));
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// `a x b` of 3-vectors.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn cross3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
     let (a, b) = (ev(a), ev(b));
     v3([
@@ -98,7 +110,8 @@ pub fn cross3<T: Num>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
 }
 
 /// `m v` of a 3x3 matrix and a 3-vector.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_vec<T: Num>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
     let (m, v) = (em(m), ev(v));
     let mut o = [T::zero(); 3];
@@ -109,7 +122,8 @@ pub fn mat_vec<T: Num>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
 }
 
 /// `m^T v` of a 3x3 matrix and a 3-vector.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_tr_vec<T: Num>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
     let (m, v) = (em(m), ev(v));
     let mut o = [T::zero(); 3];
@@ -120,7 +134,8 @@ pub fn mat_tr_vec<T: Num>(m: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
 }
 
 /// `a b` of 3x3 matrices.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_mul<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     let (a, b) = (em(a), em(b));
     let mut o = [[T::zero(); 3]; 3];
@@ -133,7 +148,8 @@ pub fn mat_mul<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
 }
 
 /// `a b^T` of 3x3 matrices.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_mul_tr<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     let (a, b) = (em(a), em(b));
     let mut o = [[T::zero(); 3]; 3];
@@ -146,7 +162,8 @@ pub fn mat_mul_tr<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
 }
 
 /// `m^T` of a 3x3 matrix.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_tr<T: Num>(m: &Matrix3<T>) -> Matrix3<T> {
     let m = em(m);
     let mut o = m;
@@ -159,7 +176,8 @@ pub fn mat_tr<T: Num>(m: &Matrix3<T>) -> Matrix3<T> {
 }
 
 /// `a + b` of 3x3 matrices.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_add<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     let (mut a, b) = (em(a), em(b));
     for c in 0..3 {
@@ -171,7 +189,8 @@ pub fn mat_add<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
 }
 
 /// `a - b` of 3x3 matrices.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn mat_sub<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
     let (mut a, b) = (em(a), em(b));
     for c in 0..3 {
@@ -183,7 +202,8 @@ pub fn mat_sub<T: Num>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
 }
 
 /// `u w^T` of 3-vectors.
-#[inline(always)]
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn outer3<T: Num>(u: &Vector3<T>, w: &Vector3<T>) -> Matrix3<T> {
     let (u, w) = (ev(u), ev(w));
     let mut o = [[T::zero(); 3]; 3];
@@ -571,7 +591,8 @@ impl<T: Num> Inertia<T> {
     }
     /// This inertia, given in child coordinates, expressed in parent coordinates by
     /// `a = parent_M_child`: `^pX_c^* I ^cX_p` (Table 2.5, `X^T I X`), without division.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline)]
     pub fn transformed(&self, a: &Se3<T>) -> Inertia<T> {
         let rh = mat_vec(&a.rot, &self.h);
         let h2 = add3(&rh, &scale3(&a.pos, self.mass));
@@ -588,7 +609,8 @@ impl<T: Num> Inertia<T> {
         }
     }
     /// The sum of two inertias in the same frame.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline)]
     pub fn add(&self, o: &Inertia<T>) -> Inertia<T> {
         Inertia {
             mass: self.mass + o.mass,
@@ -668,7 +690,8 @@ pub struct ArtInertia<T: Num> {
 
 impl<T: Num> ArtInertia<T> {
     /// A rigid-body inertia as an articulated inertia.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline)]
     pub fn from_rigid(i: &Inertia<T>) -> Self {
         let sh = skew(&i.h);
         let (m, z) = (i.mass, T::zero());
@@ -699,7 +722,8 @@ impl<T: Num> ArtInertia<T> {
     }
     /// `self - u w^T` for force-like 6-vectors `u`, `w` (one term of the symmetric
     /// `U D^-1 U^T` of a joint with several velocities).
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline)]
     pub fn sub_outer(&self, u: &Force<T>, w: &Force<T>) -> Self {
         Self {
             a: mat_sub(&self.a, &outer3(&u.n, &w.n)),
@@ -709,7 +733,8 @@ impl<T: Num> ArtInertia<T> {
     }
     /// This inertia, in child coordinates, in parent coordinates by `a = parent_M_child`:
     /// `^cX_p^T I ^cX_p`, computed blockwise as rotation then translation.
-    #[inline(always)]
+    #[cfg_attr(not(debug_assertions), inline(always))]
+    #[cfg_attr(debug_assertions, inline)]
     pub fn transformed(&self, x: &Se3<T>) -> Self {
         let r = &x.rot;
         let a1 = rot_sym(r, &self.a);
