@@ -114,6 +114,28 @@ impl Model for Auv {
     }
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`Auv`]. Defaults: the course example values `m = 2` kg, `b = 1` N s/m
+    /// on every axis (not a real vehicle; the `auv_example` preset).
+    pub struct AuvParams {
+        /// Mass `m` (kg).
+        pub mass: f64 = 2.0,
+        /// Linear drag along north (N s/m).
+        pub drag_n: f64 = 1.0,
+        /// Linear drag along east (N s/m).
+        pub drag_e: f64 = 1.0,
+        /// Linear drag along down (N s/m).
+        pub drag_d: f64 = 1.0,
+    }
+}
+
+impl crate::models::params::FromParams for Auv {
+    type Params = AuvParams;
+    fn from_params(p: &AuvParams) -> Result<Self> {
+        Self::new(p.mass, [p.drag_n, p.drag_e, p.drag_d])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,8 +4,10 @@
 pub mod aerial;
 pub mod gait;
 pub mod ground;
+pub mod params;
 pub mod pendulum;
 pub mod planar;
+pub mod presets;
 
 pub use aerial::{FixedWing, Quadrotor, RigidBody};
 
@@ -13,6 +15,7 @@ pub use gait::RollingPolygonGait;
 pub use ground::{
     DiffDriveDynamics, KinematicSingleTrack, SingleTrack, SingleTrackPacejka, SkidSteer,
 };
+pub use params::{FromParams, ParamSet};
 pub use pendulum::Pendulum;
 pub use planar::{
     Bicycle, BicycleSteered, CarLike, DiffDrive, Drive, Mecanum, Omni3, SynchroDrive, Tricycle,

@@ -98,6 +98,27 @@ impl Model for Pendulum {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`Pendulum`]. Defaults: 1 kg on 1 m under `g = 9.81` m/s^2, no damping.
+    pub struct PendulumParams {
+        /// Mass `m` (kg).
+        pub mass: f64 = 1.0,
+        /// Length `l` (m).
+        pub length: f64 = 1.0,
+        /// Gravity `g` (m/s^2).
+        pub gravity: f64 = 9.81,
+        /// Viscous damping `b >= 0` (N m s/rad).
+        pub damping: f64 = 0.0,
+    }
+}
+
+impl crate::models::params::FromParams for Pendulum {
+    type Params = PendulumParams;
+    fn from_params(p: &PendulumParams) -> Result<Self> {
+        Self::new(p.mass, p.length, p.gravity, p.damping)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

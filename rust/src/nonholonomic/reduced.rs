@@ -475,6 +475,49 @@ impl<S: Constrained> Model for Lagrange<S> {
     }
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`UnicycleDyn`]. Defaults: `m = 1` kg, `I = 0.1` kg m^2.
+    pub struct UnicycleDynParams {
+        /// Mass `m` (kg).
+        pub mass: f64 = 1.0,
+        /// Yaw inertia `I` (kg m^2).
+        pub inertia: f64 = 0.1,
+    }
+}
+
+impl crate::models::params::FromParams for Reduced<UnicycleDyn> {
+    type Params = UnicycleDynParams;
+    fn from_params(p: &UnicycleDynParams) -> Result<Self> {
+        Ok(Reduced {
+            sys: UnicycleDyn::new(p.mass, p.inertia)?,
+        })
+    }
+}
+
+crate::models::params::param_set! {
+    /// Parameters of [`BicycleDyn`]. Defaults: wheelbase 1 m, `m = 1` kg, yaw inertia
+    /// 0.1 kg m^2, steering inertia 0.01 kg m^2.
+    pub struct BicycleDynParams {
+        /// Wheelbase `l` (m).
+        pub wheelbase: f64 = 1.0,
+        /// Mass `m` (kg).
+        pub mass: f64 = 1.0,
+        /// Yaw inertia (kg m^2).
+        pub inertia: f64 = 0.1,
+        /// Steering inertia (kg m^2).
+        pub steer_inertia: f64 = 0.01,
+    }
+}
+
+impl crate::models::params::FromParams for Reduced<BicycleDyn> {
+    type Params = BicycleDynParams;
+    fn from_params(p: &BicycleDynParams) -> Result<Self> {
+        Ok(Reduced {
+            sys: BicycleDyn::new(p.wheelbase, p.mass, p.inertia, p.steer_inertia)?,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,7 +11,7 @@ use crate::integrate::Integrator;
 use crate::jacobian::Target;
 use crate::linear::{Auv, LinearSystem};
 use crate::model::Model;
-use crate::models::ground::{LongitudinalLimits, SteeringLimits};
+use crate::models::params::{self, FromParams, Value};
 use crate::models::*;
 use crate::multibody::motion_model::{Controller, RobotDynamics};
 use crate::noise::Gaussian;
@@ -98,24 +98,6 @@ impl<'a, 'py> Params<'a, 'py> {
             None => Ok(None),
         }
     }
-    fn f64_opt(&mut self, name: &str) -> PyResult<Option<f64>> {
-        match self.get(name)? {
-            Some(v) => v.extract::<f64>().map(Some).map_err(|_| {
-                type_msg_err(format!(
-                    "{}: parameter {name}: expected a number, got {}",
-                    self.kind,
-                    v.get_type()
-                        .name()
-                        .map(|n| n.to_string())
-                        .unwrap_or_default()
-                ))
-            }),
-            None => Ok(None),
-        }
-    }
-    fn f64_or(&mut self, name: &str, default: f64) -> PyResult<f64> {
-        Ok(self.f64_opt(name)?.unwrap_or(default))
-    }
     fn string_or(&mut self, name: &str, default: &str) -> PyResult<String> {
         match self.get(name)? {
             Some(v) => v.extract::<String>().map_err(|_| {
@@ -136,14 +118,6 @@ impl<'a, 'py> Params<'a, 'py> {
                 ))
             }),
             None => Ok(None),
-        }
-    }
-    fn bool_or(&mut self, name: &str, default: bool) -> PyResult<bool> {
-        match self.get(name)? {
-            Some(v) => v.extract::<bool>().map_err(|_| {
-                type_msg_err(format!("{}: parameter {name}: expected a bool", self.kind))
-            }),
-            None => Ok(default),
         }
     }
     fn finish(self) -> PyResult<()> {
@@ -186,7 +160,114 @@ pub const KINDS: &[&str] = &[
     "robot",
 ];
 
+/// A parameter value from Python (`None`: not given, the default holds). Conversion only:
+/// numbers (not booleans), booleans, strings and (nested) sequences of numbers.
+fn param_value(kind: &str, name: &str, v: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
+    use pyo3::types::{PyBool, PyString};
+    if v.is_none() {
+        return Ok(None);
+    }
+    if v.is_instance_of::<PyBool>() {
+        return Ok(Some(Value::Flag(v.extract::<bool>()?)));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(Some(Value::Name(v.extract::<String>()?)));
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Some(Value::Num(x)));
+    }
+    if let Ok(x) = v.extract::<Vec<f64>>() {
+        return Ok(Some(Value::List(x)));
+    }
+    if let Ok(x) = v.extract::<Vec<Vec<f64>>>() {
+        return Ok(Some(Value::List(x.concat())));
+    }
+    Err(to_py(Error::Type {
+        arg: name.to_string(),
+        expected: format!(
+            "a number, a bool, a string or a sequence of numbers (a parameter of {kind})"
+        ),
+        got: v
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_default(),
+    }))
+}
+
+/// The given parameters as `(name, value)`, `None` values left out, `skip` keys left to the
+/// caller.
+fn given(
+    kind: &str,
+    dict: Option<&Bound<'_, PyDict>>,
+    skip: &[&str],
+) -> PyResult<Vec<(String, Value)>> {
+    let mut out = Vec::new();
+    if let Some(d) = dict {
+        for (k, v) in d.iter() {
+            let k: String = k
+                .extract()
+                .map_err(|_| type_msg_err(format!("{kind}: parameter names must be strings")))?;
+            if skip.contains(&k.as_str()) {
+                continue;
+            }
+            if let Some(v) = param_value(kind, &k, &v)? {
+                out.push((k, v));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `$kind => Variant(Type)` for every model built from its parameter set
+/// ([`crate::models::params`]): the build and the schema from one table.
+macro_rules! param_models {
+    ($($kind:literal => $variant:ident($ty:ty)),* $(,)?) => {
+        fn build_params(kind: &str, given: Vec<(String, Value)>) -> Option<PyResult<AnyModel>> {
+            match kind {
+                $( $kind => Some(params::build::<$ty>(kind, given).map(AnyModel::$variant).map_err(to_py)), )*
+                _ => None,
+            }
+        }
+        fn schema(kind: &str) -> Option<Vec<(&'static str, Option<Value>)>> {
+            match kind {
+                $( $kind => Some(params::defaults::<<$ty as FromParams>::Params>()), )*
+                _ => None,
+            }
+        }
+    };
+}
+
+param_models! {
+    "unicycle" => Unicycle(Unicycle),
+    "diff_drive" => DiffDrive(DiffDrive),
+    "bicycle" => Bicycle(Bicycle),
+    "bicycle_steered" => BicycleSteered(BicycleSteered),
+    "omni3" => Omni3(Omni3),
+    "mecanum" => Mecanum(Mecanum),
+    "pendulum" => Pendulum(Pendulum),
+    "auv" => Auv(Auv),
+    "rigid_body" => RigidBody(RigidBody),
+    "quadrotor" => Quadrotor(Quadrotor),
+    "fixed_wing" => FixedWing(FixedWing),
+    "diff_drive_dynamics" => DiffDriveDynamics(DiffDriveDynamics),
+    "kinematic_single_track" => KinematicSingleTrack(KinematicSingleTrack),
+    "single_track" => SingleTrack(SingleTrack),
+    "skid_steer" => SkidSteer(SkidSteer),
+    "single_track_pacejka" => SingleTrackPacejka(SingleTrackPacejka),
+    "unicycle_dynamic" => UnicycleDynamic(Reduced<UnicycleDyn>),
+    "bicycle_dynamic" => BicycleDynamic(Reduced<BicycleDyn>),
+}
+
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
+    if kind != "robot" && kind != "linear_system" {
+        let given = given(kind, dict, &[])?;
+        return build_params(kind, given).unwrap_or_else(|| {
+            Err(value_err(format!(
+                "kind: unknown model {kind:?}; expected one of {KINDS:?}"
+            )))
+        });
+    }
     let mut p = Params {
         kind,
         dict,
@@ -194,193 +275,53 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
     };
     let m = match kind {
         "robot" => AnyModel::Robot(robot_dynamics(&mut p)?),
-        "unicycle" => AnyModel::Unicycle(Unicycle),
-        "diff_drive" => {
-            let r = p.f64_or("wheel_radius", 0.1)?;
-            let l = p.f64_opt("half_track")?;
-            let d = p.f64_opt("track")?;
-            AnyModel::DiffDrive(match (l, d) {
-                (Some(_), Some(_)) => {
-                    return Err(value_err(
-                        "diff_drive: give either half_track (l, wheel to centre) or track (d = 2 l), not both",
-                    ))
-                }
-                (None, Some(d)) => DiffDrive::with_track(r, d),
-                (l, None) => DiffDrive::with_half_track(r, l.unwrap_or(0.25)),
-            }
-            .map_err(to_py)?)
-        }
-        "bicycle" => AnyModel::Bicycle(Bicycle::new(p.f64_or("wheelbase", 1.0)?).map_err(to_py)?),
-        "bicycle_steered" => {
-            let l = p.f64_or("wheelbase", 1.0)?;
-            let drive = Drive::from_name(&p.string_or("drive", "rear")?).map_err(to_py)?;
-            AnyModel::BicycleSteered(BicycleSteered::new(l, drive).map_err(to_py)?)
-        }
-        "omni3" => {
-            let r = p.f64_or("wheel_radius", 0.05)?;
-            let big_r = p.f64_or("base_radius", 0.2)?;
-            let a = match p.vec_opt("wheel_angles")? {
-                None => Omni3::DEFAULT_ANGLES,
-                Some(v) if v.len() == 3 => [v[0], v[1], v[2]],
-                Some(v) => {
-                    return Err(value_err(format!(
-                        "omni3: wheel_angles: expected 3 angles, got {}",
-                        v.len()
-                    )))
-                }
-            };
-            AnyModel::Omni3(Omni3::new(r, big_r, a).map_err(to_py)?)
-        }
-        "mecanum" => AnyModel::Mecanum(
-            Mecanum::new(
-                p.f64_or("wheel_radius", 0.05)?,
-                p.f64_or("half_wheelbase", 0.2)?,
-                p.f64_or("half_track", 0.2)?,
-            )
-            .map_err(to_py)?,
-        ),
-        "pendulum" => AnyModel::Pendulum(
-            Pendulum::new(
-                p.f64_or("mass", 1.0)?,
-                p.f64_or("length", 1.0)?,
-                p.f64_or("gravity", 9.81)?,
-                p.f64_or("damping", 0.0)?,
-            )
-            .map_err(to_py)?,
-        ),
-        "linear_system" => {
-            AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?)
-        }
-        "auv" => AnyModel::Auv(
-            Auv::new(
-                p.f64_or("mass", 2.0)?,
-                [
-                    p.f64_or("drag_n", 1.0)?,
-                    p.f64_or("drag_e", 1.0)?,
-                    p.f64_or("drag_d", 1.0)?,
-                ],
-            )
-            .map_err(to_py)?,
-        ),
-        "rigid_body" => AnyModel::RigidBody(aerial_rigid_body(&mut p)?),
-        "quadrotor" => AnyModel::Quadrotor(aerial_quadrotor(&mut p)?),
-        "fixed_wing" => AnyModel::FixedWing(aerial_fixed_wing(&mut p)?),
-        "diff_drive_dynamics" => AnyModel::DiffDriveDynamics(
-            DiffDriveDynamics::new(
-                p.f64_or("mass", 1.0)?,
-                p.f64_or("yaw_inertia", 0.01)?,
-                p.f64_or("track", 0.16)?,
-                p.f64_or("com_offset", 0.0)?,
-                p.f64_or("rolling_resistance", 0.0)?,
-                p.f64_opt("wheel_radius")?,
-            )
-            .map_err(to_py)?,
-        ),
-        "kinematic_single_track" => {
-            let (st, lo) = ground_limits(&mut p)?;
-            let strict = p.bool_or("strict", false)?;
-            AnyModel::KinematicSingleTrack(
-                KinematicSingleTrack::new(
-                    p.f64_or("wheelbase", 0.88392 + 1.50876)?,
-                    st,
-                    lo,
-                    strict,
-                )
-                .map_err(to_py)?,
-            )
-        }
-        "single_track" => {
-            let (st, lo) = ground_limits(&mut p)?;
-            let (mu, ky) = crate::models::ground::single_track::COMMONROAD_TIRE;
-            AnyModel::SingleTrack(
-                SingleTrack::new(
-                    p.f64_or("mass", 1225.8878467253344)?,
-                    p.f64_or("yaw_inertia", 1538.8533713561394)?,
-                    p.f64_or("lf", 0.88392)?,
-                    p.f64_or("lr", 1.50876)?,
-                    p.f64_or("h_cg", 0.59436)?,
-                    p.f64_or("friction", mu)?,
-                    p.f64_or("cornering_stiffness_front", ky / mu)?,
-                    p.f64_or("cornering_stiffness_rear", ky / mu)?,
-                    st,
-                    lo,
-                    p.f64_or("air_drag", 0.0)?,
-                    p.f64_or("rolling_resistance", 0.0)?,
-                    p.bool_or("strict", false)?,
-                )
-                .map_err(to_py)?,
-            )
-        }
-        "single_track_pacejka" => {
-            let (st, lo) = ground_limits(&mut p)?;
-            AnyModel::SingleTrackPacejka(
-                SingleTrackPacejka::new(
-                    p.f64_or("mass", 1225.8878467253344)?,
-                    p.f64_or("yaw_inertia", 1538.8533713561394)?,
-                    p.f64_or("lf", 0.88392)?,
-                    p.f64_or("lr", 1.50876)?,
-                    p.f64_or("h_cg", 0.59436)?,
-                    p.f64_or("wheel_radius", 0.344)?,
-                    p.f64_or("wheel_inertia", 1.7)?,
-                    p.f64_or("brake_split_front", 0.76)?,
-                    p.f64_or("engine_split_front", 1.0)?,
-                    st,
-                    lo,
-                    crate::models::ground::MagicFormulaTire::COMMONROAD,
-                    p.bool_or("strict", false)?,
-                )
-                .map_err(to_py)?,
-            )
-        }
-        "skid_steer" => AnyModel::SkidSteer(
-            SkidSteer::new(
-                p.f64_or("wheel_radius", 0.1)?,
-                p.f64_or("track", 0.5)?,
-                p.f64_or("icr_expansion", 1.0)?,
-                p.f64_or("icr_x", 0.0)?,
-                p.f64_or("slip_right", 0.0)?,
-                p.f64_or("slip_left", 0.0)?,
-            )
-            .map_err(to_py)?,
-        ),
-        "unicycle_dynamic" => AnyModel::UnicycleDynamic(Reduced {
-            sys: UnicycleDyn::new(p.f64_or("mass", 1.0)?, p.f64_or("inertia", 0.1)?)
-                .map_err(to_py)?,
-        }),
-        "bicycle_dynamic" => AnyModel::BicycleDynamic(Reduced {
-            sys: BicycleDyn::new(
-                p.f64_or("wheelbase", 1.0)?,
-                p.f64_or("mass", 1.0)?,
-                p.f64_or("inertia", 0.1)?,
-                p.f64_or("steer_inertia", 0.01)?,
-            )
-            .map_err(to_py)?,
-        }),
-        _ => {
-            return Err(value_err(format!(
-                "kind: unknown model {kind:?}; expected one of {KINDS:?}"
-            )))
-        }
+        _ => AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?),
     };
     p.finish()?;
     Ok(m)
 }
 
-// --- 6-DOF vehicles (models::aerial) ---
-
-fn vec_n(p: &mut Params<'_, '_>, name: &str, n: usize, default: &[f64]) -> PyResult<Vec<f64>> {
-    match p.vec_opt(name)? {
-        None => Ok(default.to_vec()),
-        Some(v) if v.len() == n => Ok(v),
-        Some(v) => Err(value_err(format!(
-            "{}: {name}: expected {n} numbers, got {}",
-            p.kind,
-            v.len()
-        ))),
-    }
+/// A [`Value`] as a Python object.
+fn value_py<'py>(py: Python<'py>, v: &Option<Value>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        None => py.None().into_bound(py),
+        Some(Value::Num(x)) => x.into_pyobject(py)?.into_any(),
+        Some(Value::Flag(b)) => pyo3::types::PyBool::new(py, *b).to_owned().into_any(),
+        Some(Value::Name(s)) => s.into_pyobject(py)?.into_any(),
+        Some(Value::List(x)) => pyo3::types::PyList::new(py, x)?.into_any(),
+    })
 }
 
-const EYE3: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+/// `model_params(kind)`: `{name: default}` of the model's parameters, in order; `None`
+/// for an optional parameter without a default. `robot` and `linear_system`, not yet built
+/// from a parameter set, give their names with `None`.
+#[pyfunction]
+fn model_params<'py>(py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match schema(kind) {
+        Some(s) => {
+            for (n, v) in s {
+                d.set_item(n, value_py(py, &v)?)?;
+            }
+        }
+        None if kind == "robot" || kind == "linear_system" => {
+            let names: &[&str] = if kind == "robot" {
+                &["robot", "damping", "armature", "controller", "kp", "kd"]
+            } else {
+                &["A", "B", "G", "dt", "discrete", "method"]
+            };
+            for n in names {
+                d.set_item(n, py.None())?;
+            }
+        }
+        None => {
+            return Err(value_err(format!(
+                "kind: unknown model {kind:?}; expected one of {KINDS:?}"
+            )))
+        }
+    }
+    Ok(d)
+}
 
 /// `robot`: a `motioncore.Robot` (copied), `damping`, `armature`, `controller`, `kp`, `kd`.
 fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
@@ -401,98 +342,6 @@ fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
     let kd = p.vec_opt("kd")?.unwrap_or_default();
     let controller = Controller::from_name(&name, kp, kd).map_err(to_py)?;
     RobotDynamics::new(std::sync::Arc::new(tree), damping, armature, controller).map_err(to_py)
-}
-
-fn aerial_rigid_body(p: &mut Params<'_, '_>) -> PyResult<RigidBody> {
-    use crate::models::aerial::{Attitude, Form};
-    let mass = p.f64_or("mass", 1.0)?;
-    let j = vec_n(p, "inertia", 9, &EYE3)?;
-    let form = Form::from_name(&p.string_or("form", "mixed")?).map_err(to_py)?;
-    let att = Attitude::from_name(&p.string_or("attitude", "quaternion")?).map_err(to_py)?;
-    let g = p.f64_or("gravity", 0.0)?;
-    RigidBody::new(mass, &j, form, att, g).map_err(to_py)
-}
-
-fn aerial_quadrotor(p: &mut Params<'_, '_>) -> PyResult<Quadrotor> {
-    use crate::models::aerial::QuadInputs;
-    let mass = p.f64_or("mass", 0.03)?;
-    let j = vec_n(
-        p,
-        "inertia",
-        9,
-        &[1.43e-5, 0.0, 0.0, 0.0, 1.43e-5, 0.0, 0.0, 0.0, 2.89e-5],
-    )?;
-    let arm = p.f64_or("arm_length", 0.043)?;
-    let layout = p.string_or("layout", "x")?;
-    let angles = match p.vec_opt("arm_angles")? {
-        Some(v) if v.len() == 4 => [v[0], v[1], v[2], v[3]],
-        Some(v) => {
-            return Err(value_err(format!(
-                "quadrotor: arm_angles: expected 4 angles (rad), got {}",
-                v.len()
-            )))
-        }
-        None => Quadrotor::layout_angles(&layout).map_err(to_py)?,
-    };
-    let s = vec_n(p, "spin", 4, &[-1.0, 1.0, -1.0, 1.0])?;
-    let bd = vec_n(p, "body_drag", 3, &[0.0; 3])?;
-    let k_f = p.f64_or("k_f", 2.3e-8)?;
-    let k_m = p.f64_or("k_m", 7.8e-10)?;
-    let kd = p.f64_or("rotor_drag", 0.0)?;
-    let inputs = QuadInputs::from_name(&p.string_or("inputs", "thrusts")?).map_err(to_py)?;
-    let lag = p.f64_or("motor_lag", 0.0)?;
-    let g = p.f64_or("gravity", 9.81)?;
-    // Rotor limits are used by the Python `saturate`, not by the dynamics.
-    p.f64_opt("rotor_speed_min")?;
-    p.f64_opt("rotor_speed_max")?;
-    Quadrotor::new(
-        mass,
-        &j,
-        arm,
-        angles,
-        [s[0], s[1], s[2], s[3]],
-        k_f,
-        k_m,
-        kd,
-        [bd[0], bd[1], bd[2]],
-        inputs,
-        lag,
-        g,
-    )
-    .map_err(to_py)
-}
-
-fn aerial_fixed_wing(p: &mut Params<'_, '_>) -> PyResult<FixedWing> {
-    use crate::models::aerial::fixed_wing::{AEROSONDE, AERO_NAMES};
-    let mass = p.f64_or("mass", 13.5)?;
-    let jx = p.f64_or("J_x", 0.8244)?;
-    let jy = p.f64_or("J_y", 1.135)?;
-    let jz = p.f64_or("J_z", 1.759)?;
-    let mut c = AEROSONDE;
-    for (i, n) in AERO_NAMES.iter().enumerate() {
-        c[i] = p.f64_or(n, c[i])?;
-    }
-    FixedWing::new(mass, jx, jy, jz, c).map_err(to_py)
-}
-
-/// Steering and longitudinal limits of the single-track cars (CommonRoad layout);
-/// defaults: CommonRoad vehicle 1 (Ford Escort).
-fn ground_limits(p: &mut Params<'_, '_>) -> PyResult<(SteeringLimits, LongitudinalLimits)> {
-    let st = SteeringLimits::new(
-        p.f64_or("steering_min", -0.91)?,
-        p.f64_or("steering_max", 0.91)?,
-        p.f64_or("steering_rate_min", -0.4)?,
-        p.f64_or("steering_rate_max", 0.4)?,
-    )
-    .map_err(to_py)?;
-    let lo = LongitudinalLimits::new(
-        p.f64_or("speed_min", -13.9)?,
-        p.f64_or("speed_max", 45.8)?,
-        p.f64_or("speed_switch", 4.755)?,
-        p.f64_or("acceleration_max", 11.5)?,
-    )
-    .map_err(to_py)?;
-    Ok((st, lo))
 }
 
 /// A motion model of the catalogue (base class of the models in `motioncore.models`).
@@ -931,6 +780,18 @@ fn noise_cov(
     Gaussian::new(&format!("noise ({what} covariance)"), a.as_slice()?, d).map_err(to_py)
 }
 
+/// `model_preset(name)`: `{name: value}` of the `[params]` of the shipped preset `name`, as
+/// the core reads it (the same file the Python package loads).
+#[pyfunction]
+fn model_preset<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+    let p = crate::models::presets::preset(name).map_err(to_py)?;
+    let d = PyDict::new(py);
+    for (k, v) in p.params {
+        d.set_item(k, value_py(py, &Some(v))?)?;
+    }
+    Ok(d)
+}
+
 /// `model_kinds()`: the model kinds known to the core.
 #[pyfunction]
 fn model_kinds() -> Vec<&'static str> {
@@ -940,6 +801,8 @@ fn model_kinds() -> Vec<&'static str> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_function(wrap_pyfunction!(model_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(model_params, m)?)?;
+    m.add_function(wrap_pyfunction!(model_preset, m)?)?;
     Ok(())
 }
 

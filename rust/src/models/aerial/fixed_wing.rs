@@ -75,15 +75,6 @@ pub const AERO_NAMES: [&str; 41] = [
     "J_xz",
 ];
 
-/// The Aerosonde UAV (Beard and McLain 2012, appendix E / the book's supplement
-/// parameters), in the order of [`AERO_NAMES`] (mass 13.5 kg, J_x 0.8244, J_y 1.135,
-/// J_z 1.759, J_xz 0.1204 kg m^2).
-pub const AEROSONDE: [f64; 41] = [
-    1.2682, 0.55, 2.8956, 0.18994, 0.2027, 1.0, 80.0, 0.0, 0.0, 0.28, 3.45, 0.0, -0.36, 0.03, 0.30,
-    0.0, 0.0, -0.02338, -0.38, -3.6, -0.5, 0.0, -0.98, 0.0, 0.0, 0.0, -0.17, 0.0, -0.12, -0.26,
-    0.14, 0.08, 0.105, 0.0, 0.25, 0.022, -0.35, 0.06, -0.032, 9.81, 0.1204,
-];
-
 /// A fixed-wing aircraft.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FixedWing {
@@ -196,6 +187,75 @@ impl Model for FixedWing {
     crate::simd_equations!(eq_rhs, eq_perturb, eq_project);
 }
 
+/// Parameters of [`FixedWing`]: mass, `J_x, J_y, J_z` and the coefficients named by
+/// [`AERO_NAMES`]. Defaults: the Aerosonde UAV (Beard and McLain 2012, appendix E, and the
+/// book's supplement `aerosonde_parameters`), read from the shipped `aerosonde` preset.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FixedWingParams {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Roll inertia `J_x` (kg m^2).
+    pub j_x: f64,
+    /// Pitch inertia `J_y` (kg m^2).
+    pub j_y: f64,
+    /// Yaw inertia `J_z` (kg m^2).
+    pub j_z: f64,
+    /// The coefficients in the order of [`AERO_NAMES`].
+    pub coef: [f64; 41],
+}
+
+impl Default for FixedWingParams {
+    fn default() -> Self {
+        let n = |k: &str| crate::models::presets::number("aerosonde", k);
+        Self {
+            mass: n("mass"),
+            j_x: n("J_x"),
+            j_y: n("J_y"),
+            j_z: n("J_z"),
+            coef: AERO_NAMES.map(n),
+        }
+    }
+}
+
+impl crate::models::params::ParamSet for FixedWingParams {
+    fn fields(&mut self) -> Vec<(&'static str, crate::models::params::Field<'_>)> {
+        use crate::models::params::Field;
+        let mut v = vec![
+            ("mass", Field::Num(&mut self.mass)),
+            ("J_x", Field::Num(&mut self.j_x)),
+            ("J_y", Field::Num(&mut self.j_y)),
+            ("J_z", Field::Num(&mut self.j_z)),
+        ];
+        // In the documentation's order: J_xz with the inertias, gravity last.
+        let mut c: Vec<(&'static str, Field<'_>)> = AERO_NAMES
+            .iter()
+            .zip(self.coef.iter_mut())
+            .map(|(n, c)| (*n, Field::Num(c)))
+            .collect();
+        let j_xz = c.pop().expect("J_xz is the last coefficient");
+        let gravity = c.pop().expect("gravity comes before J_xz");
+        v.push(j_xz);
+        v.extend(c);
+        v.push(gravity);
+        v
+    }
+}
+
+impl crate::models::params::FromParams for FixedWing {
+    type Params = FixedWingParams;
+    fn from_params(p: &FixedWingParams) -> Result<Self> {
+        Self::new(p.mass, p.j_x, p.j_y, p.j_z, p.coef)
+    }
+}
+
+impl FixedWing {
+    /// The Aerosonde UAV (the defaults, [`FixedWingParams::default`]).
+    pub fn aerosonde() -> Self {
+        use crate::models::params::FromParams;
+        Self::from_params(&FixedWingParams::default()).expect("the aerosonde preset is valid")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,7 +263,7 @@ mod tests {
     use crate::testing::{check_jacobians, Lcg};
 
     fn aerosonde() -> FixedWing {
-        FixedWing::new(13.5, 0.8244, 1.135, 1.759, AEROSONDE).unwrap()
+        FixedWing::aerosonde()
     }
 
     #[test]
@@ -254,9 +314,9 @@ mod tests {
         let mut x = [0.0; 13];
         x[9] = 1.0;
         assert!(fw.check_state(&x).is_err());
-        assert!(FixedWing::new(0.0, 0.8, 1.1, 1.7, AEROSONDE).is_err());
+        assert!(FixedWing::new(0.0, 0.8, 1.1, 1.7, FixedWingParams::default().coef).is_err());
         // J_xz so large that J is not positive definite.
-        let mut c = AEROSONDE;
+        let mut c = FixedWingParams::default().coef;
         c[40] = 2.0;
         assert!(FixedWing::new(13.5, 0.8244, 1.135, 1.759, c).is_err());
     }

@@ -360,6 +360,92 @@ impl Model for Quadrotor {
     crate::simd_equations!(eq_rhs, eq_perturb, eq_project);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`Quadrotor`]. Defaults: the Bitcraze Crazyflie 2.0 of RotorPy
+    /// (`crazyflie_params.py`, rotor coefficients after Foerster 2015; the `crazyflie`
+    /// preset, whose numbers are read here) without rotor drag and speed limits.
+    pub struct QuadrotorParams {
+        /// Mass (kg).
+        pub mass: f64 = super::super::presets::number("crazyflie", "mass"),
+        /// Row-major 3x3 inertia about the centre of mass, body FRD (kg m^2).
+        pub inertia: [f64; 9] = super::super::presets::numbers("crazyflie", "inertia"),
+        /// Arm length `L` (m).
+        pub arm_length: f64 = super::super::presets::number("crazyflie", "arm_length"),
+        /// `"x"` or `"+"`: the arm angles when `arm_angles` is not given.
+        pub layout: String = String::from("x"),
+        /// Four arm angles (rad), overriding `layout`.
+        pub arm_angles: Option<Vec<f64>> = None,
+        /// Spin of each rotor, `+1` or `-1`.
+        pub spin: [f64; 4] = [-1.0, 1.0, -1.0, 1.0],
+        /// Thrust coefficient `k_f` (N s^2).
+        pub k_f: f64 = super::super::presets::number("crazyflie", "k_f"),
+        /// Drag-torque coefficient `k_m` (N m s^2).
+        pub k_m: f64 = super::super::presets::number("crazyflie", "k_m"),
+        /// Rotor drag coefficient `k_d` (N s^2/m).
+        pub rotor_drag: f64 = 0.0,
+        /// Quadratic body drag per body axis (N s^2/m^2).
+        pub body_drag: [f64; 3] = [0.0; 3],
+        /// `"thrusts"`, `"speeds"` or `"wrench"`.
+        pub inputs: String = String::from("thrusts"),
+        /// Motor time constant (s); 0 for none.
+        pub motor_lag: f64 = 0.0,
+        /// Lowest rotor speed (rad/s), used by `saturate` (not by the dynamics).
+        pub rotor_speed_min: f64 = 0.0,
+        /// Highest rotor speed (rad/s), used by `saturate`; none by default.
+        pub rotor_speed_max: Option<f64> = None,
+        /// Gravity `g` (m/s^2).
+        pub gravity: f64 = super::super::presets::number("crazyflie", "gravity"),
+    }
+}
+
+impl crate::models::params::FromParams for Quadrotor {
+    type Params = QuadrotorParams;
+    fn from_params(p: &QuadrotorParams) -> Result<Self> {
+        let layout = Self::layout_angles(&p.layout)?;
+        let angles = match &p.arm_angles {
+            None => layout,
+            Some(v) => v.as_slice().try_into().map_err(|_| {
+                Error::invalid(
+                    "arm_angles",
+                    format!("expected 4 angles (rad), got {}", v.len()),
+                )
+            })?,
+        };
+        if !(p.rotor_speed_min.is_finite() && p.rotor_speed_min >= 0.0) {
+            return Err(Error::invalid(
+                "rotor_speed_min",
+                format!("expected a finite value >= 0, got {}", p.rotor_speed_min),
+            ));
+        }
+        if let Some(w) = p.rotor_speed_max {
+            crate::error::check_positive("rotor_speed_max", w)?;
+            if w <= p.rotor_speed_min {
+                return Err(Error::invalid(
+                    "rotor_speed_max",
+                    format!(
+                        "expected a value > rotor_speed_min = {}, got {w}",
+                        p.rotor_speed_min
+                    ),
+                ));
+            }
+        }
+        Self::new(
+            p.mass,
+            &p.inertia,
+            p.arm_length,
+            angles,
+            p.spin,
+            p.k_f,
+            p.k_m,
+            p.rotor_drag,
+            p.body_drag,
+            QuadInputs::from_name(&p.inputs)?,
+            p.motor_lag,
+            p.gravity,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -253,6 +253,36 @@ impl Model for RigidBody {
     crate::simd_equations!(eq_rhs, eq_perturb, eq_project);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`RigidBody`]. Defaults: unit mass and inertia, the mixed form, a
+    /// quaternion attitude, no gravity (the input wrench is the total external one).
+    pub struct RigidBodyParams {
+        /// Mass (kg).
+        pub mass: f64 = 1.0,
+        /// Row-major 3x3 inertia about the centre of mass, body FRD (kg m^2).
+        pub inertia: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        /// `"inertial"`, `"mixed"` or `"body"`.
+        pub form: String = String::from("mixed"),
+        /// `"quaternion"` or `"euler"`.
+        pub attitude: String = String::from("quaternion"),
+        /// Gravity `g` (m/s^2) along NED down; 0 for none.
+        pub gravity: f64 = 0.0,
+    }
+}
+
+impl crate::models::params::FromParams for RigidBody {
+    type Params = RigidBodyParams;
+    fn from_params(p: &RigidBodyParams) -> Result<Self> {
+        Self::new(
+            p.mass,
+            &p.inertia,
+            Form::from_name(&p.form)?,
+            Attitude::from_name(&p.attitude)?,
+            p.gravity,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

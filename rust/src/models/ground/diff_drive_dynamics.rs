@@ -137,6 +137,40 @@ impl Model for DiffDriveDynamics {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`DiffDriveDynamics`]. Defaults: a 1 kg robot of yaw inertia
+    /// 0.01 kg m^2 on the TurtleBot3 Burger's 0.16 m track, centre of mass on the axle, no
+    /// rolling resistance, force inputs.
+    pub struct DiffDriveDynamicsParams {
+        /// Mass (kg).
+        pub mass: f64 = 1.0,
+        /// Yaw inertia about the centre of mass (kg m^2).
+        pub yaw_inertia: f64 = 0.01,
+        /// Track (m).
+        pub track: f64 = 0.16,
+        /// Centre-of-mass offset ahead of the axle (m).
+        pub com_offset: f64 = 0.0,
+        /// Linear rolling resistance per wheel (N s/m).
+        pub rolling_resistance: f64 = 0.0,
+        /// Wheel radius (m): the inputs are then wheel torques.
+        pub wheel_radius: Option<f64> = None,
+    }
+}
+
+impl crate::models::params::FromParams for DiffDriveDynamics {
+    type Params = DiffDriveDynamicsParams;
+    fn from_params(p: &DiffDriveDynamicsParams) -> Result<Self> {
+        Self::new(
+            p.mass,
+            p.yaw_inertia,
+            p.track,
+            p.com_offset,
+            p.rolling_resistance,
+            p.wheel_radius,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

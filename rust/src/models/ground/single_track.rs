@@ -584,69 +584,23 @@ impl Model for SingleTrack {
     }
 }
 
-/// CommonRoad's parameter sets 1–3 (Ford Escort, BMW 320i, VW Vanagon) as
-/// `(name, m, I_z, a, b, h_s, mu = p_dy1, C_S = -p_ky1 / p_dy1, steering, longitudinal)`,
-/// from `commonroad-vehicle-models` 3.0 (`parameters_vehicle1/2/3`).
-#[allow(clippy::type_complexity)]
-pub const COMMONROAD_CARS: [(&str, f64, f64, f64, f64, f64, [f64; 4], [f64; 4]); 3] = [
-    (
-        "ford_escort",
-        1225.8878467253344,
-        1538.8533713561394,
-        0.88392,
-        1.50876,
-        0.59436,
-        [-0.91, 0.91, -0.4, 0.4],
-        [-13.9, 45.8, 4.755, 11.5],
-    ),
-    (
-        "bmw_320i",
-        1093.2952334674046,
-        1791.5995300122856,
-        1.1561957064,
-        1.4227170936,
-        0.61373004,
-        [-1.066, 1.066, -0.4, 0.4],
-        [-13.9, 50.8, 7.319, 11.5],
-    ),
-    (
-        "vw_vanagon",
-        1478.8979637767998,
-        2473.1176915564442,
-        1.1507916024,
-        1.3211363976000001,
-        0.804490644,
-        [-1.023, 1.023, -0.4, 0.4],
-        [-11.2, 41.7, 7.824, 11.5],
-    ),
-];
+/// CommonRoad's cars 1-3, by the names of their shipped presets.
+pub const COMMONROAD_CARS: [&str; 3] = ["ford_escort", "bmw_320i", "vw_vanagon"];
 
-/// CommonRoad's tire friction `p_dy1` and `-p_ky1` of the shared tire parameters.
-pub const COMMONROAD_TIRE: (f64, f64) = (1.0489, 21.92);
+fn commonroad_name(name: &str) -> Result<&str> {
+    COMMONROAD_CARS
+        .iter()
+        .find(|c| **c == name)
+        .copied()
+        .ok_or_else(|| Error::invalid("name", format!("unknown CommonRoad car {name:?}")))
+}
 
 impl SingleTrack {
-    /// One of CommonRoad's cars by name (`"ford_escort"`, `"bmw_320i"`, `"vw_vanagon"`).
+    /// One of CommonRoad's cars by name (`"ford_escort"`, `"bmw_320i"`, `"vw_vanagon"`):
+    /// CommonRoad's parameter sets 1-3 (commonroad-vehicle-models 3.0,
+    /// `parameters_vehicle1/2/3`), read from the shipped presets of these names.
     pub fn commonroad(name: &str) -> Result<Self> {
-        let (_, m, iz, a, b, h, st, lo) = *COMMONROAD_CARS
-            .iter()
-            .find(|c| c.0 == name)
-            .ok_or_else(|| Error::invalid("name", format!("unknown CommonRoad car {name:?}")))?;
-        let (mu, ky) = COMMONROAD_TIRE;
-        Self::new(
-            m,
-            iz,
-            a,
-            b,
-            h,
-            mu,
-            ky / mu,
-            ky / mu,
-            SteeringLimits::new(st[0], st[1], st[2], st[3])?,
-            LongitudinalLimits::new(lo[0], lo[1], lo[2], lo[3])?,
-            0.0,
-            0.0,
-            false,
-        )
+        crate::models::presets::model("single_track", commonroad_name(name)?)
     }
 }
 
@@ -655,6 +609,137 @@ impl KinematicSingleTrack {
     pub fn commonroad(name: &str) -> Result<Self> {
         let s = SingleTrack::commonroad(name)?;
         Self::new(s.lf + s.lr, s.steering, s.longitudinal, false)
+    }
+}
+
+/// A number of CommonRoad's vehicle 1 (Ford Escort), from the shipped `ford_escort` preset.
+fn escort(key: &str) -> f64 {
+    crate::models::presets::number("ford_escort", key)
+}
+
+/// The limits of a parameter set (the same eight fields in each single-track model).
+macro_rules! limits_of {
+    ($p:expr) => {
+        (
+            SteeringLimits::new(
+                $p.steering_min,
+                $p.steering_max,
+                $p.steering_rate_min,
+                $p.steering_rate_max,
+            )?,
+            LongitudinalLimits::new(
+                $p.speed_min,
+                $p.speed_max,
+                $p.speed_switch,
+                $p.acceleration_max,
+            )?,
+        )
+    };
+}
+pub(crate) use limits_of;
+
+crate::models::params::param_set! {
+    /// Parameters of [`KinematicSingleTrack`]. Defaults: CommonRoad vehicle 1 (Ford Escort;
+    /// Althoff, "CommonRoad: Vehicle Models (2020a)"), wheelbase `l_f + l_r`, read from the
+    /// shipped `ford_escort` preset.
+    pub struct KinematicSingleTrackParams {
+        /// Wheelbase (m).
+        pub wheelbase: f64 = escort("lf") + escort("lr"),
+        /// Lowest steering angle (rad).
+        pub steering_min: f64 = escort("steering_min"),
+        /// Highest steering angle (rad).
+        pub steering_max: f64 = escort("steering_max"),
+        /// Lowest steering rate (rad/s).
+        pub steering_rate_min: f64 = escort("steering_rate_min"),
+        /// Highest steering rate (rad/s).
+        pub steering_rate_max: f64 = escort("steering_rate_max"),
+        /// Lowest speed (m/s).
+        pub speed_min: f64 = escort("speed_min"),
+        /// Highest speed (m/s).
+        pub speed_max: f64 = escort("speed_max"),
+        /// Speed above which the engine power limits the acceleration (m/s).
+        pub speed_switch: f64 = escort("speed_switch"),
+        /// Highest acceleration (m/s^2).
+        pub acceleration_max: f64 = escort("acceleration_max"),
+        /// Reject states and inputs beyond the limits instead of clipping.
+        pub strict: bool = false,
+    }
+}
+
+impl crate::models::params::FromParams for KinematicSingleTrack {
+    type Params = KinematicSingleTrackParams;
+    fn from_params(p: &KinematicSingleTrackParams) -> Result<Self> {
+        let (st, lo) = limits_of!(p);
+        Self::new(p.wheelbase, st, lo, p.strict)
+    }
+}
+
+crate::models::params::param_set! {
+    /// Parameters of [`SingleTrack`]. Defaults: CommonRoad vehicle 1 (Ford Escort; Althoff,
+    /// "CommonRoad: Vehicle Models (2020a)", commonroad-vehicle-models 3.0
+    /// `parameters_vehicle1`), read from the shipped `ford_escort` preset; no air drag or
+    /// rolling resistance.
+    pub struct SingleTrackParams {
+        /// Mass (kg).
+        pub mass: f64 = escort("mass"),
+        /// Yaw inertia (kg m^2).
+        pub yaw_inertia: f64 = escort("yaw_inertia"),
+        /// Centre of mass to the front axle (m).
+        pub lf: f64 = escort("lf"),
+        /// Centre of mass to the rear axle (m).
+        pub lr: f64 = escort("lr"),
+        /// Centre-of-mass height (m).
+        pub h_cg: f64 = escort("h_cg"),
+        /// Friction coefficient `mu = p_dy1`.
+        pub friction: f64 = escort("friction"),
+        /// Normalized cornering stiffness of the front tires (1/rad).
+        pub cornering_stiffness_front: f64 = escort("cornering_stiffness_front"),
+        /// Normalized cornering stiffness of the rear tires (1/rad).
+        pub cornering_stiffness_rear: f64 = escort("cornering_stiffness_rear"),
+        /// Lowest steering angle (rad).
+        pub steering_min: f64 = escort("steering_min"),
+        /// Highest steering angle (rad).
+        pub steering_max: f64 = escort("steering_max"),
+        /// Lowest steering rate (rad/s).
+        pub steering_rate_min: f64 = escort("steering_rate_min"),
+        /// Highest steering rate (rad/s).
+        pub steering_rate_max: f64 = escort("steering_rate_max"),
+        /// Lowest speed (m/s).
+        pub speed_min: f64 = escort("speed_min"),
+        /// Highest speed (m/s).
+        pub speed_max: f64 = escort("speed_max"),
+        /// Speed above which the engine power limits the acceleration (m/s).
+        pub speed_switch: f64 = escort("speed_switch"),
+        /// Highest acceleration (m/s^2).
+        pub acceleration_max: f64 = escort("acceleration_max"),
+        /// Air-drag coefficient `k_air = rho c_d A / 2` (kg/m).
+        pub air_drag: f64 = 0.0,
+        /// Rolling-resistance coefficient `c_rr`.
+        pub rolling_resistance: f64 = 0.0,
+        /// Reject states and inputs beyond the limits instead of clipping.
+        pub strict: bool = false,
+    }
+}
+
+impl crate::models::params::FromParams for SingleTrack {
+    type Params = SingleTrackParams;
+    fn from_params(p: &SingleTrackParams) -> Result<Self> {
+        let (st, lo) = limits_of!(p);
+        Self::new(
+            p.mass,
+            p.yaw_inertia,
+            p.lf,
+            p.lr,
+            p.h_cg,
+            p.friction,
+            p.cornering_stiffness_front,
+            p.cornering_stiffness_rear,
+            st,
+            lo,
+            p.air_drag,
+            p.rolling_resistance,
+            p.strict,
+        )
     }
 }
 

@@ -117,30 +117,14 @@ impl SingleTrackPacejka {
         })
     }
 
-    /// CommonRoad car `name` with its wheel data (`R_w = 0.344`, `I_y_w = 1.7`, brake
-    /// split `T_sb` 0.76 / 0.66 / 0.64, engine split `T_se` 1 / 0 / 0) and tire set.
+    /// CommonRoad car `name` with its wheel data and tire set: the shipped preset
+    /// `{name}_pacejka`.
     pub fn commonroad(name: &str) -> Result<Self> {
-        let s = super::SingleTrack::commonroad(name)?;
-        let (tsb, tse) = match name {
-            "ford_escort" => (0.76, 1.0),
-            "bmw_320i" => (0.66, 0.0),
-            _ => (0.64, 0.0),
-        };
-        Self::new(
-            s.mass,
-            s.yaw_inertia,
-            s.lf,
-            s.lr,
-            s.h_cg,
-            0.344,
-            1.7,
-            tsb,
-            tse,
-            s.steering,
-            s.longitudinal,
-            MagicFormulaTire::COMMONROAD,
-            false,
-        )
+        let name = super::single_track::COMMONROAD_CARS
+            .iter()
+            .find(|c| **c == name)
+            .ok_or_else(|| Error::invalid("name", format!("unknown CommonRoad car {name:?}")))?;
+        crate::models::presets::model("single_track_pacejka", &format!("{name}_pacejka"))
     }
 }
 
@@ -305,6 +289,78 @@ impl Model for SingleTrackPacejka {
             ));
         }
         Ok(())
+    }
+}
+
+/// A number of CommonRoad's vehicle 1 (Ford Escort), from the shipped `ford_escort_pacejka`
+/// preset.
+fn escort(key: &str) -> f64 {
+    crate::models::presets::number("ford_escort_pacejka", key)
+}
+
+crate::models::params::param_set! {
+    /// Parameters of [`SingleTrackPacejka`] (CommonRoad's tire set is fixed). Defaults:
+    /// CommonRoad vehicle 1 (Ford Escort; Althoff, "CommonRoad: Vehicle Models (2020a)"),
+    /// read from the shipped `ford_escort_pacejka` preset.
+    pub struct SingleTrackPacejkaParams {
+        /// Mass (kg).
+        pub mass: f64 = escort("mass"),
+        /// Yaw inertia (kg m^2).
+        pub yaw_inertia: f64 = escort("yaw_inertia"),
+        /// Centre of mass to the front axle (m).
+        pub lf: f64 = escort("lf"),
+        /// Centre of mass to the rear axle (m).
+        pub lr: f64 = escort("lr"),
+        /// Centre-of-mass height (m).
+        pub h_cg: f64 = escort("h_cg"),
+        /// Wheel radius (m).
+        pub wheel_radius: f64 = escort("wheel_radius"),
+        /// Wheel spin inertia (kg m^2).
+        pub wheel_inertia: f64 = escort("wheel_inertia"),
+        /// Front share of the brake torque, in `[0, 1]`.
+        pub brake_split_front: f64 = escort("brake_split_front"),
+        /// Front share of the engine torque, in `[0, 1]`.
+        pub engine_split_front: f64 = escort("engine_split_front"),
+        /// Lowest steering angle (rad).
+        pub steering_min: f64 = escort("steering_min"),
+        /// Highest steering angle (rad).
+        pub steering_max: f64 = escort("steering_max"),
+        /// Lowest steering rate (rad/s).
+        pub steering_rate_min: f64 = escort("steering_rate_min"),
+        /// Highest steering rate (rad/s).
+        pub steering_rate_max: f64 = escort("steering_rate_max"),
+        /// Lowest speed (m/s).
+        pub speed_min: f64 = escort("speed_min"),
+        /// Highest speed (m/s).
+        pub speed_max: f64 = escort("speed_max"),
+        /// Speed above which the engine power limits the acceleration (m/s).
+        pub speed_switch: f64 = escort("speed_switch"),
+        /// Highest acceleration (m/s^2).
+        pub acceleration_max: f64 = escort("acceleration_max"),
+        /// Reject states and inputs beyond the limits instead of clipping.
+        pub strict: bool = false,
+    }
+}
+
+impl crate::models::params::FromParams for SingleTrackPacejka {
+    type Params = SingleTrackPacejkaParams;
+    fn from_params(p: &SingleTrackPacejkaParams) -> Result<Self> {
+        let (st, lo) = super::single_track::limits_of!(p);
+        Self::new(
+            p.mass,
+            p.yaw_inertia,
+            p.lf,
+            p.lr,
+            p.h_cg,
+            p.wheel_radius,
+            p.wheel_inertia,
+            p.brake_split_front,
+            p.engine_split_front,
+            st,
+            lo,
+            MagicFormulaTire::COMMONROAD,
+            p.strict,
+        )
     }
 }
 

@@ -130,6 +130,39 @@ impl Model for SkidSteer {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`SkidSteer`]. Defaults: wheel radius 0.1 m, track 0.5 m, the ideal
+    /// differential drive (ICR expansion 1, ICR on the axle, no slip).
+    pub struct SkidSteerParams {
+        /// Wheel (sprocket) radius (m).
+        pub wheel_radius: f64 = 0.1,
+        /// Track width (m).
+        pub track: f64 = 0.5,
+        /// ICR expansion factor `chi >= 1`.
+        pub icr_expansion: f64 = 1.0,
+        /// Longitudinal ICR position (m).
+        pub icr_x: f64 = 0.0,
+        /// Longitudinal slip ratio of the right track, in `[0, 1)`.
+        pub slip_right: f64 = 0.0,
+        /// Longitudinal slip ratio of the left track, in `[0, 1)`.
+        pub slip_left: f64 = 0.0,
+    }
+}
+
+impl crate::models::params::FromParams for SkidSteer {
+    type Params = SkidSteerParams;
+    fn from_params(p: &SkidSteerParams) -> Result<Self> {
+        Self::new(
+            p.wheel_radius,
+            p.track,
+            p.icr_expansion,
+            p.icr_x,
+            p.slip_right,
+            p.slip_left,
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -90,6 +90,22 @@ impl Model for Bicycle {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`Bicycle`]. Default wheelbase 2.5 m, the scale of a passenger car
+    /// (the `passenger_car` preset has 2.637 m).
+    pub struct BicycleParams {
+        /// Wheelbase `L` (m).
+        pub wheelbase: f64 = 2.5,
+    }
+}
+
+impl crate::models::params::FromParams for Bicycle {
+    type Params = BicycleParams;
+    fn from_params(p: &BicycleParams) -> Result<Self> {
+        Self::new(p.wheelbase)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

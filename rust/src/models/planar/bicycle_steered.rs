@@ -129,6 +129,24 @@ impl Model for BicycleSteered {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`BicycleSteered`]. Defaults: wheelbase 2.5 m (as [`super::bicycle::BicycleParams`]),
+    /// rear-wheel drive.
+    pub struct BicycleSteeredParams {
+        /// Wheelbase `l` (m).
+        pub wheelbase: f64 = 2.5,
+        /// `"front"` or `"rear"` (the driven wheel).
+        pub drive: String = String::from("rear"),
+    }
+}
+
+impl crate::models::params::FromParams for BicycleSteered {
+    type Params = BicycleSteeredParams;
+    fn from_params(p: &BicycleSteeredParams) -> Result<Self> {
+        Self::new(p.wheelbase, Drive::from_name(&p.drive)?)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

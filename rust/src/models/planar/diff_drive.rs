@@ -107,6 +107,42 @@ impl Model for DiffDrive {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`DiffDrive`]: give `half_track` or `track`, not both. Defaults: the
+    /// ROBOTIS TurtleBot3 Burger (wheel radius 0.033 m, wheel separation 0.160 m; ROBOTIS
+    /// e-Manual specifications, the `turtlebot3_burger` preset).
+    pub struct DiffDriveParams {
+        /// Wheel radius `r` (m).
+        pub wheel_radius: f64 = 0.033,
+        /// Half-track `l` (m), wheel to centre.
+        pub half_track: Option<f64> = None,
+        /// Track `d = 2 l` (m); neither given: [`DiffDriveParams::DEFAULT_TRACK`].
+        pub track: Option<f64> = None,
+    }
+}
+
+impl DiffDriveParams {
+    /// The track when neither `half_track` nor `track` is given: the TurtleBot3 Burger's
+    /// 0.160 m.
+    pub const DEFAULT_TRACK: f64 = 0.160;
+}
+
+impl crate::models::params::FromParams for DiffDrive {
+    type Params = DiffDriveParams;
+    fn from_params(p: &DiffDriveParams) -> Result<Self> {
+        match (p.half_track, p.track) {
+            (Some(_), Some(_)) => Err(crate::error::Error::invalid(
+                "track",
+                "give either half_track (l, wheel to centre) or track (d = 2 l), not both",
+            )),
+            (Some(l), None) => Self::with_half_track(p.wheel_radius, l),
+            (None, d) => {
+                Self::with_track(p.wheel_radius, d.unwrap_or(DiffDriveParams::DEFAULT_TRACK))
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

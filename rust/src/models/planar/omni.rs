@@ -237,6 +237,53 @@ impl Model for Mecanum {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`Omni3`]. Defaults: a small robot, wheel radius 0.05 m on a circle
+    /// of 0.2 m, wheels at [`Omni3::DEFAULT_ANGLES`].
+    pub struct Omni3Params {
+        /// Wheel radius `r` (m).
+        pub wheel_radius: f64 = 0.05,
+        /// Distance `R` from the centre to each wheel (m).
+        pub base_radius: f64 = 0.2,
+        /// Wheel angles `alpha_i` from the body x axis (rad).
+        pub wheel_angles: Vec<f64> = Omni3::DEFAULT_ANGLES.to_vec(),
+    }
+}
+
+impl crate::models::params::FromParams for Omni3 {
+    type Params = Omni3Params;
+    fn from_params(p: &Omni3Params) -> Result<Self> {
+        let a: [f64; 3] = p.wheel_angles.as_slice().try_into().map_err(|_| {
+            Error::invalid(
+                "wheel_angles",
+                format!("expected 3 angles, got {}", p.wheel_angles.len()),
+            )
+        })?;
+        crate::error::check_finite("wheel_angles", &a)?;
+        Self::new(p.wheel_radius, p.base_radius, a)
+    }
+}
+
+crate::models::params::param_set! {
+    /// Parameters of [`Mecanum`]. Defaults: a small robot, wheel radius 0.05 m, half
+    /// wheelbase and half track 0.2 m (the `kuka_youbot` preset is a real one).
+    pub struct MecanumParams {
+        /// Wheel radius `r` (m).
+        pub wheel_radius: f64 = 0.05,
+        /// Half the distance between front and rear axles `a` (m).
+        pub half_wheelbase: f64 = 0.2,
+        /// Half the distance between left and right wheels `b` (m).
+        pub half_track: f64 = 0.2,
+    }
+}
+
+impl crate::models::params::FromParams for Mecanum {
+    type Params = MecanumParams;
+    fn from_params(p: &MecanumParams) -> Result<Self> {
+        Self::new(p.wheel_radius, p.half_wheelbase, p.half_track)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -65,6 +65,13 @@ impl Model for Unicycle {
     crate::simd_equations!(eq_rhs, eq_perturb);
 }
 
+impl crate::models::params::FromParams for Unicycle {
+    type Params = crate::models::params::NoParams;
+    fn from_params(_: &Self::Params) -> crate::error::Result<Self> {
+        Ok(Unicycle)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
