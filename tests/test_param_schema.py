@@ -85,7 +85,7 @@ def test_the_core_default_model_is_the_config_default(kind):
     assert np.all(np.isfinite(ref))
     for m in models[1:]:
         np.testing.assert_array_equal(m.deriv(x, u), ref)
-        for a, b in zip(m.jacobians(x, u, 0.01), bare.jacobians(x, u, 0.01)):
+        for a, b in zip(m.jacobians(x, u, 0.01), bare.jacobians(x, u, 0.01), strict=True):
             np.testing.assert_array_equal(a, b)
 
 

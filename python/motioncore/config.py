@@ -31,22 +31,49 @@ else:  # Python 3.10: the same parser as the package tomli (a dependency there o
 
 import numpy as np
 
-from motioncore.errors import ArgumentTypeError, InvalidArgumentError, NonFiniteError, ShapeError
+from motioncore import _core
+from motioncore.errors import (
+    ArgumentTypeError,
+    InvalidArgumentError,
+    MotioncoreError,
+    NonFiniteError,
+    ShapeError,
+)
 
 PRESET_DIR = Path(__file__).parent / "presets"
 
+#: The core's parameter schema: ``{kind: {name: default or None}}``, read from the Rust
+#: parameter structs (the one place of the defaults and the validity rules).
+SCHEMA: dict[str, dict[str, Any]] = {k: _core.model_params(k) for k in _core.model_kinds()}
 
-def _check_positive(obj: Any, *names: str) -> None:
-    for n in names:
-        v = getattr(obj, n)
-        if v is None:
-            continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ArgumentTypeError(
-                f"{type(obj).__name__}.{n}: expected a number, got {type(v).__name__}")
-        if not (math.isfinite(v) and v > 0):
-            raise InvalidArgumentError(
-                f"{type(obj).__name__}.{n}: expected a finite value > 0, got {v}")
+
+def _default(kind: str, name: str) -> Any:
+    """The core's default of a parameter (lists as tuples, for frozen dataclasses)."""
+    v = SCHEMA[kind][name]
+    if isinstance(v, list):
+        return tuple(v)
+    return v
+
+
+def _core_check(cfg: Any) -> None:
+    """Check a config by building the core model from it: the core's rules, reported with
+    the config's field (``"{Config}.{field}: expected ..., got ..."``)."""
+    try:
+        _core.Model(cfg.kind, cfg.params())
+    except MotioncoreError as e:
+        cls, msg = type(cfg).__name__, str(e)
+        head, sep, rest = msg.partition(": ")
+        names = {f.name for f in fields(cfg)}
+        if sep and head == cfg.kind:
+            text = f"{cls}: {rest}"
+        elif sep and head in names:
+            text = f"{cls}.{msg}"
+        else:
+            text = f"{cls}: {msg}"
+        err = type(e)(text)
+        if hasattr(e, "row"):
+            err.row = e.row  # type: ignore[attr-defined]
+        raise err from None
 
 
 def _is_number(v: Any) -> bool:
@@ -71,22 +98,14 @@ def _check_type(owner: str, name: str, v: Any, annotation: str) -> None:
             raise ArgumentTypeError(f"{owner}.{name}: expected a sequence of numbers, got {v!r}")
 
 
-def _check_finite(obj: Any, *names: str) -> None:
-    for n in names:
-        v = getattr(obj, n)
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ArgumentTypeError(
-                f"{type(obj).__name__}.{n}: expected a number, got {type(v).__name__}")
-        if not math.isfinite(v):
-            raise InvalidArgumentError(
-                f"{type(obj).__name__}.{n}: expected a finite value, got {v}")
-
-
 @dataclass(frozen=True)
 class ModelConfig:
     """Base of the model configs. ``kind`` names the model in the core."""
 
     kind: ClassVar[str] = ""
+
+    def __post_init__(self) -> None:
+        _core_check(self)
 
     def params(self) -> dict[str, Any]:
         """The parameters as passed to the core (``None`` fields left out)."""
@@ -139,12 +158,9 @@ class DiffDriveConfig(ModelConfig):
     track: float | None = None
 
     def __post_init__(self) -> None:
-        _check_positive(self, "wheel_radius", "half_track", "track")
-        if self.half_track is not None and self.track is not None:
-            raise InvalidArgumentError(
-                "DiffDriveConfig: give either half_track (l) or track (d = 2 l), not both"
-            )
+        _core_check(self)
         if self.half_track is None and self.track is None:
+            # the core's track when neither is given (asserted equal by the tests)
             object.__setattr__(self, "track", 0.160)
 
     @property
@@ -163,9 +179,6 @@ class BicycleConfig(ModelConfig):
     kind: ClassVar[str] = "bicycle"
     wheelbase: float = 2.5
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "wheelbase")
-
 
 @dataclass(frozen=True)
 class BicycleSteeredConfig(ModelConfig):
@@ -174,13 +187,6 @@ class BicycleSteeredConfig(ModelConfig):
     kind: ClassVar[str] = "bicycle_steered"
     wheelbase: float = 2.5
     drive: str = "rear"
-
-    def __post_init__(self) -> None:
-        _check_positive(self, "wheelbase")
-        if self.drive not in ("front", "rear"):
-            raise InvalidArgumentError(
-                f'BicycleSteeredConfig.drive: expected "front" or "rear", got {self.drive!r}'
-            )
 
 
 @dataclass(frozen=True)
@@ -191,14 +197,11 @@ class Omni3Config(ModelConfig):
     kind: ClassVar[str] = "omni3"
     wheel_radius: float = 0.05
     base_radius: float = 0.2
-    wheel_angles: tuple[float, float, float] = (math.pi / 3, math.pi, -math.pi / 3)
+    wheel_angles: tuple[float, float, float] = _default("omni3", "wheel_angles")
 
     def __post_init__(self) -> None:
-        _check_positive(self, "wheel_radius", "base_radius")
-        if len(self.wheel_angles) != 3 or not all(math.isfinite(a) for a in self.wheel_angles):
-            raise InvalidArgumentError(
-                f"Omni3Config.wheel_angles: expected 3 finite angles, got {self.wheel_angles}"
-            )
+        _floats(self, "wheel_angles")
+        _core_check(self)
 
 
 @dataclass(frozen=True)
@@ -210,9 +213,6 @@ class MecanumConfig(ModelConfig):
     half_wheelbase: float = 0.2
     half_track: float = 0.2
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "wheel_radius", "half_wheelbase", "half_track")
-
 
 @dataclass(frozen=True)
 class PendulumConfig(ModelConfig):
@@ -223,12 +223,6 @@ class PendulumConfig(ModelConfig):
     length: float = 1.0
     gravity: float = 9.81
     damping: float = 0.0
-
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass", "length")
-        _check_finite(self, "gravity", "damping")
-        if self.damping < 0:
-            raise InvalidArgumentError(f"PendulumConfig.damping: expected >= 0, got {self.damping}")
 
 
 def _matrix(obj: Any, name: str, rows: int | None = None) -> tuple[tuple[float, ...], ...]:
@@ -283,7 +277,10 @@ class LinearSystemConfig(ModelConfig):
             raise ArgumentTypeError(
                 f"LinearSystemConfig.discrete: expected a bool, got {type(self.discrete).__name__}"
             )
-        _check_positive(self, "dt")
+        if self.dt is not None and not (_is_number(self.dt) and math.isfinite(self.dt)
+                                        and self.dt > 0):
+            raise InvalidArgumentError(
+                f"LinearSystemConfig.dt: expected a finite value > 0, got {self.dt}")
         if (self.discrete or self.method is not None) and self.dt is None:
             raise InvalidArgumentError(
                 "LinearSystemConfig.dt: required with discrete = True or a method")
@@ -317,19 +314,13 @@ class AUVConfig(ModelConfig):
     drag_e: float = 1.0
     drag_d: float = 1.0
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass")
-        _check_finite(self, "drag_n", "drag_e", "drag_d")
-        for n in ("drag_n", "drag_e", "drag_d"):
-            if getattr(self, n) < 0:
-                raise InvalidArgumentError(f"AUVConfig.{n}: expected >= 0, got {getattr(self, n)}")
-
 
 # --- 6-DOF vehicles (rigid body, quadrotor, fixed wing) ---
 
 
 def _inertia(v: Any, name: str) -> tuple[tuple[float, float, float], ...]:
-    """A 3x3 inertia (nested or flat 9), symmetric positive definite."""
+    """A 3x3 inertia (nested or flat 9) as nested tuples of floats (conversion only: the
+    core checks the values)."""
     import numpy as np
 
     try:
@@ -339,24 +330,12 @@ def _inertia(v: Any, name: str) -> tuple[tuple[float, float, float], ...]:
     if a.shape == (9,):
         a = a.reshape(3, 3)
     if a.shape != (3, 3):
-        raise InvalidArgumentError(f"{name}: expected a 3x3 matrix, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise NonFiniteError(f"{name}: expected finite values, got {a.tolist()}")
-    if not np.allclose(a, a.T, rtol=0.0, atol=1e-12 * max(float(np.abs(a).max()), 1e-300)):
-        raise InvalidArgumentError(f"{name}: expected a symmetric matrix, got {a.tolist()}")
-    if np.linalg.eigvalsh(a).min() <= 0.0:
-        raise InvalidArgumentError(f"{name}: expected a positive definite matrix, got {a.tolist()}")
+        raise ShapeError(f"{name}: expected a 3x3 matrix, got shape {a.shape}")
     return tuple(tuple(float(x) for x in row) for row in a)  # type: ignore[return-value]
 
 
-def _choice(obj: Any, name: str, options: tuple[str, ...]) -> None:
-    v = getattr(obj, name)
-    if v not in options:
-        raise InvalidArgumentError(
-            f"{type(obj).__name__}.{name}: expected one of {options}, got {v!r}")
-
-
-def _floats(obj: Any, name: str, n: int, nonneg: bool = False) -> None:
+def _floats(obj: Any, name: str) -> None:
+    """A sequence field as a tuple of floats (conversion only: the core checks it)."""
     v = getattr(obj, name)
     if v is None:
         return
@@ -364,12 +343,7 @@ def _floats(obj: Any, name: str, n: int, nonneg: bool = False) -> None:
         t = tuple(float(x) for x in v)
     except (TypeError, ValueError):
         raise ArgumentTypeError(
-            f"{type(obj).__name__}.{name}: expected {n} numbers, got {v!r}") from None
-    if len(t) != n or not all(math.isfinite(x) and (x >= 0 or not nonneg) for x in t):
-        raise InvalidArgumentError(
-            f"{type(obj).__name__}.{name}: expected {n} finite"
-            f"{' non-negative' if nonneg else ''} numbers, got {v!r}"
-        )
+            f"{type(obj).__name__}.{name}: expected a sequence of numbers, got {v!r}") from None
     object.__setattr__(obj, name, t)
 
 
@@ -400,11 +374,8 @@ class RigidBodyConfig(ModelConfig):
     gravity: float = 0.0
 
     def __post_init__(self) -> None:
-        _check_positive(self, "mass")
-        _check_finite(self, "gravity")
         object.__setattr__(self, "inertia", _inertia(self.inertia, "RigidBodyConfig.inertia"))
-        _choice(self, "form", ("inertial", "mixed", "body"))
-        _choice(self, "attitude", ("quaternion", "euler"))
+        _core_check(self)
 
     def params(self) -> dict[str, Any]:
         return _flat_params(self)
@@ -416,63 +387,36 @@ class QuadrotorConfig(ModelConfig):
     parameters of RotorPy (``crazyflie`` preset) without drag."""
 
     kind: ClassVar[str] = "quadrotor"
-    mass: float = 0.03
-    inertia: Any = ((1.43e-5, 0.0, 0.0), (0.0, 1.43e-5, 0.0), (0.0, 0.0, 2.89e-5))
-    arm_length: float = 0.043
+    mass: float = _default("quadrotor", "mass")
+    inertia: Any = _default("quadrotor", "inertia")
+    arm_length: float = _default("quadrotor", "arm_length")
     layout: str = "x"
     arm_angles: tuple[float, float, float, float] | None = None
     spin: tuple[float, float, float, float] = (-1.0, 1.0, -1.0, 1.0)
-    k_f: float = 2.3e-8
-    k_m: float = 7.8e-10
+    k_f: float = _default("quadrotor", "k_f")
+    k_m: float = _default("quadrotor", "k_m")
     rotor_drag: float = 0.0
     body_drag: tuple[float, float, float] = (0.0, 0.0, 0.0)
     inputs: str = "thrusts"
     motor_lag: float = 0.0
     rotor_speed_min: float = 0.0
     rotor_speed_max: float | None = None
-    gravity: float = 9.81
+    gravity: float = _default("quadrotor", "gravity")
 
     def __post_init__(self) -> None:
-        _check_positive(self, "mass", "arm_length", "k_f", "rotor_speed_max")
-        _check_finite(self, "k_m", "rotor_drag", "motor_lag", "rotor_speed_min", "gravity")
-        for n in ("k_m", "rotor_drag", "motor_lag", "rotor_speed_min"):
-            if getattr(self, n) < 0:
-                raise InvalidArgumentError(
-                    f"QuadrotorConfig.{n}: expected >= 0, got {getattr(self, n)}")
         object.__setattr__(self, "inertia", _inertia(self.inertia, "QuadrotorConfig.inertia"))
-        _choice(self, "layout", ("x", "+"))
-        _choice(self, "inputs", ("thrusts", "speeds", "wrench"))
-        _floats(self, "arm_angles", 4)
-        _floats(self, "spin", 4)
-        _floats(self, "body_drag", 3, nonneg=True)
-        if any(s not in (1.0, -1.0) for s in self.spin):
-            raise InvalidArgumentError(
-                f"QuadrotorConfig.spin: expected four values +1 or -1, got {self.spin}"
-            )
-        if self.rotor_speed_max is not None and self.rotor_speed_max <= self.rotor_speed_min:
-            raise InvalidArgumentError(
-                "QuadrotorConfig.rotor_speed_max: must exceed rotor_speed_min")
+        for n in ("arm_angles", "spin", "body_drag"):
+            _floats(self, n)
+        _core_check(self)
 
     def params(self) -> dict[str, Any]:
         return _flat_params(self)
 
 
 #: Aerosonde parameters (Beard and McLain 2012, appendix E; their supplement's
-#: ``aerosonde_parameters``), the defaults of :class:`FixedWingConfig`.
-AEROSONDE: dict[str, float] = {
-    "mass": 13.5, "J_x": 0.8244, "J_y": 1.135, "J_z": 1.759, "J_xz": 0.1204,
-    "rho": 1.2682, "S": 0.55, "b": 2.8956, "c": 0.18994, "S_prop": 0.2027, "C_prop": 1.0,
-    "k_motor": 80.0, "k_T_p": 0.0, "k_Omega": 0.0,
-    "C_L_0": 0.28, "C_L_alpha": 3.45, "C_L_q": 0.0, "C_L_delta_e": -0.36,
-    "C_D_0": 0.03, "C_D_alpha": 0.30, "C_D_q": 0.0, "C_D_delta_e": 0.0,
-    "C_m_0": -0.02338, "C_m_alpha": -0.38, "C_m_q": -3.6, "C_m_delta_e": -0.5,
-    "C_Y_0": 0.0, "C_Y_beta": -0.98, "C_Y_p": 0.0, "C_Y_r": 0.0, "C_Y_delta_a": 0.0,
-    "C_Y_delta_r": -0.17,
-    "C_ell_0": 0.0, "C_ell_beta": -0.12, "C_ell_p": -0.26, "C_ell_r": 0.14,
-    "C_ell_delta_a": 0.08, "C_ell_delta_r": 0.105,
-    "C_n_0": 0.0, "C_n_beta": 0.25, "C_n_p": 0.022, "C_n_r": -0.35, "C_n_delta_a": 0.06,
-    "C_n_delta_r": -0.032, "gravity": 9.81,
-}
+#: ``aerosonde_parameters``), the defaults of :class:`FixedWingConfig`: the ``aerosonde``
+#: preset, as the core reads it.
+AEROSONDE: dict[str, float] = dict(SCHEMA["fixed_wing"])
 
 
 @dataclass(frozen=True)
@@ -484,67 +428,53 @@ class FixedWingConfig(ModelConfig):
     (2012) ch. 4. Defaults: the Aerosonde (:data:`AEROSONDE`)."""
 
     kind: ClassVar[str] = "fixed_wing"
-    mass: float = 13.5
-    J_x: float = 0.8244
-    J_y: float = 1.135
-    J_z: float = 1.759
-    J_xz: float = 0.1204
-    rho: float = 1.2682
-    S: float = 0.55
-    b: float = 2.8956
-    c: float = 0.18994
-    S_prop: float = 0.2027
-    C_prop: float = 1.0
-    k_motor: float = 80.0
-    k_T_p: float = 0.0
-    k_Omega: float = 0.0
-    C_L_0: float = 0.28
-    C_L_alpha: float = 3.45
-    C_L_q: float = 0.0
-    C_L_delta_e: float = -0.36
-    C_D_0: float = 0.03
-    C_D_alpha: float = 0.3
-    C_D_q: float = 0.0
-    C_D_delta_e: float = 0.0
-    C_m_0: float = -0.02338
-    C_m_alpha: float = -0.38
-    C_m_q: float = -3.6
-    C_m_delta_e: float = -0.5
-    C_Y_0: float = 0.0
-    C_Y_beta: float = -0.98
-    C_Y_p: float = 0.0
-    C_Y_r: float = 0.0
-    C_Y_delta_a: float = 0.0
-    C_Y_delta_r: float = -0.17
-    C_ell_0: float = 0.0
-    C_ell_beta: float = -0.12
-    C_ell_p: float = -0.26
-    C_ell_r: float = 0.14
-    C_ell_delta_a: float = 0.08
-    C_ell_delta_r: float = 0.105
-    C_n_0: float = 0.0
-    C_n_beta: float = 0.25
-    C_n_p: float = 0.022
-    C_n_r: float = -0.35
-    C_n_delta_a: float = 0.06
-    C_n_delta_r: float = -0.032
-    gravity: float = 9.81
+    mass: float = AEROSONDE["mass"]
+    J_x: float = AEROSONDE["J_x"]
+    J_y: float = AEROSONDE["J_y"]
+    J_z: float = AEROSONDE["J_z"]
+    J_xz: float = AEROSONDE["J_xz"]
+    rho: float = AEROSONDE["rho"]
+    S: float = AEROSONDE["S"]
+    b: float = AEROSONDE["b"]
+    c: float = AEROSONDE["c"]
+    S_prop: float = AEROSONDE["S_prop"]
+    C_prop: float = AEROSONDE["C_prop"]
+    k_motor: float = AEROSONDE["k_motor"]
+    k_T_p: float = AEROSONDE["k_T_p"]
+    k_Omega: float = AEROSONDE["k_Omega"]
+    C_L_0: float = AEROSONDE["C_L_0"]
+    C_L_alpha: float = AEROSONDE["C_L_alpha"]
+    C_L_q: float = AEROSONDE["C_L_q"]
+    C_L_delta_e: float = AEROSONDE["C_L_delta_e"]
+    C_D_0: float = AEROSONDE["C_D_0"]
+    C_D_alpha: float = AEROSONDE["C_D_alpha"]
+    C_D_q: float = AEROSONDE["C_D_q"]
+    C_D_delta_e: float = AEROSONDE["C_D_delta_e"]
+    C_m_0: float = AEROSONDE["C_m_0"]
+    C_m_alpha: float = AEROSONDE["C_m_alpha"]
+    C_m_q: float = AEROSONDE["C_m_q"]
+    C_m_delta_e: float = AEROSONDE["C_m_delta_e"]
+    C_Y_0: float = AEROSONDE["C_Y_0"]
+    C_Y_beta: float = AEROSONDE["C_Y_beta"]
+    C_Y_p: float = AEROSONDE["C_Y_p"]
+    C_Y_r: float = AEROSONDE["C_Y_r"]
+    C_Y_delta_a: float = AEROSONDE["C_Y_delta_a"]
+    C_Y_delta_r: float = AEROSONDE["C_Y_delta_r"]
+    C_ell_0: float = AEROSONDE["C_ell_0"]
+    C_ell_beta: float = AEROSONDE["C_ell_beta"]
+    C_ell_p: float = AEROSONDE["C_ell_p"]
+    C_ell_r: float = AEROSONDE["C_ell_r"]
+    C_ell_delta_a: float = AEROSONDE["C_ell_delta_a"]
+    C_ell_delta_r: float = AEROSONDE["C_ell_delta_r"]
+    C_n_0: float = AEROSONDE["C_n_0"]
+    C_n_beta: float = AEROSONDE["C_n_beta"]
+    C_n_p: float = AEROSONDE["C_n_p"]
+    C_n_r: float = AEROSONDE["C_n_r"]
+    C_n_delta_a: float = AEROSONDE["C_n_delta_a"]
+    C_n_delta_r: float = AEROSONDE["C_n_delta_r"]
+    gravity: float = AEROSONDE["gravity"]
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass", "J_x", "J_y", "J_z", "rho", "S", "b", "c", "S_prop",
-                        "k_motor")
-        _check_finite(self, *AEROSONDE)
-        j = ((self.J_x, 0.0, -self.J_xz), (0.0, self.J_y, 0.0), (-self.J_xz, 0.0, self.J_z))
-        _inertia(j, "FixedWingConfig (J_x, J_y, J_z, J_xz)")
 # --- ground vehicles (docs/models/ground.md) ------------------------------------------
-
-
-def _check_nonneg(obj: Any, *names: str) -> None:
-    _check_finite(obj, *names)
-    for n in names:
-        if getattr(obj, n) < 0:
-            raise InvalidArgumentError(
-                f"{type(obj).__name__}.{n}: expected >= 0, got {getattr(obj, n)}")
 
 
 @dataclass(frozen=True)
@@ -562,30 +492,6 @@ class DiffDriveDynamicsConfig(ModelConfig):
     rolling_resistance: float = 0.0
     wheel_radius: float | None = None
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass", "yaw_inertia", "track", "wheel_radius")
-        _check_finite(self, "com_offset")
-        _check_nonneg(self, "rolling_resistance")
-
-
-def _check_limits(obj: Any) -> None:
-    _check_finite(obj, "steering_min", "steering_max", "steering_rate_min",
-                  "steering_rate_max", "speed_min", "speed_max")
-    _check_positive(obj, "speed_switch", "acceleration_max")
-    n = type(obj).__name__
-    if obj.steering_min >= obj.steering_max:
-        raise InvalidArgumentError(
-            f"{n}.steering_max: expected > steering_min = {obj.steering_min}, "
-                         f"got {obj.steering_max}")
-    if obj.steering_rate_min >= obj.steering_rate_max:
-        raise InvalidArgumentError(f"{n}.steering_rate_max: expected > steering_rate_min = "
-                         f"{obj.steering_rate_min}, got {obj.steering_rate_max}")
-    if obj.speed_min >= obj.speed_max:
-        raise InvalidArgumentError(f"{n}.speed_max: expected > speed_min = {obj.speed_min}, "
-                         f"got {obj.speed_max}")
-    if not isinstance(obj.strict, bool):
-        raise ArgumentTypeError(f"{n}.strict: expected a bool, got {type(obj.strict).__name__}")
-
 
 @dataclass(frozen=True)
 class KinematicSingleTrackConfig(ModelConfig):
@@ -594,24 +500,16 @@ class KinematicSingleTrackConfig(ModelConfig):
     beyond the limits instead of clipping. Defaults: CommonRoad vehicle 1 (Ford Escort)."""
 
     kind: ClassVar[str] = "kinematic_single_track"
-    wheelbase: float = 0.88392 + 1.50876
-    steering_min: float = -0.91
-    steering_max: float = 0.91
-    steering_rate_min: float = -0.4
-    steering_rate_max: float = 0.4
-    speed_min: float = -13.9
-    speed_max: float = 45.8
-    speed_switch: float = 4.755
-    acceleration_max: float = 11.5
+    wheelbase: float = _default("kinematic_single_track", "wheelbase")
+    steering_min: float = _default("kinematic_single_track", "steering_min")
+    steering_max: float = _default("kinematic_single_track", "steering_max")
+    steering_rate_min: float = _default("kinematic_single_track", "steering_rate_min")
+    steering_rate_max: float = _default("kinematic_single_track", "steering_rate_max")
+    speed_min: float = _default("kinematic_single_track", "speed_min")
+    speed_max: float = _default("kinematic_single_track", "speed_max")
+    speed_switch: float = _default("kinematic_single_track", "speed_switch")
+    acceleration_max: float = _default("kinematic_single_track", "acceleration_max")
     strict: bool = False
-
-    def __post_init__(self) -> None:
-        _check_positive(self, "wheelbase")
-        _check_limits(self)
-
-
-_CR_MU = 1.0489
-_CR_CS = 21.92 / 1.0489
 
 
 @dataclass(frozen=True)
@@ -623,31 +521,25 @@ class SingleTrackConfig(ModelConfig):
     Defaults: CommonRoad vehicle 1 (Ford Escort)."""
 
     kind: ClassVar[str] = "single_track"
-    mass: float = 1225.8878467253344
-    yaw_inertia: float = 1538.8533713561394
-    lf: float = 0.88392
-    lr: float = 1.50876
-    h_cg: float = 0.59436
-    friction: float = _CR_MU
-    cornering_stiffness_front: float = _CR_CS
-    cornering_stiffness_rear: float = _CR_CS
-    steering_min: float = -0.91
-    steering_max: float = 0.91
-    steering_rate_min: float = -0.4
-    steering_rate_max: float = 0.4
-    speed_min: float = -13.9
-    speed_max: float = 45.8
-    speed_switch: float = 4.755
-    acceleration_max: float = 11.5
+    mass: float = _default("single_track", "mass")
+    yaw_inertia: float = _default("single_track", "yaw_inertia")
+    lf: float = _default("single_track", "lf")
+    lr: float = _default("single_track", "lr")
+    h_cg: float = _default("single_track", "h_cg")
+    friction: float = _default("single_track", "friction")
+    cornering_stiffness_front: float = _default("single_track", "cornering_stiffness_front")
+    cornering_stiffness_rear: float = _default("single_track", "cornering_stiffness_rear")
+    steering_min: float = _default("single_track", "steering_min")
+    steering_max: float = _default("single_track", "steering_max")
+    steering_rate_min: float = _default("single_track", "steering_rate_min")
+    steering_rate_max: float = _default("single_track", "steering_rate_max")
+    speed_min: float = _default("single_track", "speed_min")
+    speed_max: float = _default("single_track", "speed_max")
+    speed_switch: float = _default("single_track", "speed_switch")
+    acceleration_max: float = _default("single_track", "acceleration_max")
     air_drag: float = 0.0
     rolling_resistance: float = 0.0
     strict: bool = False
-
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass", "yaw_inertia", "lf", "lr", "friction",
-                        "cornering_stiffness_front", "cornering_stiffness_rear")
-        _check_nonneg(self, "h_cg", "air_drag", "rolling_resistance")
-        _check_limits(self)
 
     def kinematic(self) -> KinematicSingleTrackConfig:
         """The kinematic single-track config of the same car (wheelbase ``lf + lr``)."""
@@ -670,17 +562,6 @@ class SkidSteerConfig(ModelConfig):
     slip_right: float = 0.0
     slip_left: float = 0.0
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "wheel_radius", "track")
-        _check_finite(self, "icr_expansion", "icr_x", "slip_right", "slip_left")
-        if self.icr_expansion < 1:
-            raise InvalidArgumentError(f"SkidSteerConfig.icr_expansion: expected >= 1, "
-                             f"got {self.icr_expansion}")
-        for n in ("slip_right", "slip_left"):
-            if not 0 <= getattr(self, n) < 1:
-                raise InvalidArgumentError(f"SkidSteerConfig.{n}: expected a value in [0, 1), "
-                                 f"got {getattr(self, n)}")
-
 
 @dataclass(frozen=True)
 class SingleTrackPacejkaConfig(ModelConfig):
@@ -690,35 +571,24 @@ class SingleTrackPacejkaConfig(ModelConfig):
     and engine torques. Defaults: CommonRoad vehicle 1 (Ford Escort)."""
 
     kind: ClassVar[str] = "single_track_pacejka"
-    mass: float = 1225.8878467253344
-    yaw_inertia: float = 1538.8533713561394
-    lf: float = 0.88392
-    lr: float = 1.50876
-    h_cg: float = 0.59436
-    wheel_radius: float = 0.344
-    wheel_inertia: float = 1.7
-    brake_split_front: float = 0.76
-    engine_split_front: float = 1.0
-    steering_min: float = -0.91
-    steering_max: float = 0.91
-    steering_rate_min: float = -0.4
-    steering_rate_max: float = 0.4
-    speed_min: float = -13.9
-    speed_max: float = 45.8
-    speed_switch: float = 4.755
-    acceleration_max: float = 11.5
+    mass: float = _default("single_track_pacejka", "mass")
+    yaw_inertia: float = _default("single_track_pacejka", "yaw_inertia")
+    lf: float = _default("single_track_pacejka", "lf")
+    lr: float = _default("single_track_pacejka", "lr")
+    h_cg: float = _default("single_track_pacejka", "h_cg")
+    wheel_radius: float = _default("single_track_pacejka", "wheel_radius")
+    wheel_inertia: float = _default("single_track_pacejka", "wheel_inertia")
+    brake_split_front: float = _default("single_track_pacejka", "brake_split_front")
+    engine_split_front: float = _default("single_track_pacejka", "engine_split_front")
+    steering_min: float = _default("single_track_pacejka", "steering_min")
+    steering_max: float = _default("single_track_pacejka", "steering_max")
+    steering_rate_min: float = _default("single_track_pacejka", "steering_rate_min")
+    steering_rate_max: float = _default("single_track_pacejka", "steering_rate_max")
+    speed_min: float = _default("single_track_pacejka", "speed_min")
+    speed_max: float = _default("single_track_pacejka", "speed_max")
+    speed_switch: float = _default("single_track_pacejka", "speed_switch")
+    acceleration_max: float = _default("single_track_pacejka", "acceleration_max")
     strict: bool = False
-
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass", "yaw_inertia", "lf", "lr", "wheel_radius",
-                        "wheel_inertia")
-        _check_nonneg(self, "h_cg", "brake_split_front", "engine_split_front")
-        for n in ("brake_split_front", "engine_split_front"):
-            if getattr(self, n) > 1:
-                raise InvalidArgumentError(
-                    f"SingleTrackPacejkaConfig.{n}: expected a value in [0, 1], "
-                                 f"got {getattr(self, n)}")
-        _check_limits(self)
 
 
 _GROUND_CONFIGS = (DiffDriveDynamicsConfig, KinematicSingleTrackConfig, SingleTrackConfig,
@@ -736,9 +606,6 @@ class UnicycleDynamicConfig(ModelConfig):
     mass: float = 1.0
     inertia: float = 0.1
 
-    def __post_init__(self) -> None:
-        _check_positive(self, "mass", "inertia")
-
 
 @dataclass(frozen=True)
 class BicycleDynamicConfig(ModelConfig):
@@ -750,9 +617,6 @@ class BicycleDynamicConfig(ModelConfig):
     mass: float = 1.0
     inertia: float = 0.1
     steer_inertia: float = 0.01
-
-    def __post_init__(self) -> None:
-        _check_positive(self, "wheelbase", "mass", "inertia", "steer_inertia")
 
 
 _NONHOLONOMIC_CONFIGS = (UnicycleDynamicConfig, BicycleDynamicConfig)
