@@ -17,7 +17,7 @@ from motioncore.errors import ArgumentTypeError, InvalidArgumentError
 
 KINDS = list(_core.model_kinds())
 # Not yet built from a Rust parameter set: the core gives their names only.
-NAMES_ONLY = {"robot", "linear_system"}
+NAMES_ONLY = {"linear_system"}
 
 
 def _flat(v):

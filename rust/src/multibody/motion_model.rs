@@ -677,6 +677,33 @@ impl LaneKernel for LaneRhs<'_> {
     }
 }
 
+crate::models::params::param_set! {
+    /// Parameters of [`RobotDynamics`] beside the robot itself: per-velocity `damping` and
+    /// `armature` (none by default), the `controller` (`"torque"`, `"pd_gravity"`,
+    /// `"computed_torque"`; the joint torques by default) and its gains `kp`, `kd`.
+    pub struct RobotDynamicsParams {
+        /// Joint viscous damping, one value >= 0 per velocity.
+        pub damping: Option<Vec<f64>> = None,
+        /// Rotor inertia added to the mass matrix's diagonal, one value >= 0 per velocity.
+        pub armature: Option<Vec<f64>> = None,
+        /// `"torque"`, `"pd_gravity"` or `"computed_torque"`.
+        pub controller: String = String::from("torque"),
+        /// Proportional gains, one per velocity.
+        pub kp: Option<Vec<f64>> = None,
+        /// Derivative gains, one per velocity.
+        pub kd: Option<Vec<f64>> = None,
+    }
+}
+
+impl RobotDynamics {
+    /// The robot `tree` as a motion model with the parameters `p` (checked here).
+    pub fn from_params(tree: Arc<Tree<f64>>, p: &RobotDynamicsParams) -> Result<Self> {
+        let v = |x: &Option<Vec<f64>>| x.clone().unwrap_or_default();
+        let controller = Controller::from_name(&p.controller, v(&p.kp), v(&p.kd))?;
+        Self::new(tree, v(&p.damping), v(&p.armature), controller)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

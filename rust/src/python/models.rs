@@ -13,7 +13,7 @@ use crate::linear::{Auv, LinearSystem};
 use crate::model::Model;
 use crate::models::params::{self, FromParams, Value};
 use crate::models::*;
-use crate::multibody::motion_model::{Controller, RobotDynamics};
+use crate::multibody::motion_model::RobotDynamics;
 use crate::noise::Gaussian;
 use crate::nonholonomic::{BicycleDyn, Reduced, UnicycleDyn};
 use crate::rollout::{
@@ -80,7 +80,8 @@ macro_rules! with_model {
 }
 pub(super) use with_model;
 
-/// Keyword parameters of a model, with unknown keys rejected.
+/// Keyword parameters of `linear_system` (the one kind not yet built from a parameter set
+/// of `crate::models::params`), with unknown keys rejected.
 struct Params<'a, 'py> {
     kind: &'a str,
     dict: Option<&'a Bound<'py, PyDict>>,
@@ -95,28 +96,6 @@ impl<'a, 'py> Params<'a, 'py> {
                 Some(v) if !v.is_none() => Ok(Some(v)),
                 _ => Ok(None),
             },
-            None => Ok(None),
-        }
-    }
-    fn string_or(&mut self, name: &str, default: &str) -> PyResult<String> {
-        match self.get(name)? {
-            Some(v) => v.extract::<String>().map_err(|_| {
-                type_msg_err(format!(
-                    "{}: parameter {name}: expected a string",
-                    self.kind
-                ))
-            }),
-            None => Ok(default.to_string()),
-        }
-    }
-    fn vec_opt(&mut self, name: &str) -> PyResult<Option<Vec<f64>>> {
-        match self.get(name)? {
-            Some(v) => v.extract::<Vec<f64>>().map(Some).map_err(|_| {
-                type_msg_err(format!(
-                    "{}: parameter {name}: expected a sequence of numbers",
-                    self.kind
-                ))
-            }),
             None => Ok(None),
         }
     }
@@ -260,7 +239,10 @@ param_models! {
 }
 
 fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
-    if kind != "robot" && kind != "linear_system" {
+    if kind == "robot" {
+        return Ok(AnyModel::Robot(robot_dynamics(dict)?));
+    }
+    if kind != "linear_system" {
         let given = given(kind, dict, &[])?;
         return build_params(kind, given).unwrap_or_else(|| {
             Err(value_err(format!(
@@ -273,10 +255,7 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
         dict,
         used: BTreeSet::new(),
     };
-    let m = match kind {
-        "robot" => AnyModel::Robot(robot_dynamics(&mut p)?),
-        _ => AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?),
-    };
+    let m = AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?);
     p.finish()?;
     Ok(m)
 }
@@ -293,8 +272,8 @@ fn value_py<'py>(py: Python<'py>, v: &Option<Value>) -> PyResult<Bound<'py, PyAn
 }
 
 /// `model_params(kind)`: `{name: default}` of the model's parameters, in order; `None`
-/// for an optional parameter without a default. `robot` and `linear_system`, not yet built
-/// from a parameter set, give their names with `None`.
+/// for an optional parameter without a default (and for `robot`'s robot, required).
+/// `linear_system`, not yet built from a parameter set, gives its names with `None`.
 #[pyfunction]
 fn model_params<'py>(py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -304,13 +283,15 @@ fn model_params<'py>(py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyDict>
                 d.set_item(n, value_py(py, &v)?)?;
             }
         }
-        None if kind == "robot" || kind == "linear_system" => {
-            let names: &[&str] = if kind == "robot" {
-                &["robot", "damping", "armature", "controller", "kp", "kd"]
-            } else {
-                &["A", "B", "G", "dt", "discrete", "method"]
-            };
-            for n in names {
+        None if kind == "robot" => {
+            d.set_item("robot", py.None())?;
+            for (n, v) in params::defaults::<crate::multibody::motion_model::RobotDynamicsParams>()
+            {
+                d.set_item(n, value_py(py, &v)?)?;
+            }
+        }
+        None if kind == "linear_system" => {
+            for n in ["A", "B", "G", "dt", "discrete", "method"] {
                 d.set_item(n, py.None())?;
             }
         }
@@ -323,25 +304,26 @@ fn model_params<'py>(py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
-/// `robot`: a `motioncore.Robot` (copied), `damping`, `armature`, `controller`, `kp`, `kd`.
-fn robot_dynamics(p: &mut Params<'_, '_>) -> PyResult<RobotDynamics> {
-    let robot = p.get("robot")?.ok_or_else(|| {
-        to_py(Error::invalid(
-            "robot",
-            "expected a motioncore.Robot, got None",
-        ))
-    })?;
+/// `robot`: a `motioncore.Robot` (copied) and the parameters of
+/// [`crate::multibody::motion_model::RobotDynamicsParams`].
+fn robot_dynamics(dict: Option<&Bound<'_, PyDict>>) -> PyResult<RobotDynamics> {
+    let robot = dict
+        .map(|d| d.get_item("robot"))
+        .transpose()?
+        .flatten()
+        .filter(|r| !r.is_none())
+        .ok_or_else(|| {
+            to_py(Error::invalid(
+                "robot",
+                "expected a motioncore.Robot, got None",
+            ))
+        })?;
     let robot = robot
         .cast::<super::multibody::PyRobot>()
         .map_err(|_| type_msg_err("robot: parameter robot: expected a motioncore.Robot"))?;
     let tree = robot.get().tree();
-    let damping = p.vec_opt("damping")?.unwrap_or_default();
-    let armature = p.vec_opt("armature")?.unwrap_or_default();
-    let name = p.string_or("controller", "torque")?;
-    let kp = p.vec_opt("kp")?.unwrap_or_default();
-    let kd = p.vec_opt("kd")?.unwrap_or_default();
-    let controller = Controller::from_name(&name, kp, kd).map_err(to_py)?;
-    RobotDynamics::new(std::sync::Arc::new(tree), damping, armature, controller).map_err(to_py)
+    let p = params::fill("robot", given("robot", dict, &["robot"])?).map_err(to_py)?;
+    RobotDynamics::from_params(std::sync::Arc::new(tree), &p).map_err(to_py)
 }
 
 /// A motion model of the catalogue (base class of the models in `motioncore.models`).
