@@ -588,7 +588,7 @@ impl Model for RobotDynamics {
     const SIMD: bool = true;
 
     /// The dynamics run compiled for the CPU's widest vectors, once per SIMD level
-    /// ([`RobotDynamics::lane_rhs`]).
+    /// (`RobotDynamics::lane_rhs`).
     #[inline(always)]
     fn rhs_lanes<const F: bool>(
         &self,

@@ -140,7 +140,7 @@ where
 }
 
 /// A map over lanes for [`map_lanes`]: `NO` outputs and `NG` guard values per lane from
-/// `NA` and `NB` inputs, in any fusion mode of the lanes (written with [`lane_map!`]).
+/// `NA` and `NB` inputs, in any fusion mode of the lanes (written with `lane_map!`).
 pub trait LaneMap<const NA: usize, const NB: usize, const NO: usize, const NG: usize>:
     Sync
 {
