@@ -232,7 +232,6 @@ pub fn seed_arg(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
     uint_arg(obj, "seed", u64::MAX)
 }
 
-/// Any array-like as a C-contiguous float64 array (zero-copy when it already is one).
 /// `obj` when it is a float64 array that can be read in place (C-contiguous, aligned).
 fn direct<'a, 'py>(obj: &'a Bound<'py, PyAny>) -> Option<&'a Bound<'py, PyArrayDyn<f64>>> {
     let a = obj.cast::<PyArrayDyn<f64>>().ok()?;
@@ -297,6 +296,7 @@ impl<'py> ArgValues<'py> {
     }
 }
 
+/// Any array-like as a C-contiguous float64 array (zero-copy when it already is one).
 pub fn f64_array<'py>(
     py: Python<'py>,
     obj: &Bound<'py, PyAny>,

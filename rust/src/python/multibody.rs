@@ -358,6 +358,54 @@ impl PyRobot {
 
     /// `args` with the row argument `f_ext` of [`Self::fext_rows`] after them when given:
     /// `(arguments, how many)`.
+    /// The one driver of the two derivative calls: `kernel(q, v, a_or_tau, f_ext)`
+    /// writes the three `nv x nv` blocks of a `(3, nv, nv)` result row.
+    fn derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        what: &str,
+        args: [(&str, &Bound<'py, PyAny>); 3],
+        f_ext: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+        kernel: DerivativesKernel,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        guard(|| {
+            let (nq, nv) = self.dims();
+            let fe = self.fext_rows(py, args[0].1, f_ext)?;
+            let rows = self.with_fext_row(
+                [
+                    (args[0].0, args[0].1, nq),
+                    (args[1].0, args[1].1, nv),
+                    (args[2].0, args[2].1, nv),
+                ],
+                &fe,
+            );
+            self.run(
+                py,
+                what,
+                &rows.0[..rows.1],
+                &[3, nv, nv],
+                out,
+                &|m, w, s, o| {
+                    let (d0, rest) = o.split_at_mut(nv * nv);
+                    let (d1, d2) = rest.split_at_mut(nv * nv);
+                    kernel(
+                        m,
+                        w.derivatives(m),
+                        s[0],
+                        s[1],
+                        s[2],
+                        s.get(3).copied(),
+                        d0,
+                        d1,
+                        d2,
+                    )
+                },
+                None,
+            )
+        })
+    }
+
     fn with_fext_row<'a, 'py>(
         &self,
         args: [RowArg<'a, 'py>; 3],
@@ -371,6 +419,18 @@ impl PyRobot {
     }
 }
 
+/// [`derivatives::rnea_derivatives_flat`] / [`derivatives::aba_derivatives_flat`] on f64.
+type DerivativesKernel = fn(
+    &Model,
+    &mut derivatives::DerivativesData<f64>,
+    &[f64],
+    &[f64],
+    &[f64],
+    Option<&[f64]>,
+    &mut [f64],
+    &mut [f64],
+    &mut [f64],
+) -> Result<()>;
 /// A row argument of [`PyRobot::run`]: `(name, object, row length)`.
 type RowArg<'a, 'py> = (&'a str, &'a Bound<'py, PyAny>, usize);
 /// One configuration: `(model, workspace, argument rows, result row)`.
@@ -1062,35 +1122,14 @@ impl PyRobot {
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        guard(|| {
-            let (nq, nv) = self.dims();
-            let fe = self.fext_rows(py, q, f_ext)?;
-            let args = self.with_fext_row([("q", q, nq), ("v", v, nv), ("a", a, nv)], &fe);
-            self.run(
-                py,
-                "rnea_derivatives",
-                &args.0[..args.1],
-                &[3, nv, nv],
-                out,
-                &|m, w, s, o| {
-                    let (d0, rest) = o.split_at_mut(nv * nv);
-                    let (d1, d2) = rest.split_at_mut(nv * nv);
-                    let fs = s.get(3).copied();
-                    derivatives::rnea_derivatives_flat(
-                        m,
-                        w.derivatives(m),
-                        s[0],
-                        s[1],
-                        s[2],
-                        fs,
-                        d0,
-                        d1,
-                        d2,
-                    )
-                },
-                None,
-            )
-        })
+        self.derivatives(
+            py,
+            "rnea_derivatives",
+            [("q", q), ("v", v), ("a", a)],
+            f_ext,
+            out,
+            derivatives::rnea_derivatives_flat,
+        )
     }
 
     /// `[da/dq, da/dv, M^-1]` `(3, nv, nv)` (or `(N, 3, nv, nv)`) at `(q, v, tau)`, with
@@ -1107,35 +1146,14 @@ impl PyRobot {
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        guard(|| {
-            let (nq, nv) = self.dims();
-            let fe = self.fext_rows(py, q, f_ext)?;
-            let args = self.with_fext_row([("q", q, nq), ("v", v, nv), ("tau", tau, nv)], &fe);
-            self.run(
-                py,
-                "aba_derivatives",
-                &args.0[..args.1],
-                &[3, nv, nv],
-                out,
-                &|m, w, s, o| {
-                    let (d0, rest) = o.split_at_mut(nv * nv);
-                    let (d1, d2) = rest.split_at_mut(nv * nv);
-                    let fs = s.get(3).copied();
-                    derivatives::aba_derivatives_flat(
-                        m,
-                        w.derivatives(m),
-                        s[0],
-                        s[1],
-                        s[2],
-                        fs,
-                        d0,
-                        d1,
-                        d2,
-                    )
-                },
-                None,
-            )
-        })
+        self.derivatives(
+            py,
+            "aba_derivatives",
+            [("q", q), ("v", v), ("tau", tau)],
+            f_ext,
+            out,
+            derivatives::aba_derivatives_flat,
+        )
     }
 
     /// The Jacobian `(6, nv)` (or `(N, 6, nv)`) of frame `frame` (a name of
