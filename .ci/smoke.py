@@ -1,11 +1,13 @@
 """Smoke test of an installed motioncore (CI; not collected by pytest).
 
     python .ci/smoke.py OUT.npz [--compare REF.npz] [--level LEVEL] [--no-demo]
+                                [--urdf ARM.urdf] [--urdf-to FILE]
 
 Imports the package, runs a noisy unicycle rollout (additive and disturbance noise: the
 8-lane kernels with their normal draws), a batch of the quadrotor (RK4 on lanes), a Panda
 RNEA + ABA batch (example-robot-data's URDF when installed, else tests/data/two_link.urdf
-next to this script's checkout), and `motioncore demo --quick`; checks each against an
+next to this script's checkout; --urdf names another, --urdf-to writes the path of the one
+used to FILE), and `motioncore demo --quick`; checks each against an
 oracle (closed-form Euler steps, ABA(RNEA(qdd)) = qdd) and saves the arrays to OUT.npz.
 With --compare, every array must equal REF.npz's bit for bit (the arm's arrays when both
 runs used the same arm) when both runs used the same kind of SIMD level (a fused one,
@@ -54,6 +56,8 @@ def main() -> int:
     ap.add_argument("--compare")
     ap.add_argument("--level")
     ap.add_argument("--no-demo", action="store_true")
+    ap.add_argument("--urdf")
+    ap.add_argument("--urdf-to")
     a = ap.parse_args()
 
     import motioncore as mc
@@ -97,7 +101,9 @@ def main() -> int:
     res["quadrotor"] = traj
 
     # Multibody batch: ABA(RNEA(qdd)) = qdd.
-    path, is_panda = panda_urdf()
+    path, is_panda = (Path(a.urdf), "panda" in Path(a.urdf).name) if a.urdf else panda_urdf()
+    if a.urdf_to:
+        Path(a.urdf_to).write_text(str(path))
     arm = mc.Robot.from_urdf(str(path))
     rng = np.random.default_rng(3)
     rows = 203
