@@ -346,7 +346,7 @@ def test_bad_urdf_names_the_culprit():
             _urdf(_j("j1", "a", "b") + _j("j2", "b", "c") + _j("j3", "c", "d"), npd)
         )
     with pytest.raises(ValueError, match=r'joint "free".*Floating'):
-        Robot.from_urdf_string(_urdf(_j("free", "a", "b", "planar") + _j("j2", "b", "c")))
+        Robot.from_urdf_string(_urdf(_j("free", "a", "b", "spherical") + _j("j2", "b", "c")))
     with pytest.raises(ValueError, match="malformed"):
         Robot.from_urdf_string("<robot name='x'><link")
     with pytest.raises(ValueError, match="several root"):

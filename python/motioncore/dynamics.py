@@ -198,24 +198,21 @@ class Robot(_core.Robot):
         return cls(dicts, kind="mdh", base=base, tool=tool, gravity=_g(gravity))
 
     def neutral(self) -> Any:
-        """The neutral configuration: joints 0, a free flyer at the origin with the
-        identity quaternion."""
+        """The neutral configuration: joints 0 (a planar joint's ``x, y, theta`` too), a
+        free flyer at the origin with the identity quaternion."""
         import numpy as np
 
         q = np.zeros(self.nq)
-        k = 0
-        for t in self.joint_types:
+        for t, k in zip(self.joint_types, self.idx_qs, strict=True):
             if t == "free_flyer":
                 q[k + 6] = 1.0
-                k += 7
-            else:
-                k += 1
         return q
 
     def random_configuration(self, rng: Any = None) -> Any:
         """A random configuration: joints uniform within their limits (``[-pi, pi]`` where
-        a limit is infinite); a free flyer at a position uniform in ``[-1, 1]^3`` with a
-        uniformly random unit quaternion. ``rng``: a ``numpy.random.Generator`` or a seed."""
+        a limit is infinite, as for a planar joint's ``x, y, theta``); a free flyer at a
+        position uniform in ``[-1, 1]^3`` with a uniformly random unit quaternion. ``rng``:
+        a ``numpy.random.Generator`` or a seed."""
         import numpy as np
 
         g = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
@@ -224,16 +221,13 @@ class Robot(_core.Robot):
         hi = np.array(self.upper_limits, dtype=float)
         lo = np.where(np.isfinite(lo), lo, -np.pi)
         hi = np.where(np.isfinite(hi), hi, np.pi)
-        k = 0
-        for t in self.joint_types:
+        for t, k, n in zip(self.joint_types, self.idx_qs, self.nqs, strict=True):
             if t == "free_flyer":
                 q[k:k + 3] = g.uniform(-1.0, 1.0, 3)
                 quat = g.normal(size=4)
                 q[k + 3:k + 7] = quat / np.linalg.norm(quat)
-                k += 7
             else:
-                q[k] = g.uniform(lo[k], hi[k])
-                k += 1
+                q[k:k + n] = g.uniform(lo[k:k + n], hi[k:k + n])
         return q
 
     def centroidal_momentum(self, q: Any, v: Any) -> Any:

@@ -6,7 +6,13 @@
 //! Deray & Atchuthan 2018, "A micro Lie theory", Example 7): with `v = [v_lin; w]`,
 //! `p' = p + R V(w) v_lin`, `R' = R exp([w]x)`, `V(w) = 1 + (1 - cos t)/t^2 [w]x +
 //! (t - sin t)/t^3 [w]x^2` (`t = |w|`), and `difference` is its logarithm. Small angles use
-//! the Taylor series. Written over [`Real`] (`f64` and dual numbers: derivatives on the
+//! the Taylor series. A planar joint `[x, y, theta]` moves by the exponential map of SE(2)
+//! in its own frame: with `v = [vx, vy, w]` and `a = w dt`, `theta' = theta + a`, `[x'; y']
+//! = [x; y] + R(theta) V(a) [vx; vy] dt`, `V(a) = [[sin a, cos a - 1], [1 - cos a, sin a]] /
+//! a`; `difference` is its logarithm, the relative angle in `(-pi, pi]` (as Pinocchio's
+//! SE(2) logarithm: `V(a)` is singular at whole turns), so that `integrate(q0,
+//! difference(q0, q1), 1)` is `q1` up to whole turns of `theta`. Written over
+//! [`Real`] (`f64` and dual numbers: derivatives on the
 //! manifold come from the same code).
 
 use super::model::{check_quaternion, free_flyer_pose, JointType, Model};
@@ -84,6 +90,20 @@ fn log6<T: Real>(r: &[T; 4], p: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
     (vinv * p, w)
 }
 
+/// `(sin a / a, (1 - cos a) / a)`: the entries of SE(2)'s `V(a)` (series near 0).
+fn se2_v<T: Real>(a: T) -> (T, T) {
+    let c = T::c;
+    let a2 = a * a;
+    if a2.re() < 1e-8 {
+        (
+            c(1.0) - a2 / c(6.0) + a2 * a2 / c(120.0),
+            a * (c(0.5) - a2 / c(24.0) + a2 * a2 / c(720.0)),
+        )
+    } else {
+        (a.sin() / a, (c(1.0) - a.cos()) / a)
+    }
+}
+
 /// The unit quaternion of the free-flyer coordinates `q` of joint `i` (argument `name`),
 /// checked as every algorithm checks it ([`check_quaternion`]) and normalized.
 fn unit_quat<T: Real>(model: &Model<T>, i: usize, name: &str, q: &[T]) -> Result<[T; 4]> {
@@ -115,6 +135,17 @@ pub fn integrate<T: Real>(model: &Model<T>, q: &[T], v: &[T], dt: T, out: &mut [
                     out[iq + 3 + k] = r[k] / n;
                 }
             }
+            JointType::Planar => {
+                let a = v[iv + 2] * dt;
+                let (sa, ca) = se2_v(a);
+                let (ux, uy) = (v[iv] * dt, v[iv + 1] * dt);
+                // V(a) u in the joint frame, then rotated by theta into the plane's axes
+                let (lx, ly) = (sa * ux - ca * uy, ca * ux + sa * uy);
+                let (s, c) = (q[iq + 2].sin(), q[iq + 2].cos());
+                out[iq] = q[iq] + (c * lx - s * ly);
+                out[iq + 1] = q[iq + 1] + (s * lx + c * ly);
+                out[iq + 2] = q[iq + 2] + a;
+            }
             _ => out[iq] = q[iq] + v[iv] * dt,
         }
     }
@@ -140,6 +171,19 @@ pub fn difference<T: Real>(model: &Model<T>, q0: &[T], q1: &[T], out: &mut [T]) 
                 let (lv, w) = log6(&dr, &dp);
                 out[iv..iv + 3].copy_from_slice(lv.as_slice());
                 out[iv + 3..iv + 6].copy_from_slice(w.as_slice());
+            }
+            JointType::Planar => {
+                let d = q1[iq + 2] - q0[iq + 2];
+                let a = d.sin().atan2(d.cos());
+                let (s, c) = (q0[iq + 2].sin(), q0[iq + 2].cos());
+                let (dx, dy) = (q1[iq] - q0[iq], q1[iq + 1] - q0[iq + 1]);
+                // the displacement in the joint frame of q0, then V(a)^-1
+                let (lx, ly) = (c * dx + s * dy, c * dy - s * dx);
+                let (sa, ca) = se2_v(a);
+                let det = sa * sa + ca * ca;
+                out[iv] = (sa * lx + ca * ly) / det;
+                out[iv + 1] = (sa * ly - ca * lx) / det;
+                out[iv + 2] = a;
             }
             _ => out[iv] = q1[iq] - q0[iq],
         }

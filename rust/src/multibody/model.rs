@@ -5,7 +5,11 @@
 //! models of [`JointType`] (Pinocchio's `JointModel*`): revolute, continuous and
 //! prismatic joints have one coordinate, a free-flyer joint (a free-floating base, or a
 //! URDF `floating` joint) has `nq = 7` coordinates (position, quaternion `x y z w`) and
-//! `nv = 6` velocities (linear, angular, both in the child body frame). Joint `i` owns
+//! `nv = 6` velocities (linear, angular, both in the child body frame), a planar joint
+//! (URDF `planar`: motion in the plane normal to its axis) has `nq = nv = 3`: the position
+//! `x, y` in the plane and the angle `theta` about the normal, and the velocities `vx, vy,
+//! wz` in the child body frame (Pinocchio's `JointModelPlanar`, with the angle as one
+//! coordinate where Pinocchio keeps `cos, sin`, as for continuous joints). Joint `i` owns
 //! `q[idx_q(i) .. idx_q(i) + nq_i]` and `v[idx_v(i) .. idx_v(i) + nv_i]` (likewise `a`,
 //! `tau`), in the order of [`Model::joint_names`].
 //!
@@ -15,8 +19,9 @@
 //!
 //! Joint `i` places body `i` in its parent by `parent_M_i(q) = origin_i * joint_i(q)`,
 //! with `joint_i(q)` a rotation about (revolute) or translation along (prismatic) the unit
-//! axis `axis_i`, given in body `i` coordinates (as the URDF `<axis>`), or the pose
-//! `(R(quaternion), p)` of a free flyer. Featherstone's `^iX_λ(i) = X_J(q) X_T` (RBDA
+//! axis `axis_i`, given in body `i` coordinates (as the URDF `<axis>`), the pose
+//! `(R(quaternion), p)` of a free flyer, or the pose `(R(axis_i, theta), x e1 + y e2)` of a
+//! planar joint, `e1, e2` the in-plane directions of [`ModelBuilder::add_planar`]. Featherstone's `^iX_λ(i) = X_J(q) X_T` (RBDA
 //! 2008, Table 4.1) is the Plücker form of the inverse of this transform; the motion
 //! subspace `S_i` (Table 4.1) has one column per velocity of the joint.
 
@@ -40,22 +45,27 @@ pub enum JointType {
     /// Six degrees of freedom: `q = [p; quaternion x y z w]`, `v = [linear; angular]` in
     /// the child frame (Pinocchio's `JointModelFreeFlyer`).
     FreeFlyer,
+    /// Three degrees of freedom in the plane normal to the axis: `q = [x, y, theta]`,
+    /// `v = [vx, vy, wz]` in the child frame (Pinocchio's `JointModelPlanar`).
+    Planar,
 }
 
 impl JointType {
-    /// `"revolute"`, `"continuous"`, `"prismatic"` or `"free_flyer"`.
+    /// `"revolute"`, `"continuous"`, `"prismatic"`, `"free_flyer"` or `"planar"`.
     pub fn name(&self) -> &'static str {
         match self {
             JointType::Revolute => "revolute",
             JointType::Continuous => "continuous",
             JointType::Prismatic => "prismatic",
             JointType::FreeFlyer => "free_flyer",
+            JointType::Planar => "planar",
         }
     }
     /// Number of configuration coordinates.
     pub fn nq(&self) -> usize {
         match self {
             JointType::FreeFlyer => 7,
+            JointType::Planar => 3,
             _ => 1,
         }
     }
@@ -63,6 +73,7 @@ impl JointType {
     pub fn nv(&self) -> usize {
         match self {
             JointType::FreeFlyer => 6,
+            JointType::Planar => 3,
             _ => 1,
         }
     }
@@ -222,7 +233,8 @@ impl<T: Num> Model<T> {
     pub fn inertia(&self, i: usize) -> &Inertia<T> {
         &self.inertia[i]
     }
-    /// Joint axis of joint `i` (unit, body coordinates; zero for a free flyer).
+    /// Joint axis of joint `i` (unit, body coordinates; the plane's normal for a planar
+    /// joint; zero for a free flyer).
     pub fn axis(&self, i: usize) -> &Vector3<T> {
         &self.axis[i]
     }
@@ -247,25 +259,37 @@ impl<T: Num> Model<T> {
                 add3(&o.pos, &mat_vec(&o.rot, &scale3(&self.axis[i], q[iq]))),
             ),
             JointType::FreeFlyer => o.mul(&free_flyer_pose(&q[iq..iq + 7])),
+            JointType::Planar => {
+                let (s, c) = q[iq + 2].joint_sin_cos();
+                let e = &self.s[self.idx_v[i]..];
+                let p = add3(&scale3(&e[0].v, q[iq]), &scale3(&e[1].v, q[iq + 1]));
+                Se3::new(self.rotated(i, s, c), add3(&o.pos, &mat_vec(&o.rot, &p)))
+            }
             _ => {
                 let (s, c) = q[iq].joint_sin_cos();
-                let r = &o.rot;
-                let [c0, c1, c2] = em(r);
-                // `a c + b s` and `a c - b s` of columns.
-                #[inline(always)]
-                fn lin<T: Num>(a: &[T; 3], b: &[T; 3], c: T, s: T, plus: bool) -> [T; 3] {
-                    let (ac, bs) = (scale3(&v3(*a), c), scale3(&v3(*b), s));
-                    ev(&if plus { add3(&ac, &bs) } else { sub3(&ac, &bs) })
-                }
-                let rot = match self.axis_kind[i] {
-                    AxisKind::Z => m3([lin(&c0, &c1, c, s, true), lin(&c1, &c0, c, s, false), c2]),
-                    AxisKind::X => m3([c0, lin(&c1, &c2, c, s, true), lin(&c2, &c1, c, s, false)]),
-                    // `c0 s + c2 c`, as the sum `c2 c + c0 s` (the same bits).
-                    AxisKind::Y => m3([lin(&c0, &c2, c, s, false), c1, lin(&c2, &c0, c, s, true)]),
-                    AxisKind::General => mat_mul(r, &axis_rotation(&self.axis[i], s, c)),
-                };
-                Se3::new(rot, o.pos)
+                Se3::new(self.rotated(i, s, c), o.pos)
             }
+        }
+    }
+
+    /// `origin_i.rot R(axis_i, theta)` from `(sin theta, cos theta)`, with the fast paths
+    /// of the coordinate axes.
+    #[inline(always)]
+    fn rotated(&self, i: usize, s: T, c: T) -> Matrix3<T> {
+        let r = &self.origin[i].rot;
+        let [c0, c1, c2] = em(r);
+        // `a c + b s` and `a c - b s` of columns.
+        #[inline(always)]
+        fn lin<T: Num>(a: &[T; 3], b: &[T; 3], c: T, s: T, plus: bool) -> [T; 3] {
+            let (ac, bs) = (scale3(&v3(*a), c), scale3(&v3(*b), s));
+            ev(&if plus { add3(&ac, &bs) } else { sub3(&ac, &bs) })
+        }
+        match self.axis_kind[i] {
+            AxisKind::Z => m3([lin(&c0, &c1, c, s, true), lin(&c1, &c0, c, s, false), c2]),
+            AxisKind::X => m3([c0, lin(&c1, &c2, c, s, true), lin(&c2, &c1, c, s, false)]),
+            // `c0 s + c2 c`, as the sum `c2 c + c0 s` (the same bits).
+            AxisKind::Y => m3([lin(&c0, &c2, c, s, false), c1, lin(&c2, &c0, c, s, true)]),
+            AxisKind::General => mat_mul(r, &axis_rotation(&self.axis[i], s, c)),
         }
     }
 
@@ -286,6 +310,13 @@ impl<T: Num> Model<T> {
                 Vector3::new(x[iv + 3], x[iv + 4], x[iv + 5]),
                 Vector3::new(x[iv], x[iv + 1], x[iv + 2]),
             ),
+            JointType::Planar => Motion::new(
+                scale3(&self.axis[i], x[iv + 2]),
+                add3(
+                    &scale3(&self.s[iv].v, x[iv]),
+                    &scale3(&self.s[iv + 1].v, x[iv + 1]),
+                ),
+            ),
             _ => self.s[iv].scale(x[iv]),
         }
     }
@@ -304,6 +335,7 @@ impl<T: Num> Model<T> {
                     f.n[j - 3]
                 }
             }
+            JointType::Planar if k - self.idx_v[i] < 2 => dot3(&self.s[k].v, &f.f),
             _ => dot3(&self.axis[i], &f.n),
         }
     }
@@ -317,6 +349,11 @@ impl<T: Num> Model<T> {
             JointType::FreeFlyer => {
                 out[iv..iv + 3].copy_from_slice(f.f.as_slice());
                 out[iv + 3..iv + 6].copy_from_slice(f.n.as_slice());
+            }
+            JointType::Planar => {
+                out[iv] = dot3(&self.s[iv].v, &f.f);
+                out[iv + 1] = dot3(&self.s[iv + 1].v, &f.f);
+                out[iv + 2] = dot3(&self.axis[i], &f.n);
             }
             _ => out[iv] = dot3(&self.axis[i], &f.n),
         }
@@ -560,6 +597,15 @@ impl Model<f64> {
                     self.origin[i],
                     self.inertia[i],
                 )?;
+            } else if self.kind[i] == JointType::Planar {
+                b.add_planar(
+                    &self.joint_names[i],
+                    &self.body_names[i],
+                    p,
+                    self.origin[i],
+                    self.axis[i],
+                    self.inertia[i],
+                )?;
             } else {
                 b.add_joint(
                     &self.joint_names[i],
@@ -722,41 +768,13 @@ impl ModelBuilder {
         limits: Limits,
     ) -> Result<usize> {
         let what = format!("joint {joint_name:?}");
-        self.check_new(&what, joint_name, parent)?;
-        let n = axis.norm();
-        if !n.is_finite() || n < 1e-12 {
-            return Err(Error::invalid(
-                &what,
-                format!(
-                    "axis must be a finite non-zero vector, got {:?}",
-                    axis.as_slice()
-                ),
-            ));
-        }
-        if origin
-            .rot
-            .iter()
-            .chain(origin.pos.iter())
-            .any(|x| !x.is_finite())
-        {
-            return Err(Error::invalid(&what, "origin must be finite"));
-        }
-        let axis = axis / n;
-        let ak = if axis == Vector3::z() {
-            AxisKind::Z
-        } else if axis == Vector3::x() {
-            AxisKind::X
-        } else if axis == Vector3::y() {
-            AxisKind::Y
-        } else {
-            AxisKind::General
-        };
+        let (axis, ak) = self.check_axis_joint(&what, joint_name, parent, &origin, &axis)?;
         let s = match kind {
             JointType::Prismatic => Motion::new(Vector3::zeros(), axis),
-            JointType::FreeFlyer => {
+            JointType::FreeFlyer | JointType::Planar => {
                 return Err(Error::invalid(
                     &what,
-                    "a free flyer is added by add_free_flyer",
+                    format!("a {} joint is added by add_{}", kind.name(), kind.name()),
                 ))
             }
             _ => Motion::new(axis, Vector3::zeros()),
@@ -772,6 +790,96 @@ impl ModelBuilder {
             &[s],
             inertia,
             limits,
+        )
+    }
+
+    /// A new joint with an axis: its name unique, its parent existing, its origin finite,
+    /// its axis finite and non-zero. Returns the unit axis and its fast path.
+    fn check_axis_joint(
+        &self,
+        what: &str,
+        joint_name: &str,
+        parent: Option<usize>,
+        origin: &Se3<f64>,
+        axis: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, AxisKind)> {
+        self.check_new(what, joint_name, parent)?;
+        let n = axis.norm();
+        if !n.is_finite() || n < 1e-12 {
+            return Err(Error::invalid(
+                what,
+                format!(
+                    "axis must be a finite non-zero vector, got {:?}",
+                    axis.as_slice()
+                ),
+            ));
+        }
+        if origin
+            .rot
+            .iter()
+            .chain(origin.pos.iter())
+            .any(|x| !x.is_finite())
+        {
+            return Err(Error::invalid(what, "origin must be finite"));
+        }
+        let axis = axis / n;
+        let ak = if axis == Vector3::z() {
+            AxisKind::Z
+        } else if axis == Vector3::x() {
+            AxisKind::X
+        } else if axis == Vector3::y() {
+            AxisKind::Y
+        } else {
+            AxisKind::General
+        };
+        Ok((axis, ak))
+    }
+
+    /// Add a moving body `body_name` with a planar joint `joint_name` (URDF `planar`) under
+    /// `parent` (`None`: the world), placed by `origin`: motion in the plane normal to
+    /// `axis` (body coordinates, normalized here), 3 coordinates `[x, y, theta]` and 3
+    /// velocities `[vx, vy, wz]` in the body frame. The in-plane directions are `e1 = R
+    /// e_x`, `e2 = R e_y` with `R` the smallest rotation taking `e_z` to the axis (the
+    /// half-turn about `e_x` for `-e_z`): for the axis `e_z`, `x, y` are the coordinates
+    /// along `e_x, e_y`, as in Pinocchio's `JointModelPlanar`. Returns the body index.
+    pub fn add_planar(
+        &mut self,
+        joint_name: &str,
+        body_name: &str,
+        parent: Option<usize>,
+        origin: Se3<f64>,
+        axis: Vector3<f64>,
+        inertia: Inertia<f64>,
+    ) -> Result<usize> {
+        let what = format!("joint {joint_name:?}");
+        let (n, ak) = self.check_axis_joint(&what, joint_name, parent, &origin, &axis)?;
+        // R = I + [k]x + [k]x^2 / (1 + c), k = e_z x n, c = n_z (Rodrigues' formula for
+        // the rotation taking e_z to n); R e_x and R e_y are its first two columns.
+        let (e1, e2) = if n.z < -1.0 + 1e-12 {
+            (Vector3::x(), -Vector3::y())
+        } else {
+            let f = 1.0 / (1.0 + n.z);
+            (
+                Vector3::new(1.0 - n.x * n.x * f, -n.x * n.y * f, -n.x),
+                Vector3::new(-n.x * n.y * f, 1.0 - n.y * n.y * f, -n.y),
+            )
+        };
+        let s = [
+            Motion::new(Vector3::zeros(), e1),
+            Motion::new(Vector3::zeros(), e2),
+            Motion::new(n, Vector3::zeros()),
+        ];
+        self.push(
+            joint_name,
+            body_name,
+            JointType::Planar,
+            ak,
+            parent,
+            origin,
+            n,
+            &s,
+            inertia,
+            Limits::default(),
         )
     }
 

@@ -428,6 +428,13 @@ impl RobotDynamics {
                     qd[iq + 5] = h * (w * oz + x * oy - y * ox);
                     qd[iq + 6] = -h * (x * ox + y * oy + z * oz);
                 }
+                JointType::Planar => {
+                    // [x'; y'] = R(theta) [vx; vy]
+                    let (s, c) = q[iq + 2].joint_sin_cos();
+                    qd[iq] = c * v[iv] - s * v[iv + 1];
+                    qd[iq + 1] = s * v[iv] + c * v[iv + 1];
+                    qd[iq + 2] = v[iv + 2];
+                }
                 _ => qd[iq] = v[iv],
             }
         }
@@ -537,6 +544,13 @@ impl Model for RobotDynamics {
                     q.push(format!("{name}.{c}"));
                 }
                 for c in ["vx", "vy", "vz", "wx", "wy", "wz"] {
+                    v.push(format!("{name}.{c}"));
+                }
+            } else if t.kind[i] == JointType::Planar {
+                for c in ["x", "y", "theta"] {
+                    q.push(format!("{name}.{c}"));
+                }
+                for c in ["vx", "vy", "wz"] {
                     v.push(format!("{name}.{c}"));
                 }
             } else {

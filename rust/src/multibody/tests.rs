@@ -452,8 +452,8 @@ fn urdf_errors_name_the_culprit() {
         links,
     ));
     assert!(e.contains("\"d\"") && e.contains("positive"), "{e}");
-    // (a `floating` joint is a free flyer; `planar` is refused, naming the joint)
-    let fl = r#"<joint name="free" type="planar"><parent link="a"/><child link="b"/></joint>"#;
+    // (`floating` and `planar` joints load; `spherical` is refused, naming the joint)
+    let fl = r#"<joint name="free" type="spherical"><parent link="a"/><child link="b"/></joint>"#;
     let e = from_urdf_str(&base(&(fl.to_string() + &j("j2", "b", "c")), "")).unwrap_err();
     assert!(
         matches!(e, Error::Unsupported(_)) && e.to_string().contains("free"),

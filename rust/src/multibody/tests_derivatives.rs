@@ -2,8 +2,8 @@
 //! numbers ([`DualLanes`], 8 directions per pass) run through the one generic RNEA and
 //! ABA, exact to rounding. The configuration is moved along the tangent directions to
 //! first order (all a first derivative sees): `q + dq` on a one-coordinate joint,
-//! `p + R dv` and `quat (x) [dw / 2; 1]` on a free flyer, the differential of
-//! `integrate`.
+//! `p + R dv` and `quat (x) [dw / 2; 1]` on a free flyer, `[x; y] + R(theta) [dvx; dvy]`,
+//! `theta + dw` on a planar joint: the differential of `integrate`.
 
 use super::aba::aba_unchecked;
 use super::crba::crba;
@@ -41,6 +41,12 @@ fn perturb<T: Num>(model: &Model<T>, q: &[T], dx: &[T], out: &mut [T]) {
                 out[iq + 4] = aw * by - ax * bz + ay + az * bx;
                 out[iq + 5] = aw * bz + ax * by - ay * bx + az;
                 out[iq + 6] = aw - ax * bx - ay * by - az * bz;
+            }
+            JointType::Planar => {
+                let (s, c) = (q[iq + 2].sin(), q[iq + 2].cos());
+                out[iq] = q[iq] + c * dx[iv] - s * dx[iv + 1];
+                out[iq + 1] = q[iq + 1] + s * dx[iv] + c * dx[iv + 1];
+                out[iq + 2] = q[iq + 2] + dx[iv + 2];
             }
             _ => out[iq] = q[iq] + dx[iv],
         }
@@ -149,6 +155,44 @@ fn inner_free_flyer() -> Model {
     b.build()
 }
 
+/// A planar base (normal `e_z`, as a mobile robot's) carrying a revolute joint and a
+/// second planar joint of a general normal, with a prismatic joint after it.
+pub(super) fn planar_tree() -> Model {
+    let mut r = Rng(11);
+    let mut b = ModelBuilder::new("planar");
+    let o = |r: &mut Rng| Se3::new(rpy(r.f(), r.f(), r.f()), r.v3() * 0.4);
+    let i0 = r.inertia();
+    b.add_planar("base", "b0", None, Se3::identity(), Vector3::z(), i0)
+        .unwrap();
+    let (o1, i1, ax) = (o(&mut r), r.inertia(), r.v3());
+    b.add_joint(
+        "j1",
+        "b1",
+        JointType::Revolute,
+        Some(0),
+        o1,
+        ax,
+        i1,
+        Limits::default(),
+    )
+    .unwrap();
+    let (o2, i2, n) = (o(&mut r), r.inertia(), r.v3());
+    b.add_planar("p2", "b2", Some(1), o2, n, i2).unwrap();
+    let (o3, i3, ax) = (o(&mut r), r.inertia(), r.v3());
+    b.add_joint(
+        "j3",
+        "b3",
+        JointType::Prismatic,
+        Some(2),
+        o3,
+        ax,
+        i3,
+        Limits::default(),
+    )
+    .unwrap();
+    b.build()
+}
+
 /// The test robots: branching fixed-base trees (one with armature, one with another
 /// gravity), the same tree on a free flyer, a free flyer inside a tree, the floating
 /// test robot of `tests_floating` on a fixed and a floating base.
@@ -165,13 +209,15 @@ fn robots() -> Vec<Model> {
         b,
         ff,
         inner_free_flyer(),
+        planar_tree(),
+        planar_tree().with_free_flyer(r.inertia(), "base").unwrap(),
         from_urdf_str(URDF).unwrap(),
         from_urdf_str_floating(URDF).unwrap(),
     ]
 }
 
 /// A state of `m` (quaternions normalized), reproducible from `seed`.
-fn random_state(m: &Model, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+pub(super) fn random_state(m: &Model, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut r = Rng(seed);
     let mut q = r.vec(m.nq());
     for i in 0..m.nb() {

@@ -209,16 +209,67 @@ fn lane_batches_match_the_single_rows() {
 
 #[test]
 fn integrate_difference_roundtrip() {
+    use super::tests_derivatives::{planar_tree, random_state};
     let m = from_urdf_str_floating(URDF).unwrap();
-    let (q, v, _) = state(&m);
-    let mut q1 = vec![0.0; m.nq()];
-    let mut dv = vec![0.0; m.nv()];
-    for dt in [1.0, 1e-7, 0.0] {
-        integrate(&m, &q, &v, dt, &mut q1).unwrap();
-        difference(&m, &q, &q1, &mut dv).unwrap();
-        for k in 0..m.nv() {
-            assert!((dv[k] - dt * v[k]).abs() < 1e-13, "dt {dt} k {k}");
+    let planar = planar_tree();
+    for (m, (q, v, _)) in [
+        (m.clone(), state(&m)),
+        (planar.clone(), random_state(&planar, 3)),
+    ] {
+        let mut q1 = vec![0.0; m.nq()];
+        let mut dv = vec![0.0; m.nv()];
+        for dt in [1.0, 1e-7, 0.0] {
+            integrate(&m, &q, &v, dt, &mut q1).unwrap();
+            difference(&m, &q, &q1, &mut dv).unwrap();
+            for k in 0..m.nv() {
+                assert!((dv[k] - dt * v[k]).abs() < 1e-13, "dt {dt} k {k}");
+            }
         }
+    }
+}
+
+/// A planar joint moves its body in the plane normal to its axis: the body's placement
+/// relative to the joint's origin is the rotation about the axis by `theta` (nalgebra's
+/// axis-angle rotation) and a translation normal to the axis of length `|(x, y)|`; its
+/// velocity `[vx, vy, wz]` integrates by SE(2)'s exponential map: a constant twist turns
+/// the body on a circle of radius `|(vx, vy)| / |wz|`.
+#[test]
+fn planar_joints_move_in_their_plane() {
+    use super::tests_derivatives::planar_tree;
+    use nalgebra::{Rotation3, Unit};
+    let m = planar_tree();
+    let i = 2; // the planar joint of a general normal
+    let (iq, n) = (m.idx_q(i), *m.axis(i));
+    assert_eq!((m.joint_types()[i].nq(), m.joint_types()[i].nv()), (3, 3));
+    let mut q = vec![0.0; m.nq()];
+    let o = *m.origin(i);
+    for (x, y, th) in [(0.3, -0.7, 0.9), (-1.2, 0.4, -2.5), (0.0, 0.0, 3.0)] {
+        q[iq..iq + 3].copy_from_slice(&[x, y, th]);
+        let rel = o.inverse().mul(&m.joint_placement(i, &q));
+        let want = Rotation3::from_axis_angle(&Unit::new_normalize(n), th);
+        assert!(
+            (rel.rot - want.matrix()).abs().max() < 1e-14,
+            "rotation at {th}"
+        );
+        assert!(rel.pos.dot(&n).abs() < 1e-14);
+        assert!((rel.pos.norm() - f64::hypot(x, y)).abs() < 1e-14);
+    }
+    // A constant twist for a quarter turn: a quarter of the circle of radius r about the
+    // centre r (-sin theta0, cos theta0) from the start, in the plane's coordinates.
+    let (vx, wz) = (0.8, std::f64::consts::FRAC_PI_2);
+    let (x0, y0, th0) = (0.2, -0.1, 0.6);
+    q[iq..iq + 3].copy_from_slice(&[x0, y0, th0]);
+    let mut v = vec![0.0; m.nv()];
+    v[m.idx_v(i)] = vx;
+    v[m.idx_v(i) + 2] = wz;
+    let mut q1 = vec![0.0; m.nq()];
+    integrate(&m, &q, &v, 1.0, &mut q1).unwrap();
+    let r = vx / wz;
+    let (cx, cy) = (x0 - r * th0.sin(), y0 + r * th0.cos());
+    let th1 = th0 + wz;
+    let want = [cx + r * th1.sin(), cy - r * th1.cos(), th1];
+    for k in 0..3 {
+        assert!((q1[iq + k] - want[k]).abs() < 1e-14, "{k}: {q1:?} {want:?}");
     }
 }
 
@@ -246,21 +297,25 @@ fn bad_input_is_an_error() {
 }
 
 /// Derivatives of rnea and aba against central differences on the manifold, fixed and
-/// floating base (the floating one exercises the quaternion of the tangent map).
+/// floating base (the floating one exercises the quaternion of the tangent map), and a
+/// tree of planar joints (SE(2)'s exponential map).
 #[test]
 fn derivatives_match_finite_differences_on_the_manifold() {
     use super::derivatives::{aba_derivatives, rnea_derivatives, DerivativesData};
+    use super::tests_derivatives::{planar_tree, random_state};
     let fixed = super::urdf::from_urdf_str(URDF).unwrap();
-    for m in [from_urdf_str_floating(URDF).unwrap(), fixed] {
+    let floating = from_urdf_str_floating(URDF).unwrap();
+    let (q, v, a) = state(&floating);
+    let planar = planar_tree();
+    let cases = [
+        (floating.clone(), (q.clone(), v.clone(), a.clone())),
+        (fixed, (q[7..].to_vec(), v[6..].to_vec(), a[6..].to_vec())),
+        (planar.clone(), random_state(&planar, 4)),
+    ];
+    for (m, (q, v, a)) in cases {
         let (nq, nv) = (m.nq(), m.nv());
         let mut ws = DerivativesData::new(&m);
         let mut d = Data::new(&m);
-        let (q, v, a) = if m.is_floating() {
-            state(&m)
-        } else {
-            let (q, v, a) = state(&from_urdf_str_floating(URDF).unwrap());
-            (q[7..].to_vec(), v[6..].to_vec(), a[6..].to_vec())
-        };
         let (mut dq, mut dv, mut mm) = (vec![0.0; nv * nv], vec![0.0; nv * nv], vec![0.0; nv * nv]);
         rnea_derivatives(&m, &mut ws, &q, &v, &a, &mut dq, &mut dv, &mut mm).unwrap();
         let tau_at = |d: &mut Data, q: &[f64], v: &[f64], a: &[f64]| {

@@ -122,16 +122,13 @@ pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f6
         if joint_names.insert(j.name.as_str(), k).is_some() {
             return Err(Error::invalid(&what, "duplicate joint name"));
         }
-        match j.kind {
-            UrdfJointType::Planar | UrdfJointType::Spherical => {
-                return Err(Error::Unsupported(format!(
-                    "{what}: joint type {:?} is not supported (supported: revolute, continuous, \
-                     prismatic, floating, fixed). Floating base: the floating-base loaders \
-                     (Python: floating_base=True) make the root link free-flying",
-                    j.kind.as_str()
-                )))
-            }
-            _ => {}
+        if j.kind == UrdfJointType::Spherical {
+            return Err(Error::Unsupported(format!(
+                "{what}: joint type {:?} is not supported (supported: revolute, continuous, \
+                 prismatic, floating, planar, fixed). Floating base: the floating-base \
+                 loaders (Python: floating_base=True) make the root link free-flying",
+                j.kind.as_str()
+            )));
         }
         let p = *link_idx.get(j.parent.as_str()).ok_or_else(|| {
             Error::invalid(&what, format!("parent link {:?} does not exist", j.parent))
@@ -232,6 +229,19 @@ pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f6
                     &robot.links[c].name,
                     pbody,
                     origin,
+                    link_inertia(&robot.links[c]),
+                )?;
+                (Some(body), Se3::identity())
+            }
+            // Motion in the plane normal to the <axis> (the URDF's meaning of the axis of a
+            // planar joint); no position limits.
+            UrdfJointType::Planar => {
+                let body = b.add_planar(
+                    &j.name,
+                    &robot.links[c].name,
+                    pbody,
+                    origin,
+                    Vector3::from(j.axis),
                     link_inertia(&robot.links[c]),
                 )?;
                 (Some(body), Se3::identity())

@@ -597,7 +597,7 @@ impl PyRobot {
     fn joint_names(&self) -> Vec<String> {
         self.model().joint_names().to_vec()
     }
-    /// `"revolute"`, `"continuous"`, `"prismatic"` or `"free_flyer"` per joint.
+    /// `"revolute"`, `"continuous"`, `"prismatic"`, `"free_flyer"` or `"planar"` per joint.
     #[getter]
     fn joint_types(&self) -> Vec<&'static str> {
         self.model()
@@ -605,6 +605,28 @@ impl PyRobot {
             .iter()
             .map(|k| k.name())
             .collect()
+    }
+    /// The first coordinate of each joint in `q` (Pinocchio's `Model.idx_qs`).
+    #[getter]
+    fn idx_qs(&self) -> Vec<usize> {
+        let m = self.model();
+        (0..m.nb()).map(|i| m.idx_q(i)).collect()
+    }
+    /// The first velocity of each joint in `v` (Pinocchio's `Model.idx_vs`).
+    #[getter]
+    fn idx_vs(&self) -> Vec<usize> {
+        let m = self.model();
+        (0..m.nb()).map(|i| m.idx_v(i)).collect()
+    }
+    /// The number of coordinates of each joint (Pinocchio's `Model.nqs`).
+    #[getter]
+    fn nqs(&self) -> Vec<usize> {
+        self.model().joint_types().iter().map(|k| k.nq()).collect()
+    }
+    /// The number of velocities of each joint (Pinocchio's `Model.nvs`).
+    #[getter]
+    fn nvs(&self) -> Vec<usize> {
+        self.model().joint_types().iter().map(|k| k.nv()).collect()
     }
     /// Moving bodies (the child link of each joint; the base first on a floating base):
     /// the rows of `f_ext`.
@@ -1307,19 +1329,15 @@ impl PyRobot {
         }
     }
 
-    /// A per-joint limit spread over the coordinates of `q` (infinite on a free flyer).
+    /// A per-joint limit spread over the coordinates of `q` (infinite on a free flyer and
+    /// a planar joint).
     fn per_q(&self, f: impl Fn(&crate::multibody::Limits) -> f64) -> Vec<f64> {
         let m = self.model();
         let mut v = vec![0.0; m.nq()];
         for (i, l) in m.limits().iter().enumerate() {
             let iq = m.idx_q(i);
-            match m.joint_types()[i] {
-                JointType::FreeFlyer => {
-                    let x = f(l);
-                    v[iq..iq + 7].iter_mut().for_each(|y| *y = x)
-                }
-                _ => v[iq] = f(l),
-            }
+            let nq = m.joint_types()[i].nq();
+            v[iq..iq + nq].iter_mut().for_each(|y| *y = f(l));
         }
         v
     }
