@@ -58,9 +58,11 @@ def test_planar_joints_against_pinocchio(floating):
     fixed base and on a free-flyer base."""
     pin = pytest.importorskip("pinocchio")
     if floating:
-        pm = pin.buildModelFromXML(PLANAR_URDF, pin.JointModelFreeFlyer())
-        # our floating base is the root link on a free flyer: the floor and the planar base
-        r = Robot.from_urdf_string(PLANAR_URDF, floating_base=True)
+        # a free-flying platform (the root link, with mass) carrying the planar base
+        text = PLANAR_URDF.replace('<link name="floor"/>', '<link name="floor">'
+                                   + _INERTIAL.format(o="0 0 -0.1", m=10.0) + "</link>")
+        pm = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
+        r = Robot.from_urdf_string(text, floating_base=True)
     else:
         pm = pin.buildModelFromXML(PLANAR_URDF)
         r = Robot.from_urdf_string(PLANAR_URDF)

@@ -234,7 +234,8 @@ pub fn from_urdf_robot(robot: &UrdfRobot, opts: &UrdfOptions) -> Result<Model<f6
                 (Some(body), Se3::identity())
             }
             // Motion in the plane normal to the <axis> (the URDF's meaning of the axis of a
-            // planar joint); no position limits.
+            // planar joint; Pinocchio's reader takes the normal e_z whatever the axis, so
+            // the two agree for the axis e_z); no position limits.
             UrdfJointType::Planar => {
                 let body = b.add_planar(
                     &j.name,
