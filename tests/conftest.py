@@ -44,3 +44,11 @@ def rel_err(a, b) -> float:
     """Largest absolute difference relative to max(1, |b|)."""
     a, b = np.asarray(a), np.asarray(b)
     return float(np.abs(a - b).max() / max(1.0, np.abs(b).max()))
+
+
+# A link's <inertial> with the centre of mass {o} and the mass {m}, the principal axes
+# turned and a full inertia tensor (URDF test robots of test_floating and
+# test_planar_joint).
+INERTIAL = ('<inertial><origin xyz="{o}" rpy="0.1 -0.2 0.3"/><mass value="{m}"/>'
+            '<inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.02" iyz="0.002" izz="0.01"/>'
+            '</inertial>')

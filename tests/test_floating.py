@@ -12,7 +12,7 @@ import pickle
 
 import numpy as np
 import pytest
-from conftest import erd_path, rel_err
+from conftest import INERTIAL, erd_path, rel_err
 from motioncore import Robot
 
 TOL = 1e-9
@@ -362,14 +362,11 @@ def test_coriolis_matrix(pair):
     assert np.array_equal(r.coriolis_matrix(np.stack([q, q]), v)[1], c)
 
 
-_INERTIAL = ('<inertial><origin xyz="{o}" rpy="0.1 -0.2 0.3"/><mass value="{m}"/>'
-             '<inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.02" iyz="0.002" izz="0.01"/>'
-             '</inertial>')
 FLOATING_JOINT_URDF = f"""<robot name="held">
   <link name="a"/>
-  <link name="b">{_INERTIAL.format(o="0.1 0 0.05", m=1.5)}</link>
-  <link name="c">{_INERTIAL.format(o="0 0.05 0.1", m=0.7)}</link>
-  <link name="d">{_INERTIAL.format(o="0.02 0.03 0.2", m=0.4)}</link>
+  <link name="b">{INERTIAL.format(o="0.1 0 0.05", m=1.5)}</link>
+  <link name="c">{INERTIAL.format(o="0 0.05 0.1", m=0.7)}</link>
+  <link name="d">{INERTIAL.format(o="0.02 0.03 0.2", m=0.4)}</link>
   <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
     <origin xyz="0 0 0.3" rpy="0 0 0.4"/><axis xyz="0 0 1"/>
     <limit lower="-2" upper="2" effort="10" velocity="3"/></joint>

@@ -10,23 +10,20 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import rel_err
+from conftest import INERTIAL, rel_err
 from motioncore import Robot
 from motioncore.models import RobotDynamics
 
 TOL = 1e-9
 
-_INERTIAL = ('<inertial><origin xyz="{o}" rpy="0.1 -0.2 0.3"/><mass value="{m}"/>'
-             '<inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.02" iyz="0.002" izz="0.01"/>'
-             '</inertial>')
 # A mobile base on the floor (planar root), an arm joint, a planar joint in a tilted plane
 # (a tray sliding on the arm), a last revolute joint.
 PLANAR_URDF = f"""<robot name="planar">
   <link name="floor"/>
-  <link name="base">{_INERTIAL.format(o="0.1 0 0.05", m=4.0)}</link>
-  <link name="arm">{_INERTIAL.format(o="0 0.05 0.1", m=0.7)}</link>
-  <link name="tray">{_INERTIAL.format(o="0.02 0.03 0.0", m=0.4)}</link>
-  <link name="tip">{_INERTIAL.format(o="0 0 0.05", m=0.2)}</link>
+  <link name="base">{INERTIAL.format(o="0.1 0 0.05", m=4.0)}</link>
+  <link name="arm">{INERTIAL.format(o="0 0.05 0.1", m=0.7)}</link>
+  <link name="tray">{INERTIAL.format(o="0.02 0.03 0.0", m=0.4)}</link>
+  <link name="tip">{INERTIAL.format(o="0 0 0.05", m=0.2)}</link>
   <joint name="drive" type="planar"><parent link="floor"/><child link="base"/>
     <axis xyz="0 0 1"/></joint>
   <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
@@ -60,7 +57,7 @@ def test_planar_joints_against_pinocchio(floating):
     if floating:
         # a free-flying platform (the root link, with mass) carrying the planar base
         text = PLANAR_URDF.replace('<link name="floor"/>', '<link name="floor">'
-                                   + _INERTIAL.format(o="0 0 -0.1", m=10.0) + "</link>")
+                                   + INERTIAL.format(o="0 0 -0.1", m=10.0) + "</link>")
         pm = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
         r = Robot.from_urdf_string(text, floating_base=True)
     else:
@@ -116,6 +113,9 @@ def test_planar_joint_coordinates_and_names():
     names = RobotDynamics(r).state_names
     assert names[:4] == ["drive.x", "drive.y", "drive.theta", "shoulder"]
     assert names[8:11] == ["drive.vx", "drive.vy", "drive.wz"]
+    # a joint-space controller's q_ref - q is not a velocity error on a planar joint
+    with pytest.raises(ValueError, match=r'one-coordinate joints.*planar joint "drive"'):
+        RobotDynamics(r, controller="pd_gravity", kp=[1.0] * 8, kd=[1.0] * 8)
 
 
 FREE_BODY = """<robot name="puck"><link name="table"/>

@@ -281,12 +281,18 @@ impl RobotDynamics {
         match &controller {
             Controller::Torque => {}
             Controller::PdGravity { kp, kd } | Controller::ComputedTorque { kp, kd } => {
-                if tree.nq() != nv {
+                // q_ref - q is a velocity-like error only where v = dq/dt: one-coordinate
+                // joints (not a free flyer's quaternion, nor a planar joint's body-frame
+                // velocity).
+                if let Some(i) = (0..tree.nb()).find(|&i| tree.kind[i].nv() != 1) {
                     return Err(Error::invalid(
                         "controller",
                         format!(
-                            "{:?} needs a fixed base (nq = nv); this robot has nq = {}, nv = {nv}",
+                            "{:?} needs a fixed base of one-coordinate joints (v = dq/dt); \
+                             this robot has the {} joint {:?} (nq = {}, nv = {nv})",
                             controller.name(),
+                            tree.kind[i].name(),
+                            tree.joint_names[i],
                             tree.nq()
                         ),
                     ));

@@ -108,50 +108,38 @@ fn dual_jacobians(
     (jq, jv)
 }
 
+/// A random placement (`rpy` angles in `[-1, 1)`, offset within 0.4 per axis).
+fn random_origin(r: &mut Rng) -> Se3<f64> {
+    Se3::new(rpy(r.f(), r.f(), r.f()), r.v3() * 0.4)
+}
+
+/// Add a joint of `kind` with a random origin, inertia and axis (drawn in that order).
+fn add_random_joint(
+    b: &mut ModelBuilder,
+    r: &mut Rng,
+    name: &str,
+    kind: JointType,
+    parent: Option<usize>,
+) {
+    let (o, i, ax) = (random_origin(r), r.inertia(), r.v3());
+    let body = format!("b{}", b.nb());
+    match kind {
+        JointType::Planar => b.add_planar(name, &body, parent, o, ax, i),
+        _ => b.add_joint(name, &body, kind, parent, o, ax, i, Limits::default()),
+    }
+    .unwrap();
+}
+
 /// A tree with a free flyer in the middle (a URDF `floating` joint under a link), and a
 /// revolute joint after it.
 fn inner_free_flyer() -> Model {
     let mut r = Rng(5);
     let mut b = ModelBuilder::new("inner");
-    let o = |r: &mut Rng| Se3::new(rpy(r.f(), r.f(), r.f()), r.v3() * 0.4);
-    let (o0, i0) = (o(&mut r), r.inertia());
-    b.add_joint(
-        "j0",
-        "b0",
-        JointType::Revolute,
-        None,
-        o0,
-        r.v3(),
-        i0,
-        Limits::default(),
-    )
-    .unwrap();
-    let (o1, i1) = (o(&mut r), r.inertia());
+    add_random_joint(&mut b, &mut r, "j0", JointType::Revolute, None);
+    let (o1, i1) = (random_origin(&mut r), r.inertia());
     b.add_free_flyer("ff", "b1", Some(0), o1, i1).unwrap();
-    let (o2, i2, ax) = (o(&mut r), r.inertia(), r.v3());
-    b.add_joint(
-        "j2",
-        "b2",
-        JointType::Prismatic,
-        Some(1),
-        o2,
-        ax,
-        i2,
-        Limits::default(),
-    )
-    .unwrap();
-    let (o3, i3, ax) = (o(&mut r), r.inertia(), r.v3());
-    b.add_joint(
-        "j3",
-        "b3",
-        JointType::Continuous,
-        Some(1),
-        o3,
-        ax,
-        i3,
-        Limits::default(),
-    )
-    .unwrap();
+    add_random_joint(&mut b, &mut r, "j2", JointType::Prismatic, Some(1));
+    add_random_joint(&mut b, &mut r, "j3", JointType::Continuous, Some(1));
     b.build()
 }
 
@@ -160,36 +148,12 @@ fn inner_free_flyer() -> Model {
 pub(super) fn planar_tree() -> Model {
     let mut r = Rng(11);
     let mut b = ModelBuilder::new("planar");
-    let o = |r: &mut Rng| Se3::new(rpy(r.f(), r.f(), r.f()), r.v3() * 0.4);
     let i0 = r.inertia();
     b.add_planar("base", "b0", None, Se3::identity(), Vector3::z(), i0)
         .unwrap();
-    let (o1, i1, ax) = (o(&mut r), r.inertia(), r.v3());
-    b.add_joint(
-        "j1",
-        "b1",
-        JointType::Revolute,
-        Some(0),
-        o1,
-        ax,
-        i1,
-        Limits::default(),
-    )
-    .unwrap();
-    let (o2, i2, n) = (o(&mut r), r.inertia(), r.v3());
-    b.add_planar("p2", "b2", Some(1), o2, n, i2).unwrap();
-    let (o3, i3, ax) = (o(&mut r), r.inertia(), r.v3());
-    b.add_joint(
-        "j3",
-        "b3",
-        JointType::Prismatic,
-        Some(2),
-        o3,
-        ax,
-        i3,
-        Limits::default(),
-    )
-    .unwrap();
+    add_random_joint(&mut b, &mut r, "j1", JointType::Revolute, Some(0));
+    add_random_joint(&mut b, &mut r, "p2", JointType::Planar, Some(1));
+    add_random_joint(&mut b, &mut r, "j3", JointType::Prismatic, Some(2));
     b.build()
 }
 
