@@ -550,9 +550,15 @@ pub fn fext_arg<'py>(
     let Some(f) = f_ext.filter(|f| !f.is_none()) else {
         return Ok(None);
     };
-    let rows = match f64_array(py, q, "q")?.shape() {
+    // The rows of `q` from its shape: an array's is read as it is (no conversion: the call
+    // converts `q` once, after this), anything else is converted to learn it.
+    let q_rows = |shape: &[usize]| match shape {
         [r, l] if *l == nq => Some(*r),
         _ => None,
+    };
+    let rows = match q.cast::<numpy::PyUntypedArray>() {
+        Ok(arr) => q_rows(arr.shape()),
+        Err(_) => q_rows(f64_array(py, q, "q")?.shape()),
     };
     let a = f64_array(py, f, "f_ext")?;
     let ok = match (a.shape(), rows) {
