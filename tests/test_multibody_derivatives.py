@@ -169,7 +169,7 @@ def test_derivatives_are_finite_differences_on_the_manifold(pair):
 def test_derivative_batches_are_the_single_rows():
     r = Pair("solo12").r
     rng = np.random.default_rng(2)
-    n = 11
+    n = 11  # a group of 8 rows on the vector lanes and a tail of 3
     q = np.array([r.random_configuration(rng) for _ in range(n)])
     v, a = rng.normal(size=(2, n, r.nv))
     dq, dv, m = r.rnea_derivatives(q, v, a)
@@ -177,7 +177,7 @@ def test_derivative_batches_are_the_single_rows():
     out = np.empty((n, 3, r.nv, r.nv))
     res = r.rnea_derivatives(q, v, a, out=out)
     assert all(np.shares_memory(x, out) for x in res)
-    for k in (0, 7, 10):
+    for k in range(n):
         one = r.rnea_derivatives(q[k], v[k], a[k])
         assert all(np.array_equal(x[k], y) for x, y in zip((dq, dv, m), one, strict=True))
         one = r.forward_dynamics_derivatives(q[k], v[0], a[k])
@@ -295,5 +295,7 @@ def test_massless_subtree_forward_dynamics_names_the_joint():
         r.forward_dynamics(np.tile(q, (5, 1)), v, tau)
     with pytest.raises(ValueError, match='joint "knuckle"'):
         r.forward_dynamics_derivatives(q, v, tau)
+    with pytest.raises(ValueError, match='row 0 of the batch: joint "knuckle"'):
+        r.forward_dynamics_derivatives(np.tile(q, (9, 1)), v, tau)
     dq, dv, mm = r.rnea_derivatives(q, v, np.zeros(2))
     assert np.array_equal(mm, m)

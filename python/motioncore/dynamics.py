@@ -244,8 +244,7 @@ class Robot(_core.Robot):
         set per row ``(N, n_bodies, 6)``); they move with their bodies, so they enter
         ``dtau_dq``. ``out``: a float64 array ``(3, nv, nv)`` (or ``(N, 3, nv, nv)``) the
         three are views of."""
-        d = self._rnea_derivatives(q, v, a, f_ext, out=out)
-        return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
+        return _blocks(self._rnea_derivatives(q, v, a, f_ext, out=out))
 
     def forward_dynamics_derivatives(
         self, q: Any, v: Any, tau: Any, f_ext: Any = None, out: Any = None
@@ -254,8 +253,7 @@ class Robot(_core.Robot):
         M^-1)``, each ``(nv, nv)`` (or ``(N, nv, nv)``), the ``q`` derivative in the tangent
         space (Pinocchio's ``computeABADerivatives``). ``f_ext`` and ``out`` as in
         :meth:`rnea_derivatives`."""
-        d = self._aba_derivatives(q, v, tau, f_ext, out=out)
-        return d[..., 0, :, :], d[..., 1, :, :], d[..., 2, :, :]
+        return _blocks(self._aba_derivatives(q, v, tau, f_ext, out=out))
 
     def com_velocity(self, q: Any, v: Any) -> Any:
         """Velocity of the centre of mass (world, m/s)."""
@@ -265,6 +263,14 @@ class Robot(_core.Robot):
         """Acceleration of the centre of mass (world, m/s^2) for the generalized
         acceleration ``a``."""
         return self.centroidal_momentum_rate(q, v, a)[..., :3] / self.total_mass
+
+
+def _blocks(d: Any) -> tuple[Any, Any, Any]:
+    """The three ``(nv, nv)`` blocks of a ``(3, nv, nv)`` result (or ``(N, 3, nv, nv)``),
+    as views (first-axis indexing: the cheapest view numpy makes)."""
+    if d.ndim == 3:
+        return d[0], d[1], d[2]
+    return d[:, 0], d[:, 1], d[:, 2]
 
 
 def _g(gravity: Sequence[float] | None) -> list[float] | None:

@@ -117,11 +117,31 @@ pub fn gather_lanes(rows: Rows, len: usize, k0: usize, cnt: usize, dst: &mut Vec
 /// Write the first `cnt` lanes of `src` as rows of `out` (rows of `src.len()` values): the
 /// scatter that follows [`gather_lanes`].
 pub fn scatter_lanes(src: &[F64x8], cnt: usize, out: &mut [f64]) {
-    for (l, row) in out.chunks_exact_mut(src.len().max(1)).take(cnt).enumerate() {
-        for (o, s) in row.iter_mut().zip(src) {
-            *o = s.0[l];
+    let len = src.len();
+    let cnt = cnt.min(LANES).min(out.len() / len.max(1));
+    // One pass over `src` (a long row of lanes, e.g. the three `nv x nv` blocks of the
+    // dynamics derivatives, does not stay in the first-level cache for a pass per lane),
+    // writing `cnt` rows at once.
+    for (j, s) in src.iter().enumerate() {
+        for (l, x) in s.0.iter().take(cnt).enumerate() {
+            out[l * len + j] = *x;
         }
     }
+}
+
+/// [`crate::validate::check_result`] of a result of a batch, the long ones checked in
+/// parallel tasks (a result of a few million values is read from memory: one thread's
+/// pass after the batch is a serial tail). The same error: the first non-finite value by
+/// flat index, naming `what`.
+pub fn check_result(what: &str, v: &[f64]) -> Result<()> {
+    const TASK: usize = 1 << 15;
+    if v.len() <= 2 * TASK {
+        return crate::validate::check_result(what, v);
+    }
+    if v.par_chunks(TASK).all(crate::error::all_finite) {
+        return Ok(());
+    }
+    crate::validate::check_result(what, v)
 }
 
 /// When a kind of batched work runs in parallel and when the bindings release the GIL.

@@ -4,7 +4,8 @@
 //! driver with the thresholds of [`work::MULTIBODY`], one workspace per task (never per
 //! row), and an error of a row names it (`row k of the batch`, [`crate::Error::at_batch_row`]).
 //!
-//! RNEA, gravity, nonlinear effects and ABA run 8 rows per vector: each group of
+//! RNEA, gravity, nonlinear effects, ABA and the derivatives of RNEA and ABA run 8 rows
+//! per vector: each group of
 //! [`LANES`] rows is transposed into structure-of-arrays form ([`batch::gather_lanes`]:
 //! one [`F64x8`] per scalar, lane `l` = row `k0 + l`) and runs the one generic
 //! implementation over `F64x8` on the model cast to lanes (see [`super::num`]: a lane
@@ -17,7 +18,10 @@ use super::aba::{aba_flat, aba_kernel};
 use super::coriolis::coriolis_matrix;
 use super::crba::crba;
 use super::data::Data;
-use super::derivatives::DerivativesData;
+use super::derivatives::{
+    aba_derivatives_flat, aba_derivatives_kernel, rnea_derivatives_flat, rnea_derivatives_kernel,
+    DerivativesData,
+};
 use super::energy::{kinetic_energy, potential_energy};
 use super::kinematics::frame_poses;
 use super::model::Model;
@@ -40,14 +44,16 @@ fn rows<'a>(name: &str, a: &'a [f64], n: usize, len: usize) -> Result<Rows<'a>> 
 }
 
 /// The algorithm of a lane group: RNEA, gravity (RNEA at `v = a = 0`), nonlinear effects
-/// (RNEA at `a = 0`) or ABA. Inputs `[q, v, a | tau, f_ext]` as far as the algorithm takes
-/// them.
+/// (RNEA at `a = 0`), ABA, or the derivatives of RNEA or ABA (a result row of three
+/// `nv x nv` blocks). Inputs `[q, v, a | tau, f_ext]` as far as the algorithm takes them.
 #[derive(Clone, Copy)]
 enum LaneAlg {
     Rnea,
     Gravity,
     NonlinearEffects,
     Aba,
+    RneaDerivatives,
+    AbaDerivatives,
 }
 
 /// One group of [`LANES`] rows, run through [`simd_dispatch::run_lanes`]: one out-of-line
@@ -57,7 +63,7 @@ enum LaneAlg {
 struct LaneGroup<'a> {
     alg: LaneAlg,
     model: &'a Model<L>,
-    data: &'a mut Data<L>,
+    ws: &'a mut DerivativesData<L>,
     ins: &'a [Vec<L>],
     out: &'a mut [L],
 }
@@ -69,17 +75,11 @@ impl LaneKernel for LaneGroup<'_> {
         let LaneGroup {
             alg,
             model: m,
-            data: d,
+            ws,
             ins: s,
             out: o,
         } = self;
-        let z = std::mem::take(&mut d.zeros);
-        let mut buf = std::mem::take(&mut d.fext);
-        let (v, x) = match alg {
-            LaneAlg::Gravity => (&z[..], &z[..]),
-            LaneAlg::NonlinearEffects => (&s[1][..], &z[..]),
-            LaneAlg::Rnea | LaneAlg::Aba => (&s[1][..], &s[2][..]),
-        };
+        let mut buf = std::mem::take(&mut ws.fext);
         let fe = match s.get(3) {
             Some(flat) => {
                 unpack_fext(flat, &mut buf);
@@ -88,6 +88,48 @@ impl LaneKernel for LaneGroup<'_> {
             None => None,
         };
         let n_fext = fe.map(<[_]>::len);
+        let res = match alg {
+            LaneAlg::RneaDerivatives | LaneAlg::AbaDerivatives => {
+                // the shapes hold by construction; the values are checked here
+                let nn = m.nv() * m.nv();
+                let (d0, rest) = o.split_at_mut(nn);
+                let (d1, d2) = rest.split_at_mut(nn);
+                match m.check_config("q", &s[0]) {
+                    Err(e) => Err(e),
+                    Ok(()) if matches!(alg, LaneAlg::AbaDerivatives) => {
+                        aba_derivatives_kernel(m, ws, &s[0], &s[1], &s[2], fe, d0, d1, d2)
+                    }
+                    Ok(()) => {
+                        rnea_derivatives_kernel(m, ws, &s[0], &s[1], &s[2], fe, d0, d1, d2);
+                        Ok(())
+                    }
+                }
+            }
+            _ => dynamics(alg, m, &mut ws.data, s, fe, n_fext, o),
+        };
+        ws.fext = buf;
+        res
+    }
+}
+
+/// RNEA, gravity, nonlinear effects or ABA of a lane group (see [`LaneGroup`]).
+#[inline(always)]
+fn dynamics(
+    alg: LaneAlg,
+    m: &Model<L>,
+    d: &mut Data<L>,
+    s: &[Vec<L>],
+    fe: Option<&[super::spatial::Force<L>]>,
+    n_fext: Option<usize>,
+    o: &mut [L],
+) -> Result<()> {
+    {
+        let z = std::mem::take(&mut d.zeros);
+        let (v, x) = match alg {
+            LaneAlg::Gravity => (&z[..], &z[..]),
+            LaneAlg::NonlinearEffects => (&s[1][..], &z[..]),
+            _ => (&s[1][..], &s[2][..]),
+        };
         // No closures here (`map`, `and_then`): a closure is a function of its own, not
         // inlined into the dispatch clone, and would run the kernel at the baseline level.
         let res = match alg {
@@ -104,18 +146,19 @@ impl LaneKernel for LaneGroup<'_> {
             },
         };
         d.zeros = z;
-        d.fext = buf;
         res
     }
 }
 
-/// The same algorithm over `f64` on rows: `(model, data, inputs, out)`.
+/// The same algorithm over `f64` on rows: `(model, workspace, inputs, out)`.
 type RowFn<'a> =
-    dyn Fn(&Model<f64>, &mut Data<f64>, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
+    dyn Fn(&Model<f64>, &mut Workspace, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
 
+/// The workspace of one task: the lanes' (the derivatives' workspace holds the
+/// algorithms' [`Data`]) and the rows' for a failing group.
 struct LaneWs {
-    dl: Data<L>,
-    d: Data<f64>,
+    dl: DerivativesData<L>,
+    d: Workspace,
     ins: Vec<Vec<L>>,
     out: Vec<L>,
 }
@@ -139,8 +182,8 @@ fn lanes_batch(
     let rs = &rs[..ins.len()];
     let ml: Model<L> = model.cast();
     let make = || LaneWs {
-        dl: Data::new(&ml),
-        d: Data::new(model),
+        dl: DerivativesData::new(&ml),
+        d: Workspace::new(model),
         ins: vec![vec![]; rs.len()],
         out: vec![],
     };
@@ -156,12 +199,12 @@ fn lanes_batch(
             for (dst, &(src, len)) in w.ins.iter_mut().zip(rs) {
                 batch::gather_lanes(src, len, k0, cnt, dst);
             }
-            w.out.clear();
+            // every kernel writes its whole result: the buffer is made once per task
             w.out.resize(out_len, L::splat(0.0));
             let group = LaneGroup {
                 alg,
                 model: &ml,
-                data: &mut w.dl,
+                ws: &mut w.dl,
                 ins: &w.ins,
                 out: &mut w.out,
             };
@@ -198,7 +241,7 @@ pub fn rnea_batch(
         ins.push(("f_ext", fe, 6 * nb));
     }
     lanes_batch(model, n, &ins, tau, nv, LaneAlg::Rnea, &|m, d, s, o| {
-        rnea_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o)
+        rnea_flat(m, &mut d.data, s[0], s[1], s[2], s.get(3).copied(), o)
     })
 }
 
@@ -211,7 +254,7 @@ pub fn gravity_batch(model: &Model<f64>, n: usize, q: &[f64], tau: &mut [f64]) -
         tau,
         model.nv(),
         LaneAlg::Gravity,
-        &|m, d, s, o| gravity(m, d, s[0], o),
+        &|m, d, s, o| gravity(m, &mut d.data, s[0], o),
     )
 }
 
@@ -231,7 +274,7 @@ pub fn nonlinear_effects_batch(
         tau,
         nv,
         LaneAlg::NonlinearEffects,
-        &|m, d, s, o| nonlinear_effects(m, d, s[0], s[1], o),
+        &|m, d, s, o| nonlinear_effects(m, &mut d.data, s[0], s[1], o),
     )
 }
 
@@ -251,8 +294,93 @@ pub fn aba_batch(
         ins.push(("f_ext", fe, 6 * nb));
     }
     lanes_batch(model, n, &ins, a, nv, LaneAlg::Aba, &|m, d, s, o| {
-        aba_flat(m, d, s[0], s[1], s[2], s.get(3).copied(), o)
+        aba_flat(m, &mut d.data, s[0], s[1], s[2], s.get(3).copied(), o)
     })
+}
+
+/// The derivatives kernel of [`rnea_derivatives_batch`] / [`aba_derivatives_batch`] on
+/// one row: `(q, v, a | tau, f_ext, three nv x nv blocks)`.
+type DerivativesRow = fn(
+    &Model<f64>,
+    &mut DerivativesData<f64>,
+    &[f64],
+    &[f64],
+    &[f64],
+    Option<&[f64]>,
+    &mut [f64],
+    &mut [f64],
+    &mut [f64],
+) -> Result<()>;
+
+/// The derivatives of RNEA or ABA for `N` rows, 8 per vector: out `(N, 3, nv, nv)`.
+#[allow(clippy::too_many_arguments)]
+fn derivatives_batch(
+    model: &Model<f64>,
+    n: usize,
+    (x_name, q, v, x): (&str, &[f64], &[f64], &[f64]),
+    f_ext: Option<&[f64]>,
+    out: &mut [f64],
+    alg: LaneAlg,
+    row: DerivativesRow,
+) -> Result<()> {
+    let (nq, nv, nb) = (model.nq(), model.nv(), model.nb());
+    let mut ins = vec![("q", q, nq), ("v", v, nv), (x_name, x, nv)];
+    if let Some(fe) = f_ext {
+        ins.push(("f_ext", fe, 6 * nb));
+    }
+    let nn = nv * nv;
+    lanes_batch(model, n, &ins, out, 3 * nn, alg, &|m, w, s, o| {
+        let (d0, rest) = o.split_at_mut(nn);
+        let (d1, d2) = rest.split_at_mut(nn);
+        let ws = w.derivatives(m);
+        row(m, ws, s[0], s[1], s[2], s.get(3).copied(), d0, d1, d2)
+    })
+}
+
+/// `[dtau/dq, dtau/dv, M]` for `N` rows of `(q, v, a)` and optional `f_ext` (rows of
+/// `6 nb` values, `(N, 6 nb)` or one shared row): out `(N, 3, nv, nv)`, each row equal to
+/// [`super::derivatives::rnea_derivatives_flat`].
+pub fn rnea_derivatives_batch(
+    model: &Model<f64>,
+    n: usize,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    f_ext: Option<&[f64]>,
+    out: &mut [f64],
+) -> Result<()> {
+    derivatives_batch(
+        model,
+        n,
+        ("a", q, v, a),
+        f_ext,
+        out,
+        LaneAlg::RneaDerivatives,
+        rnea_derivatives_flat,
+    )
+}
+
+/// `[da/dq, da/dv, M^-1]` for `N` rows of `(q, v, tau)` and optional `f_ext` (as
+/// [`rnea_derivatives_batch`]): out `(N, 3, nv, nv)`, each row equal to
+/// [`super::derivatives::aba_derivatives_flat`].
+pub fn aba_derivatives_batch(
+    model: &Model<f64>,
+    n: usize,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    f_ext: Option<&[f64]>,
+    out: &mut [f64],
+) -> Result<()> {
+    derivatives_batch(
+        model,
+        n,
+        ("tau", q, v, tau),
+        f_ext,
+        out,
+        LaneAlg::AbaDerivatives,
+        aba_derivatives_flat,
+    )
 }
 
 /// The workspace of one thread: the algorithms' [`Data`] and, made on first use, the

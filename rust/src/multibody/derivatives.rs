@@ -47,13 +47,16 @@
 //! `da/dv = -M^-1 dtau/dv`, `da/dtau = M^-1`, with `M` from the pass above and `M^-1`
 //! applied through its sparse `L^T D L` factor ([`super::ltdl`]).
 
-use super::aba::aba_unchecked;
+use super::aba::aba_kernel;
 pub use super::data::DerivativesData;
 use super::ltdl;
 use super::model::Model;
 use super::num::Num;
 use super::rnea::{check_fext, unpack_fext};
-use super::spatial::{Force, Motion};
+use super::spatial::{
+    add3, cross3, cross_cols, dot3, em, m3, mat_add, mat_sub, mat_tr, mat_tr_vec, mat_vec, neg3,
+    outer3, scale3, skew, Force, Motion,
+};
 use crate::error::{Error, Result};
 use nalgebra::{Matrix3, Vector3};
 
@@ -150,17 +153,18 @@ fn with_fext<T: Num>(
 /// `2 B x` for the factor `2 B = [p 0; -[b]x 0]` (see the module docs): a pure moment.
 #[inline(always)]
 fn b2_mul<T: Num>(p: &Matrix3<T>, b: &Vector3<T>, x: &Motion<T>) -> Force<T> {
-    Force::new(p * x.w, x.w.cross(b))
+    Force::new(mat_vec(p, &x.w), cross3(&x.w, b))
 }
 
 /// `2 B^T x` for the factor `2 B = [p 0; -[b]x 0]`: `[p^T x_w + b x x_v; 0]` (only its
 /// moment is returned).
 #[inline(always)]
 fn b2t_mul<T: Num>(p: &Matrix3<T>, b: &Vector3<T>, x: &Motion<T>) -> Vector3<T> {
-    p.tr_mul(&x.w) + b.cross(&x.v)
+    add3(&mat_tr_vec(p, &x.w), &cross3(b, &x.v))
 }
 
-/// [`rnea_derivatives_ext`] without the checks (see the module docs for the passes).
+/// [`rnea_derivatives_ext`] without the checks.
+#[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn rnea_derivatives_unchecked<T: Num>(
     model: &Model<T>,
@@ -173,9 +177,29 @@ pub(crate) fn rnea_derivatives_unchecked<T: Num>(
     dv: &mut [T],
     m: &mut [T],
 ) {
+    rnea_derivatives_kernel(model, ws, q, v, a, f_ext, dq, dv, m)
+}
+
+/// [`rnea_derivatives_unchecked`] (see the module docs for the passes), always inlined
+/// in release builds: the lane batches ([`super::batch`]) compile it into their
+/// SIMD-dispatch clones.
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rnea_derivatives_kernel<T: Num>(
+    model: &Model<T>,
+    ws: &mut DerivativesData<T>,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    f_ext: Option<&[Force<T>]>,
+    dq: &mut [T],
+    dv: &mut [T],
+    m: &mut [T],
+) {
     let (nb, nv) = (model.nb(), model.nv());
     let two = T::c(2.0);
-    let a0 = Motion::new(Vector3::zeros(), -model.gravity);
+    let a0 = Motion::new(Vector3::zeros(), neg3(&model.gravity));
     // 1. Forward pass: world-frame kinematics, body forces, per-column terms, 2 B_i.
     for i in 0..nb {
         let x = model.joint_placement(i, q);
@@ -203,21 +227,18 @@ pub(crate) fn rnea_derivatives_unchecked<T: Num>(
             f -= o.act_force(&fe[i]);
         }
         // 2 B_i = [P 0; -[b]x 0], b = 2 (linear momentum)
+        // (the products of `spatial`, not nalgebra's operators: see `crate::simd_dispatch`)
         let (w, c) = (&vi.w, &iw.h);
-        let wi = Matrix3::from_columns(&[
-            w.cross(&iw.ibar.column(0).clone_owned()),
-            w.cross(&iw.ibar.column(1).clone_owned()),
-            w.cross(&iw.ibar.column(2).clone_owned()),
-        ]);
-        let cv = c * vi.v.transpose();
-        let sn = super::spatial::skew(&h.n);
-        let mut p = wi + wi.transpose() - sn - cv - cv.transpose();
-        let d = c.dot(&vi.v) * two;
-        p[(0, 0)] += d;
-        p[(1, 1)] += d;
-        p[(2, 2)] += d;
-        ws.bp[i] = p;
-        ws.bq[i] = h.f * two;
+        let wi = cross_cols(w, &iw.ibar);
+        let cv = outer3(c, &vi.v);
+        let p = mat_sub(&mat_sub(&mat_add(&wi, &mat_tr(&wi)), &skew(&h.n)), &cv);
+        let mut p = em(&mat_sub(&p, &mat_tr(&cv)));
+        let d = dot3(c, &vi.v) * two;
+        for (k, col) in p.iter_mut().enumerate() {
+            col[k] += d;
+        }
+        ws.bp[i] = m3(p);
+        ws.bq[i] = scale3(&h.f, two);
         ws.ic[i] = iw;
         ws.f[i] = f;
         ws.o_m_i[i] = o;
@@ -225,7 +246,9 @@ pub(crate) fn rnea_derivatives_unchecked<T: Num>(
         ws.a[i] = ai;
     }
     for x in [&mut *dq, &mut *dv, &mut *m] {
-        x.iter_mut().for_each(|e| *e = T::zero());
+        for e in x.iter_mut() {
+            *e = T::zero();
+        }
     }
     // 2-3. Backward pass: the composites of body i are complete when i is reached.
     for i in (0..nb).rev() {
@@ -259,15 +282,15 @@ pub(crate) fn rnea_derivatives_unchecked<T: Num>(
                     let mrc = sr.dot(&is);
                     m[r * nv + c] = mrc;
                     m[c * nv + r] = mrc;
-                    dq[c * nv + r] = -(ws.psi_dd[r].dot(&is) + ws.s_x_vp[r].w.dot(&u));
-                    dv[c * nv + r] = sr.w.dot(&u) + ws.psi_d[r].dot(&is);
+                    dq[c * nv + r] = -(ws.psi_dd[r].dot(&is) + dot3(&ws.s_x_vp[r].w, &u));
+                    dv[c * nv + r] = dot3(&sr.w, &u) + ws.psi_d[r].dot(&is);
                 }
             }
         }
         if let Some(p) = model.parent[i] {
             ws.ic[p] = ws.ic[p].add(&ic);
-            ws.bp[p] += bp;
-            ws.bq[p] += bq;
+            ws.bp[p] = mat_add(&ws.bp[p], &bp);
+            ws.bq[p] = add3(&ws.bq[p], &bq);
             ws.f[p] += fi;
         }
     }
@@ -319,29 +342,76 @@ pub fn aba_derivatives_ext<T: Num>(
     model.check_rows_nv("da_dq", nv, da_dq)?;
     model.check_rows_nv("da_dv", nv, da_dv)?;
     model.check_rows_nv("Minv", nv, minv)?;
+    aba_derivatives_unchecked(model, ws, q, v, tau, f_ext, da_dq, da_dv, minv)
+}
+
+/// [`aba_derivatives_ext`] without the checks of the arguments' shapes.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn aba_derivatives_unchecked<T: Num>(
+    model: &Model<T>,
+    ws: &mut DerivativesData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    f_ext: Option<&[Force<T>]>,
+    da_dq: &mut [T],
+    da_dv: &mut [T],
+    minv: &mut [T],
+) -> Result<()> {
+    aba_derivatives_kernel(model, ws, q, v, tau, f_ext, da_dq, da_dv, minv)
+}
+
+/// [`aba_derivatives_unchecked`], always inlined in release builds (see
+/// [`rnea_derivatives_kernel`]).
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn aba_derivatives_kernel<T: Num>(
+    model: &Model<T>,
+    ws: &mut DerivativesData<T>,
+    q: &[T],
+    v: &[T],
+    tau: &[T],
+    f_ext: Option<&[Force<T>]>,
+    da_dq: &mut [T],
+    da_dv: &mut [T],
+    minv: &mut [T],
+) -> Result<()> {
+    let nv = model.nv();
     let mut qdd = std::mem::take(&mut ws.qdd);
-    let r = aba_unchecked(model, &mut ws.data, q, v, tau, f_ext, &mut qdd);
+    let r = aba_kernel(model, &mut ws.data, q, v, tau, f_ext, &mut qdd);
     if r.is_ok() {
         // dtau/dq, dtau/dv at a = aba(q, v, tau), M into minv
-        rnea_derivatives_unchecked(model, ws, q, v, &qdd, f_ext, da_dq, da_dv, minv);
+        rnea_derivatives_kernel(model, ws, q, v, &qdd, f_ext, da_dq, da_dv, minv);
     }
     ws.qdd = qdd;
     r?;
     ws.fac.copy_from_slice(minv);
     if let Err(k) = ltdl::factor(&ws.dof_parent, &mut ws.fac, nv) {
-        let i = model.dof_joint[k];
-        return Err(Error::Singular(format!(
-            "joint {:?}: the mass matrix is not positive definite (pivot of velocity {k})",
-            model.joint_names()[i]
-        )));
+        return Err(singular_pivot(model, k));
     }
     let parent = &ws.dof_parent;
+    // No closures here (see `crate::simd_dispatch`): plain loops.
     for x in [&mut *da_dq, &mut *da_dv] {
-        x.iter_mut().for_each(|e| *e = -*e);
+        for e in x.iter_mut() {
+            *e = -*e;
+        }
         ltdl::solve(parent, &ws.fac, nv, x, nv);
     }
     ltdl::inverse(parent, &ws.dof_last, &ws.fac, nv, minv);
     Ok(())
+}
+
+/// The error of a mass matrix whose `L^T D L` pivot of velocity `k` is not positive.
+#[cold]
+#[inline(never)]
+fn singular_pivot<T: Num>(model: &Model<T>, k: usize) -> Error {
+    let i = model.dof_joint[k];
+    Error::Singular(format!(
+        "joint {:?}: the mass matrix is not positive definite (pivot of velocity {k})",
+        model.joint_names()[i]
+    ))
 }
 
 /// [`aba_derivatives_ext`] with the external forces as a flat row-major `(nb, 6)` slice

@@ -11,6 +11,11 @@
 //! update).
 //!
 //! `parent[k]` is the velocity parent of velocity `k`, [`NO_PARENT`] at the root.
+//!
+//! The factorization and the solves are always inlined in release builds, with plain
+//! loops and no closures: the lane batches of the forward-dynamics derivatives
+//! ([`super::batch`]) compile them into their SIMD-dispatch clones
+//! ([`crate::simd_dispatch`]).
 
 pub use super::data::NO_PARENT;
 use super::num::Num;
@@ -19,6 +24,8 @@ use super::num::Num;
 /// and diagonal read) in place: afterwards its strict lower triangle holds `L` and its
 /// diagonal `D`, on the sparsity of the tree (Table 6.3). `Err(k)` names the velocity
 /// whose pivot `D_kk` is not positive.
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn factor<T: Num>(parent: &[usize], h: &mut [T], n: usize) -> std::result::Result<(), usize> {
     for k in (0..n).rev() {
         let hkk = h[k * n + k];
@@ -43,6 +50,8 @@ pub fn factor<T: Num>(parent: &[usize], h: &mut [T], n: usize) -> std::result::R
 
 /// `x <- M^-1 x` for the block `x` of right-hand sides (row-major `n x ncols`, one row
 /// per velocity), with `fac` from [`factor`].
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn solve<T: Num>(parent: &[usize], fac: &[T], n: usize, x: &mut [T], ncols: usize) {
     // L^-T: from the leaves, row_j -= L_ij row_i for the ancestors j of i.
     for i in (0..n).rev() {
@@ -57,9 +66,9 @@ pub fn solve<T: Num>(parent: &[usize], fac: &[T], n: usize, x: &mut [T], ncols: 
     // D^-1
     for i in 0..n {
         let d = T::one() / fac[i * n + i];
-        x[i * ncols..(i + 1) * ncols]
-            .iter_mut()
-            .for_each(|e| *e *= d);
+        for e in &mut x[i * ncols..(i + 1) * ncols] {
+            *e *= d;
+        }
     }
     // L^-1: from the root, row_i -= L_ij row_j for the ancestors j of i.
     for i in 0..n {
@@ -79,8 +88,12 @@ pub fn solve<T: Num>(parent: &[usize], fac: &[T], n: usize, x: &mut [T], ncols: 
 /// `L^-T e_k` is nonzero only at `k` and its ancestors, so row `i` of `L^-T` is nonzero only
 /// in the columns `i..=last[i]`; and the upper triangle of `L^-1 (D^-1 L^-T)` needs only
 /// the upper triangles of the ancestors' rows, so only it is computed, then mirrored.
+#[cfg_attr(not(debug_assertions), inline(always))]
+#[cfg_attr(debug_assertions, inline)]
 pub fn inverse<T: Num>(parent: &[usize], last: &[usize], fac: &[T], n: usize, out: &mut [T]) {
-    out.iter_mut().for_each(|e| *e = T::zero());
+    for e in out.iter_mut() {
+        *e = T::zero();
+    }
     for i in 0..n {
         out[i * n + i] = T::one();
     }
@@ -96,9 +109,9 @@ pub fn inverse<T: Num>(parent: &[usize], last: &[usize], fac: &[T], n: usize, ou
     }
     for i in 0..n {
         let d = T::one() / fac[i * n + i];
-        out[i * n + i..i * n + last[i] + 1]
-            .iter_mut()
-            .for_each(|e| *e *= d);
+        for e in &mut out[i * n + i..i * n + last[i] + 1] {
+            *e *= d;
+        }
     }
     for i in 0..n {
         let mut j = parent[i];

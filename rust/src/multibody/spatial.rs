@@ -668,7 +668,7 @@ fn rot_sym<T: Num>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
 
 /// `[p]x M`, column by column.
 #[inline(always)]
-fn cross_cols<T: Num>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
+pub(crate) fn cross_cols<T: Num>(p: &Vector3<T>, m: &Matrix3<T>) -> Matrix3<T> {
     let m = em(m);
     let mut o = m;
     for (o, m) in o.iter_mut().zip(m) {

@@ -375,49 +375,85 @@ fn derivatives_errors_name_the_argument() {
     assert!(e.unwrap_err().to_string().contains("data"));
 }
 
-/// Batched derivatives through the batch driver: each row equals its single call, with a
-/// shared `v` row.
+/// The derivative batches (8 rows per vector, a tail group of fewer): each row equals its
+/// single call bit for bit, with a shared `v` row, and without, with a shared and with
+/// per-row external forces; a row with a zero quaternion is the single call's error, with
+/// the row named.
 #[test]
 fn batch_rows_equal_single_calls() {
-    use super::batch::map_rows;
-    for m in [inner_free_flyer(), random_tree(1)] {
-        let (nq, nv) = (m.nq(), m.nv());
-        let n = 37;
-        let (mut q, mut x) = (Vec::new(), Vec::new());
+    use super::batch::{aba_derivatives_batch, rnea_derivatives_batch};
+    use super::derivatives::{aba_derivatives_flat, rnea_derivatives_flat};
+    for m in robots() {
+        let (nq, nv, nb) = (m.nq(), m.nv(), m.nb());
+        let n = 19;
+        let (mut q, mut v, mut x) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
-            let (qk, _, xk) = random_state(&m, 1000 + k as u64);
+            let (qk, vk, xk) = random_state(&m, 1000 + k as u64);
             q.extend(qk);
+            v.extend(vk);
             x.extend(xk);
         }
-        let (_, v, _) = random_state(&m, 1);
+        let flat = |f: Vec<Force<f64>>| -> Vec<f64> {
+            f.iter()
+                .flat_map(|f| f.n.iter().chain(f.f.iter()).copied())
+                .collect()
+        };
+        let shared = flat(body_forces(&m, 5));
+        let per_row: Vec<f64> = (0..n)
+            .flat_map(|k| flat(body_forces(&m, 50 + k as u64)))
+            .collect();
         let per = 3 * nv * nv;
+        let mut ws = DerivativesData::new(&m);
+        let mut one = vec![0.0; per];
         for aba in [false, true] {
-            let mut out = vec![0.0; n * per];
-            let ins = [("q", &q[..], nq), ("v", &v[..], nv), ("a", &x[..], nv)];
-            map_rows(&m, n, &ins, &mut out, per, |w, s, o| {
-                let (d0, rest) = o.split_at_mut(nv * nv);
-                let (d1, d2) = rest.split_at_mut(nv * nv);
-                let ws = w.derivatives(&m);
+            for (vs, fe) in [
+                (&v[..nv], None),
+                (&v[..], Some(&shared[..])),
+                (&v[..], Some(&per_row[..])),
+            ] {
+                let mut out = vec![0.0; n * per];
                 if aba {
-                    aba_derivatives(&m, ws, s[0], s[1], s[2], d0, d1, d2)
+                    aba_derivatives_batch(&m, n, &q, vs, &x, fe, &mut out).unwrap();
                 } else {
-                    rnea_derivatives(&m, ws, s[0], s[1], s[2], d0, d1, d2)
+                    rnea_derivatives_batch(&m, n, &q, vs, &x, fe, &mut out).unwrap();
                 }
-            })
-            .unwrap();
-            let mut ws = DerivativesData::new(&m);
-            let mut one = vec![0.0; per];
-            for k in 0..n {
-                let (d0, rest) = one.split_at_mut(nv * nv);
-                let (d1, d2) = rest.split_at_mut(nv * nv);
-                let (qk, xk) = (&q[k * nq..(k + 1) * nq], &x[k * nv..(k + 1) * nv]);
-                if aba {
-                    aba_derivatives(&m, &mut ws, qk, &v, xk, d0, d1, d2).unwrap();
-                } else {
-                    rnea_derivatives(&m, &mut ws, qk, &v, xk, d0, d1, d2).unwrap();
+                for k in 0..n {
+                    let (d0, rest) = one.split_at_mut(nv * nv);
+                    let (d1, d2) = rest.split_at_mut(nv * nv);
+                    let qk = &q[k * nq..(k + 1) * nq];
+                    let vk = if vs.len() == nv {
+                        vs
+                    } else {
+                        &vs[k * nv..(k + 1) * nv]
+                    };
+                    let xk = &x[k * nv..(k + 1) * nv];
+                    let fk = fe.map(|f| {
+                        if f.len() == 6 * nb {
+                            f
+                        } else {
+                            &f[6 * nb * k..6 * nb * (k + 1)]
+                        }
+                    });
+                    let f = if aba {
+                        aba_derivatives_flat
+                    } else {
+                        rnea_derivatives_flat
+                    };
+                    f(&m, &mut ws, qk, vk, xk, fk, d0, d1, d2).unwrap();
+                    assert_eq!(&out[k * per..(k + 1) * per], &one[..], "row {k}, aba {aba}");
                 }
-                assert_eq!(&out[k * per..(k + 1) * per], &one[..], "row {k}, aba {aba}");
             }
+        }
+        if let Some(i) = (0..nb).find(|&i| m.joint_types()[i] == JointType::FreeFlyer) {
+            let mut bad = q.clone();
+            let iq = 12 * nq + m.idx_q(i);
+            bad[iq + 3..iq + 7].iter_mut().for_each(|e| *e = 0.0);
+            let mut out = vec![0.0; n * per];
+            let e = aba_derivatives_batch(&m, n, &bad, &v, &x, None, &mut out).unwrap_err();
+            let e = e.to_string();
+            assert!(e.contains("row 12") && e.contains("non-zero norm"), "{e}");
+            let e = rnea_derivatives_batch(&m, n, &bad, &v, &x, None, &mut out).unwrap_err();
+            assert!(e.to_string().contains("row 12"), "{e}");
         }
     }
 }

@@ -265,7 +265,7 @@ impl PyRobot {
     /// result allocated by [`out_array`] (its size checked first, a huge batch is a
     /// `TooLargeError` naming the first argument), a given `out` by [`output`]; a
     /// result that is not finite (from finite inputs, so it overflowed) is an error
-    /// naming `what` ([`validate::check_result`]); a panic is an `InternalError`.
+    /// naming `what` ([`crate::batch::check_result`]); a panic is an `InternalError`.
     #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &self,
@@ -312,7 +312,7 @@ impl PyRobot {
                         })
                     })?,
                 }
-                validate::check_result(what, o).map_err(to_py)
+                crate::batch::check_result(what, o).map_err(to_py)
             })?;
             Ok(arr)
         })
@@ -336,7 +336,7 @@ impl PyRobot {
 
     /// `f_ext` checked by [`Self::fext`] and seen as rows of `6 nb` values (`(6 nb,)`
     /// shared, or `(N, 6 nb)` one set per row), a further row argument of [`Self::run`]
-    /// for the algorithms whose batches run row by row.
+    /// (the derivatives take `f_ext` so).
     fn fext_rows<'py>(
         &self,
         py: Python<'py>,
@@ -356,10 +356,10 @@ impl PyRobot {
         ))
     }
 
-    /// `args` with the row argument `f_ext` of [`Self::fext_rows`] after them when given:
-    /// `(arguments, how many)`.
     /// The one driver of the two derivative calls: `kernel(q, v, a_or_tau, f_ext)`
-    /// writes the three `nv x nv` blocks of a `(3, nv, nv)` result row.
+    /// writes the three `nv x nv` blocks of a `(3, nv, nv)` result row, `batched` a batch
+    /// of them.
+    #[allow(clippy::too_many_arguments)]
     fn derivatives<'py>(
         &self,
         py: Python<'py>,
@@ -368,6 +368,7 @@ impl PyRobot {
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
         kernel: DerivativesKernel,
+        batched: DerivativesBatch,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
             let (nq, nv) = self.dims();
@@ -401,11 +402,13 @@ impl PyRobot {
                         d2,
                     )
                 },
-                None,
+                Some(&|m, n, s, o| batched(m, n, s[0], s[1], s[2], s.get(3).copied(), o)),
             )
         })
     }
 
+    /// `args` with the row argument `f_ext` of [`Self::fext_rows`] after them when given:
+    /// `(arguments, how many)`.
     fn with_fext_row<'a, 'py>(
         &self,
         args: [RowArg<'a, 'py>; 3],
@@ -431,6 +434,9 @@ type DerivativesKernel = fn(
     &mut [f64],
     &mut [f64],
 ) -> Result<()>;
+/// [`batch::rnea_derivatives_batch`] / [`batch::aba_derivatives_batch`].
+type DerivativesBatch =
+    fn(&Model, usize, &[f64], &[f64], &[f64], Option<&[f64]>, &mut [f64]) -> Result<()>;
 /// A row argument of [`PyRobot::run`]: `(name, object, row length)`.
 type RowArg<'a, 'py> = (&'a str, &'a Bound<'py, PyAny>, usize);
 /// One configuration: `(model, workspace, argument rows, result row)`.
@@ -1151,6 +1157,7 @@ impl PyRobot {
             f_ext,
             out,
             derivatives::rnea_derivatives_flat,
+            batch::rnea_derivatives_batch,
         )
     }
 
@@ -1175,6 +1182,7 @@ impl PyRobot {
             f_ext,
             out,
             derivatives::aba_derivatives_flat,
+            batch::aba_derivatives_batch,
         )
     }
 
