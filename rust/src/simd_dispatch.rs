@@ -14,9 +14,10 @@
 //! The dispatched kernels: the lane rollouts of every model with `Model::SIMD`
 //! ([`crate::rollout`], both noise forms), the lane dynamics of the robot models
 //! ([`crate::multibody`]'s `RobotDynamics`), the chained-form maps and `G(q)` over rows
-//! ([`crate::nonholonomic::batch`]), and the velocity model's sampler and density
-//! ([`crate::probabilistic`]). (The multibody RNEA and ABA batches run their lanes at the
-//! portable level, unfused.)
+//! ([`crate::nonholonomic::batch`]), the velocity model's sampler and density
+//! ([`crate::probabilistic`]), and the multibody batches (RNEA, ABA, gravity, nonlinear
+//! effects and the dynamics derivatives), whose lanes run unfused at every level, so that
+//! a lane equals its row computed over `f64` bit for bit.
 //!
 //! **Numbers.** The polynomial kernels of `sin_cos`, `ln` and `atan` evaluate `mad`, whose
 //! fusion mode is part of the lane type ([`crate::lanes::F64x8`]`<FUSED>`): the AVX2 and

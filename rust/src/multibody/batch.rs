@@ -100,7 +100,9 @@ impl LaneKernel for LaneGroup<'_> {
                         aba_derivatives_kernel(m, ws, &s[0], &s[1], &s[2], fe, d0, d1, d2)
                     }
                     Ok(()) => {
-                        rnea_derivatives_kernel(m, ws, &s[0], &s[1], &s[2], fe, d0, d1, d2);
+                        // the buffer is zero where the tree's sparsity puts zeros (made
+                        // zero once per task; every group writes the same entries)
+                        rnea_derivatives_kernel(m, ws, &s[0], &s[1], &s[2], fe, false, d0, d1, d2);
                         Ok(())
                     }
                 }
@@ -298,9 +300,9 @@ pub fn aba_batch(
     })
 }
 
-/// The derivatives kernel of [`rnea_derivatives_batch`] / [`aba_derivatives_batch`] on
-/// one row: `(q, v, a | tau, f_ext, three nv x nv blocks)`.
-type DerivativesRow = fn(
+/// A derivatives kernel on one row ([`rnea_derivatives_flat`], [`aba_derivatives_flat`]):
+/// `(q, v, a | tau, f_ext, three nv x nv blocks)`.
+pub type DerivativesRow = fn(
     &Model<f64>,
     &mut DerivativesData<f64>,
     &[f64],

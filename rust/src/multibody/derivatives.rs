@@ -102,7 +102,7 @@ pub fn rnea_derivatives_ext<T: Num>(
     model.check_rows_nv("dtau_dq", nv, dtau_dq)?;
     model.check_rows_nv("dtau_dv", nv, dtau_dv)?;
     model.check_rows_nv("M", nv, m)?;
-    rnea_derivatives_unchecked(model, ws, q, v, a, f_ext, dtau_dq, dtau_dv, m);
+    rnea_derivatives_kernel(model, ws, q, v, a, f_ext, true, dtau_dq, dtau_dv, m);
     Ok(())
 }
 
@@ -163,26 +163,12 @@ fn b2t_mul<T: Num>(p: &Matrix3<T>, b: &Vector3<T>, x: &Motion<T>) -> Vector3<T> 
     add3(&mat_tr_vec(p, &x.w), &cross3(b, &x.v))
 }
 
-/// [`rnea_derivatives_ext`] without the checks.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn rnea_derivatives_unchecked<T: Num>(
-    model: &Model<T>,
-    ws: &mut DerivativesData<T>,
-    q: &[T],
-    v: &[T],
-    a: &[T],
-    f_ext: Option<&[Force<T>]>,
-    dq: &mut [T],
-    dv: &mut [T],
-    m: &mut [T],
-) {
-    rnea_derivatives_kernel(model, ws, q, v, a, f_ext, dq, dv, m)
-}
-
-/// [`rnea_derivatives_unchecked`] (see the module docs for the passes), always inlined
-/// in release builds: the lane batches ([`super::batch`]) compile it into their
-/// SIMD-dispatch clones.
+/// [`rnea_derivatives_ext`] without the checks (see the module docs for the passes),
+/// always inlined in release builds: the lane batches ([`super::batch`]) compile it into their
+/// SIMD-dispatch clones. The passes write the entries `(r, c)` and `(c, r)` of the three
+/// blocks for every velocity `c` and every `r` of its own joint or of an ancestor joint
+/// (the tree's sparsity), and only those: `zero: false` leaves the other entries as they
+/// are (zero in a buffer that only this kernel writes).
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline)]
 #[allow(clippy::too_many_arguments)]
@@ -193,6 +179,7 @@ pub(crate) fn rnea_derivatives_kernel<T: Num>(
     v: &[T],
     a: &[T],
     f_ext: Option<&[Force<T>]>,
+    zero: bool,
     dq: &mut [T],
     dv: &mut [T],
     m: &mut [T],
@@ -245,9 +232,11 @@ pub(crate) fn rnea_derivatives_kernel<T: Num>(
         ws.v[i] = vi;
         ws.a[i] = ai;
     }
-    for x in [&mut *dq, &mut *dv, &mut *m] {
-        for e in x.iter_mut() {
-            *e = T::zero();
+    if zero {
+        for x in [&mut *dq, &mut *dv, &mut *m] {
+            for e in x.iter_mut() {
+                *e = T::zero();
+            }
         }
     }
     // 2-3. Backward pass: the composites of body i are complete when i is reached.
@@ -342,28 +331,11 @@ pub fn aba_derivatives_ext<T: Num>(
     model.check_rows_nv("da_dq", nv, da_dq)?;
     model.check_rows_nv("da_dv", nv, da_dv)?;
     model.check_rows_nv("Minv", nv, minv)?;
-    aba_derivatives_unchecked(model, ws, q, v, tau, f_ext, da_dq, da_dv, minv)
-}
-
-/// [`aba_derivatives_ext`] without the checks of the arguments' shapes.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn aba_derivatives_unchecked<T: Num>(
-    model: &Model<T>,
-    ws: &mut DerivativesData<T>,
-    q: &[T],
-    v: &[T],
-    tau: &[T],
-    f_ext: Option<&[Force<T>]>,
-    da_dq: &mut [T],
-    da_dv: &mut [T],
-    minv: &mut [T],
-) -> Result<()> {
     aba_derivatives_kernel(model, ws, q, v, tau, f_ext, da_dq, da_dv, minv)
 }
 
-/// [`aba_derivatives_unchecked`], always inlined in release builds (see
-/// [`rnea_derivatives_kernel`]).
+/// [`aba_derivatives_ext`] without the checks of the arguments' shapes, always inlined in
+/// release builds (see [`rnea_derivatives_kernel`]).
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline)]
 #[allow(clippy::too_many_arguments)]
@@ -383,7 +355,7 @@ pub(crate) fn aba_derivatives_kernel<T: Num>(
     let r = aba_kernel(model, &mut ws.data, q, v, tau, f_ext, &mut qdd);
     if r.is_ok() {
         // dtau/dq, dtau/dv at a = aba(q, v, tau), M into minv
-        rnea_derivatives_kernel(model, ws, q, v, &qdd, f_ext, da_dq, da_dv, minv);
+        rnea_derivatives_kernel(model, ws, q, v, &qdd, f_ext, true, da_dq, da_dv, minv);
     }
     ws.qdd = qdd;
     r?;

@@ -367,7 +367,7 @@ impl PyRobot {
         args: [(&str, &Bound<'py, PyAny>); 3],
         f_ext: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
-        kernel: DerivativesKernel,
+        kernel: batch::DerivativesRow,
         batched: DerivativesBatch,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         guard(|| {
@@ -422,18 +422,6 @@ impl PyRobot {
     }
 }
 
-/// [`derivatives::rnea_derivatives_flat`] / [`derivatives::aba_derivatives_flat`] on f64.
-type DerivativesKernel = fn(
-    &Model,
-    &mut derivatives::DerivativesData<f64>,
-    &[f64],
-    &[f64],
-    &[f64],
-    Option<&[f64]>,
-    &mut [f64],
-    &mut [f64],
-    &mut [f64],
-) -> Result<()>;
 /// [`batch::rnea_derivatives_batch`] / [`batch::aba_derivatives_batch`].
 type DerivativesBatch =
     fn(&Model, usize, &[f64], &[f64], &[f64], Option<&[f64]>, &mut [f64]) -> Result<()>;
