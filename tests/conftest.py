@@ -52,3 +52,20 @@ def rel_err(a, b) -> float:
 INERTIAL = ('<inertial><origin xyz="{o}" rpy="0.1 -0.2 0.3"/><mass value="{m}"/>'
             '<inertia ixx="0.03" ixy="0.001" ixz="0" iyy="0.02" iyz="0.002" izz="0.01"/>'
             '</inertial>')
+
+
+def assert_dynamics_match_pin(pin, pm, pd, r, q, q_pin, v, a, tau, tol):
+    """rnea, the mass matrix, gravity, forward dynamics and both dynamics derivatives of
+    the motioncore robot ``r`` at ``q`` equal Pinocchio's (model ``pm``, data ``pd``) at
+    ``q_pin``, its configuration of the same state, to ``tol`` relative."""
+    assert rel_err(r.rnea(q, v, a), pin.rnea(pm, pd, q_pin, v, a)) < tol
+    m_pin = pin.crba(pm, pd, q_pin)
+    assert rel_err(r.mass_matrix(q), np.triu(m_pin) + np.triu(m_pin, 1).T) < tol
+    assert rel_err(r.gravity(q), pin.computeGeneralizedGravity(pm, pd, q_pin)) < tol
+    assert rel_err(r.forward_dynamics(q, v, tau), pin.aba(pm, pd, q_pin, v, tau)) < tol
+    dq, dv, _ = r.rnea_derivatives(q, v, a)
+    pq, pv, _ = pin.computeRNEADerivatives(pm, pd, q_pin, v, a)
+    assert rel_err(dq, pq) < tol and rel_err(dv, pv) < tol
+    fq, fv, _ = r.forward_dynamics_derivatives(q, v, tau)
+    pq, pv, _ = pin.computeABADerivatives(pm, pd, q_pin, v, tau)
+    assert rel_err(fq, pq) < tol and rel_err(fv, pv) < tol

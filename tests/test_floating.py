@@ -12,7 +12,7 @@ import pickle
 
 import numpy as np
 import pytest
-from conftest import INERTIAL, erd_path, rel_err
+from conftest import INERTIAL, assert_dynamics_match_pin, erd_path, rel_err
 from motioncore import Robot
 
 TOL = 1e-9
@@ -394,16 +394,7 @@ def test_a_floating_joint_inside_the_tree_against_pinocchio():
     quat = rng.normal(size=4)
     q = np.r_[0.3, rng.normal(size=3), quat / np.linalg.norm(quat), -0.7]
     v, a, tau = rng.normal(size=(3, r.nv))
-    assert rel_err(r.rnea(q, v, a), pin.rnea(pm, pd, q, v, a)) < TOL
-    m_pin = pin.crba(pm, pd, q)
-    assert rel_err(r.mass_matrix(q), np.triu(m_pin) + np.triu(m_pin, 1).T) < TOL
-    assert rel_err(r.forward_dynamics(q, v, tau), pin.aba(pm, pd, q, v, tau)) < TOL
-    dq, dv, _ = r.rnea_derivatives(q, v, a)
-    pq, pv, _ = pin.computeRNEADerivatives(pm, pd, q, v, a)
-    assert rel_err(dq, pq) < TOL and rel_err(dv, pv) < TOL
-    fq, fv, _ = r.forward_dynamics_derivatives(q, v, tau)
-    pq, pv, _ = pin.computeABADerivatives(pm, pd, q, v, tau)
-    assert rel_err(fq, pq) < TOL and rel_err(fv, pv) < TOL
+    assert_dynamics_match_pin(pin, pm, pd, r, q, q, v, a, tau, TOL)
     assert rel_err(r.integrate(q, 0.1 * v), pin.integrate(pm, q, 0.1 * v)) < TOL
     bad = q.copy()
     bad[4:8] *= 2.0

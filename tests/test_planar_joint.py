@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import INERTIAL, rel_err
+from conftest import INERTIAL, assert_dynamics_match_pin, rel_err
 from motioncore import Robot
 from motioncore.models import RobotDynamics
 
@@ -74,17 +74,7 @@ def test_planar_joints_against_pinocchio(floating):
     q = r.random_configuration(rng)
     v, a, tau = rng.normal(size=(3, r.nv))
     qp = to_pin(r, q)
-    assert rel_err(r.rnea(q, v, a), pin.rnea(pm, pd, qp, v, a)) < TOL
-    m_pin = pin.crba(pm, pd, qp)
-    assert rel_err(r.mass_matrix(q), np.triu(m_pin) + np.triu(m_pin, 1).T) < TOL
-    assert rel_err(r.gravity(q), pin.computeGeneralizedGravity(pm, pd, qp)) < TOL
-    assert rel_err(r.forward_dynamics(q, v, tau), pin.aba(pm, pd, qp, v, tau)) < TOL
-    dq, dv, _ = r.rnea_derivatives(q, v, a)
-    pq, pv, _ = pin.computeRNEADerivatives(pm, pd, qp, v, a)
-    assert rel_err(dq, pq) < TOL and rel_err(dv, pv) < TOL
-    fq, fv, _ = r.forward_dynamics_derivatives(q, v, tau)
-    pq, pv, _ = pin.computeABADerivatives(pm, pd, qp, v, tau)
-    assert rel_err(fq, pq) < TOL and rel_err(fv, pv) < TOL
+    assert_dynamics_match_pin(pin, pm, pd, r, q, qp, v, a, tau, TOL)
     pin.computeJointJacobians(pm, pd, qp)
     pin.updateFramePlacements(pm, pd)
     fid = pm.getFrameId("tip")
