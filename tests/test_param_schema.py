@@ -16,8 +16,6 @@ from motioncore import _core, config
 from motioncore.errors import ArgumentTypeError, InvalidArgumentError
 
 KINDS = list(_core.model_kinds())
-# Not yet built from a Rust parameter set: the core gives their names only.
-NAMES_ONLY = {"linear_system"}
 
 
 def _flat(v):
@@ -55,8 +53,6 @@ def test_config_fields_and_defaults_are_the_cores(kind):
     core = {k: _flat(v) for k, v in _core.model_params(kind).items()}
     py = _config_defaults(config.CONFIGS[kind])
     assert list(py) == list(core), f"{kind}: fields differ"
-    if kind in NAMES_ONLY:
-        return
     differ = {k: (py[k], core[k]) for k in core if py[k] != core[k]}
     assert not differ, f"{kind}: (python, core) defaults differ: {differ}"
 

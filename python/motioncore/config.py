@@ -36,7 +36,6 @@ from motioncore.errors import (
     ArgumentTypeError,
     InvalidArgumentError,
     MotioncoreError,
-    NonFiniteError,
     ShapeError,
 )
 
@@ -225,22 +224,17 @@ class PendulumConfig(ModelConfig):
     damping: float = 0.0
 
 
-def _matrix(obj: Any, name: str, rows: int | None = None) -> tuple[tuple[float, ...], ...]:
-    """A matrix field as a tuple of tuples of floats (validated: 2-D, finite)."""
+def _matrix(obj: Any) -> Any:
+    """A matrix field as a tuple of tuples of floats (a frozen, hashable value); anything
+    that is not a 2-D array of numbers is left as it is, for the core to refuse by name."""
     import numpy as np
 
     try:
         a = np.asarray(obj, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ArgumentTypeError(f"{name}: expected a matrix (nested lists of numbers)") from None
+        return obj
     if a.ndim != 2:
-        raise InvalidArgumentError(f"{name}: expected a 2-D matrix, got shape {a.shape}")
-    if rows is not None and a.shape[0] != rows:
-        raise ShapeError(
-            f"{name}: expected {rows} rows (A is {rows} x {rows}), got shape {a.shape}"
-        )
-    if not np.all(np.isfinite(a)):
-        raise NonFiniteError(f"{name}: expected finite values")
+        return obj
     return tuple(tuple(float(v) for v in row) for row in a)
 
 
@@ -249,48 +243,27 @@ class LinearSystemConfig(ModelConfig):
     """A linear system (docs/theory/motion-models.md, "Linear and nonlinear"): continuous
     ``xdot = A x + B u + G e``, or discrete ``x_t = A x_{t-1} + B u_t + G e_t``.
 
-    ``G`` defaults to the identity. ``discrete = True``: ``A, B, G`` are discrete with
-    sample period ``dt``. ``method`` (``"zoh"``, ``"euler"``, ...): the continuous
-    ``(A, B, G)`` is discretized over ``dt`` when the model is built.
+    ``G`` defaults to the identity; with neither ``A`` nor ``B``, the one-state integrator
+    ``xdot = u``. ``discrete = True``: ``A, B, G`` are discrete with sample period ``dt``.
+    ``method`` (``"zoh"``, ``"euler"``, ...): the continuous ``(A, B, G)`` is discretized
+    over ``dt`` when the model is built. The rules are the core's
+    (``LinearSystemParams``).
     """
 
     kind: ClassVar[str] = "linear_system"
-    A: tuple[tuple[float, ...], ...] = ((0.0,),)
-    B: tuple[tuple[float, ...], ...] = ((1.0,),)
-    G: tuple[tuple[float, ...], ...] | None = None
-    dt: float | None = None
-    discrete: bool = False
-    method: str | None = None
+    A: tuple[tuple[float, ...], ...] | None = _default("linear_system", "A")
+    B: tuple[tuple[float, ...], ...] | None = _default("linear_system", "B")
+    G: tuple[tuple[float, ...], ...] | None = _default("linear_system", "G")
+    dt: float | None = _default("linear_system", "dt")
+    discrete: bool = _default("linear_system", "discrete")
+    method: str | None = _default("linear_system", "method")
 
     def __post_init__(self) -> None:
-        a = _matrix(self.A, "LinearSystemConfig.A")
-        n = len(a)
-        if any(len(r) != n for r in a):
-            raise InvalidArgumentError(
-                f"LinearSystemConfig.A: expected a square matrix, got {n} x {len(a[0])}"
-            )
-        object.__setattr__(self, "A", a)
-        object.__setattr__(self, "B", _matrix(self.B, "LinearSystemConfig.B", n))
-        if self.G is not None:
-            object.__setattr__(self, "G", _matrix(self.G, "LinearSystemConfig.G", n))
-        if not isinstance(self.discrete, bool):
-            raise ArgumentTypeError(
-                f"LinearSystemConfig.discrete: expected a bool, got {type(self.discrete).__name__}"
-            )
-        if self.dt is not None and not (_is_number(self.dt) and math.isfinite(self.dt)
-                                        and self.dt > 0):
-            raise InvalidArgumentError(
-                f"LinearSystemConfig.dt: expected a finite value > 0, got {self.dt}")
-        if (self.discrete or self.method is not None) and self.dt is None:
-            raise InvalidArgumentError(
-                "LinearSystemConfig.dt: required with discrete = True or a method")
-        if self.discrete and self.method is not None:
-            raise InvalidArgumentError(
-                "LinearSystemConfig: give discrete = True or a method, not both")
-        if not self.discrete and self.method is None and self.dt is not None:
-            raise InvalidArgumentError(
-                "LinearSystemConfig.dt: only used with discrete = True or a method"
-            )
+        for name in ("A", "B", "G"):
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, _matrix(v))
+        super().__post_init__()
 
     def params(self) -> dict[str, Any]:
         out: dict[str, Any] = {}

@@ -7,7 +7,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from motioncore import _core
 from motioncore import config as _cfg
 from motioncore.config import AUVConfig, LinearSystemConfig
 from motioncore.errors import InvalidArgumentError
@@ -53,15 +52,12 @@ class LinearSystem(MotionModel):
         return cached[0].copy(), cached[1].copy(), cached[2].copy()
 
     def _compute_matrices(self) -> tuple[Array, Array, Array]:
-        c = self._config
-        a = np.asarray(c.A, dtype=np.float64)  # type: ignore[attr-defined]
-        b = np.asarray(c.B, dtype=np.float64)  # type: ignore[attr-defined]
-        g = (np.eye(a.shape[0]) if c.G is None  # type: ignore[attr-defined]
-             else np.asarray(c.G, dtype=np.float64))  # type: ignore[attr-defined]
-        if c.method is None:  # type: ignore[attr-defined]
-            return a, b, g
-        ad, bgd = _core.discretize(a, np.hstack([b, g]), c.dt, c.method)  # type: ignore[attr-defined]
-        return ad, bgd[:, : b.shape[1]], bgd[:, b.shape[1]:]
+        # The core's matrices, as the exact Jacobians of its linear map: of the right-hand
+        # side when continuous, of one sample's step when discrete.
+        x, u = np.zeros(self.nx), np.zeros(self.nu)
+        if self.is_discrete:
+            return self.jacobians(x, u, self.dt)  # type: ignore[arg-type,return-value]
+        return self.deriv_jacobians(x, u)  # type: ignore[return-value]
 
     @property
     def A(self) -> Array:

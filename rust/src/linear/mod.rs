@@ -20,5 +20,5 @@ pub use auv::Auv;
 pub use discretize::{discretize, discretize_full, Discrete, Method};
 pub use expm::expm;
 pub use linearize::{linearize, Linearization};
-pub use system::{LinearSystem, Time};
+pub use system::{LinearSystem, LinearSystemParams, Time};
 pub use van_loan::van_loan;

@@ -21,6 +21,7 @@ use super::discretize::{check_dt, discretize, Method};
 use super::expm::{check_finite_matrix, check_square};
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::models::params::{param_set, FromParams};
 use crate::scalar::Real;
 use nalgebra::DMatrix;
 
@@ -189,6 +190,68 @@ impl LinearSystem {
     }
 }
 
+param_set! {
+    /// The parameters of a [`LinearSystem`] (docs/models/linear.md): the matrices and how
+    /// to read them. With neither `A` nor `B`, the one-state integrator `xdot = u`
+    /// (`A = [0]`, `B = [1]`).
+    pub struct LinearSystemParams {
+        /// `A` (`n x n`).
+        pub A: Option<DMatrix<f64>> = None,
+        /// `B` (`n x m`).
+        pub B: Option<DMatrix<f64>> = None,
+        /// `G` (`n x q`; `None`: the identity).
+        pub G: Option<DMatrix<f64>> = None,
+        /// The sample period (s) of a discrete system, or the step a continuous one is
+        /// discretized over by `method`; a continuous system takes its `dt` at each step.
+        pub dt: Option<f64> = None,
+        /// `A`, `B`, `G` are discrete already (sample period `dt`).
+        pub discrete: bool = false,
+        /// Discretize the continuous `(A, B, G)` over `dt` by this [`Method`] when built.
+        pub method: Option<String> = None,
+    }
+}
+
+impl FromParams for LinearSystem {
+    type Params = LinearSystemParams;
+    fn from_params(p: &LinearSystemParams) -> Result<Self> {
+        let required = |k: &str, other: &str| {
+            Error::invalid(k, format!("parameter {k} is required with {other}"))
+        };
+        let one = |v: f64| DMatrix::from_element(1, 1, v);
+        let (a, b) = match (&p.A, &p.B) {
+            (None, None) => (one(0.0), one(1.0)),
+            (Some(a), Some(b)) => (a.clone(), b.clone()),
+            (None, Some(_)) => return Err(required("A", "B")),
+            (Some(_), None) => return Err(required("B", "A")),
+        };
+        let g = p.G.as_ref();
+        match (p.discrete, &p.method, p.dt) {
+            (true, Some(_), _) => Err(Error::invalid(
+                "method",
+                "give discrete = true (A, B already discrete) or a method (to discretize), not both",
+            )),
+            (true, None, Some(dt)) => Self::discrete(&a, &b, g, dt),
+            (true, None, None) => Err(Error::invalid(
+                "dt",
+                "the sample period is required with discrete = true",
+            )),
+            (false, Some(m), Some(dt)) => {
+                let method = Method::from_name(m)?;
+                Self::continuous(&a, &b, g)?.discretized(dt, method)
+            }
+            (false, Some(_), None) => Err(Error::invalid(
+                "dt",
+                "required with a method (the step to discretize over)",
+            )),
+            (false, None, Some(_)) => Err(Error::invalid(
+                "dt",
+                "only used with discrete = true or a method; a continuous system takes dt at each step",
+            )),
+            (false, None, None) => Self::continuous(&a, &b, g),
+        }
+    }
+}
+
 impl Model for LinearSystem {
     fn name(&self) -> &'static str {
         "linear_system"
@@ -249,6 +312,83 @@ mod tests {
     use super::*;
     use crate::integrate::Integrator;
     use crate::model::{step, workspace_len};
+
+    #[test]
+    fn the_parameters_hold_the_rules() {
+        use crate::models::params::{build, Value};
+        let rows = |r: &[&[f64]]| Value::Rows(r.iter().map(|r| r.to_vec()).collect());
+        let b = |given: Vec<(&str, Value)>| {
+            build::<LinearSystem>(
+                "linear_system",
+                given.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
+            )
+        };
+        let err = |given: Vec<(&str, Value)>| b(given).unwrap_err().to_string();
+        // no matrices: the integrator xdot = u
+        let s = b(vec![]).unwrap();
+        assert_eq!(
+            (s.a(), s.b(), s.is_discrete()),
+            (
+                DMatrix::zeros(1, 1),
+                DMatrix::from_element(1, 1, 1.0),
+                false
+            )
+        );
+        let ab = || {
+            vec![
+                ("A", rows(&[&[0.0, 1.0], &[0.0, -0.5]])),
+                ("B", rows(&[&[0.0], &[0.5]])),
+            ]
+        };
+        let c = b(ab()).unwrap();
+        assert_eq!(c.a(), DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, -0.5]));
+        // method + dt: discretized, as LinearSystem::discretized does
+        let mut g = ab();
+        g.extend([
+            ("dt", Value::Num(0.1)),
+            ("method", Value::Name("zoh".into())),
+        ]);
+        assert_eq!(b(g).unwrap(), c.discretized(0.1, Method::Zoh).unwrap());
+        let mut g = ab();
+        g.extend([("dt", Value::Num(0.1)), ("discrete", Value::Flag(true))]);
+        let d = b(g).unwrap();
+        assert_eq!((d.a(), d.is_discrete()), (c.a(), true));
+        assert_eq!(
+            err(vec![("B", rows(&[&[1.0]]))]),
+            "A: parameter A is required with B"
+        );
+        let mut g = ab();
+        g.push(("discrete", Value::Flag(true)));
+        assert!(err(g).starts_with("dt: the sample period is required"));
+        let mut g = ab();
+        g.push(("dt", Value::Num(0.1)));
+        assert!(err(g).starts_with("dt: only used with"));
+        let mut g = ab();
+        g.extend([
+            ("dt", Value::Num(0.1)),
+            ("discrete", Value::Flag(true)),
+            ("method", Value::Name("zoh".into())),
+        ]);
+        assert!(err(g).contains("not both"));
+        let mut g = ab();
+        g.extend([
+            ("dt", Value::Num(0.1)),
+            ("method", Value::Name("bogus".into())),
+        ]);
+        assert!(err(g).starts_with("method: expected one of"));
+        assert!(err(vec![("A", rows(&[&[1.0, 2.0]])), ("B", rows(&[&[1.0]]))]).contains("square"));
+        assert!(err(vec![
+            ("A", rows(&[&[1.0, 2.0], &[3.0]])),
+            ("B", rows(&[&[1.0]]))
+        ])
+        .starts_with(
+            "A: expected a matrix (rows of 2 numbers like row 0), got row 1 of 1 numbers"
+        ));
+        assert!(
+            err(vec![("A", Value::List(vec![1.0])), ("B", rows(&[&[1.0]]))])
+                .starts_with("A: expected a matrix")
+        );
+    }
 
     #[test]
     fn continuous_and_discrete_steps() {

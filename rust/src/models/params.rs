@@ -5,6 +5,7 @@
 //! each default and each rule is written once, here and in the model's own file.
 
 use crate::error::{Error, Result};
+use nalgebra::DMatrix;
 
 /// A mutable view of one parameter, by its type.
 #[derive(Debug)]
@@ -17,12 +18,17 @@ pub enum Field<'a> {
     Flag(&'a mut bool),
     /// A name (one of a few words, checked by the constructor).
     Name(&'a mut String),
+    /// An optional name (`None`: not given).
+    OptName(&'a mut Option<String>),
     /// A fixed number of numbers (its length is the slice's).
     Nums(&'a mut [f64]),
     /// Any number of numbers (the length is checked by the constructor).
     List(&'a mut Vec<f64>),
     /// An optional sequence of numbers (the length is checked by the constructor).
     OptList(&'a mut Option<Vec<f64>>),
+    /// An optional matrix, given as rows of equal length (its shape is checked by the
+    /// constructor).
+    Matrix(&'a mut Option<DMatrix<f64>>),
 }
 
 /// The [`Field`] view of a parameter's Rust type.
@@ -49,6 +55,16 @@ impl AsField for bool {
 impl AsField for String {
     fn as_field(&mut self) -> Field<'_> {
         Field::Name(self)
+    }
+}
+impl AsField for Option<String> {
+    fn as_field(&mut self) -> Field<'_> {
+        Field::OptName(self)
+    }
+}
+impl AsField for Option<DMatrix<f64>> {
+    fn as_field(&mut self) -> Field<'_> {
+        Field::Matrix(self)
     }
 }
 impl<const N: usize> AsField for [f64; N] {
@@ -132,8 +148,11 @@ pub enum Value {
     Flag(bool),
     /// A word.
     Name(String),
-    /// Numbers (a nested list flattened row by row).
+    /// Numbers.
     List(Vec<f64>),
+    /// Rows of numbers (a nested list): a matrix for a [`Field::Matrix`], else read
+    /// flattened row by row.
+    Rows(Vec<Vec<f64>>),
 }
 
 impl Value {
@@ -143,6 +162,7 @@ impl Value {
             Value::Flag(b) => format!("the bool {b}"),
             Value::Name(s) => format!("the string {s:?}"),
             Value::List(v) => format!("a list of {} numbers", v.len()),
+            Value::Rows(r) => format!("a list of {} rows", r.len()),
         }
     }
 }
@@ -153,9 +173,10 @@ impl Field<'_> {
         match self {
             Field::Num(_) | Field::OptNum(_) => "a number".into(),
             Field::Flag(_) => "a bool".into(),
-            Field::Name(_) => "a string".into(),
+            Field::Name(_) | Field::OptName(_) => "a string".into(),
             Field::Nums(s) => format!("{} numbers", s.len()),
             Field::List(_) | Field::OptList(_) => "a sequence of numbers".into(),
+            Field::Matrix(_) => "a matrix (a list of rows of numbers)".into(),
         }
     }
 
@@ -169,6 +190,10 @@ impl Field<'_> {
             Field::Nums(v) => Some(Value::List(v.to_vec())),
             Field::List(v) => Some(Value::List(v.to_vec())),
             Field::OptList(v) => v.as_ref().map(|v| Value::List(v.clone())),
+            Field::OptName(s) => s.as_ref().map(|s| Value::Name(s.clone())),
+            Field::Matrix(m) => m
+                .as_ref()
+                .map(|m| Value::Rows(m.row_iter().map(|r| r.iter().copied().collect()).collect())),
         }
     }
 
@@ -179,8 +204,15 @@ impl Field<'_> {
             expected: format!("{} (a parameter of {kind})", f.expected()),
             got: v.what(),
         };
+        let v = match (&self, v) {
+            (Field::Matrix(_), v) => v,
+            (_, Value::Rows(rows)) => Value::List(rows.concat()),
+            (_, v) => v,
+        };
         match (self, v) {
             (Field::Num(r), Value::Num(x)) => *r = x,
+            (Field::OptName(r), Value::Name(s)) => *r = Some(s),
+            (Field::Matrix(r), Value::Rows(rows)) => *r = Some(matrix(name, &rows)?),
             (Field::OptNum(r), Value::Num(x)) => *r = Some(x),
             (Field::Flag(r), Value::Flag(b)) => *r = b,
             (Field::Name(r), Value::Name(s)) => *r = s,
@@ -200,6 +232,23 @@ impl Field<'_> {
         }
         Ok(())
     }
+}
+
+/// Rows of equal length as a matrix (`name` for the error).
+fn matrix(name: &str, rows: &[Vec<f64>]) -> Result<DMatrix<f64>> {
+    let cols = rows.first().map_or(0, Vec::len);
+    if let Some(r) = rows.iter().position(|r| r.len() != cols) {
+        return Err(Error::shape(
+            name,
+            format!("a matrix (rows of {cols} numbers like row 0)"),
+            format!("row {r} of {} numbers", rows[r].len()),
+        ));
+    }
+    Ok(DMatrix::from_row_iterator(
+        rows.len(),
+        cols,
+        rows.iter().flatten().copied(),
+    ))
 }
 
 /// The names of a parameter set, in order.
@@ -261,6 +310,7 @@ mod tests {
         builds::<Mecanum>();
         builds::<Pendulum>();
         builds::<crate::linear::Auv>();
+        builds::<crate::linear::LinearSystem>();
         builds::<RigidBody>();
         builds::<Quadrotor>();
         builds::<FixedWing>();

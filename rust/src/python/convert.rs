@@ -242,16 +242,22 @@ fn direct<'a, 'py>(obj: &'a Bound<'py, PyAny>) -> Option<&'a Bound<'py, PyArrayD
 /// The longest one-dimensional argument [`BatchArgs`] copies instead of borrowing.
 const COPY_MAX: usize = 32;
 
-/// The values of one argument of [`BatchArgs`]: a short row (at most [`COPY_MAX`]
-/// values: a state, an input, a robot's configuration) copied while the GIL is held, as
-/// rust-numpy's own `to_vec` reads, which costs less than the bookkeeping of a borrow;
-/// anything longer read in place under rust-numpy's shared borrow. The copy lives on the
-/// stack on purpose (boxing it would be the allocation it saves).
-#[allow(clippy::large_enum_variant)]
+/// Room for the copies of one call's short arguments ([`BatchArgs`]'s pool): a robot's
+/// `q, v, a` up to `nv = 21`, or any model's `x, u, e`.
+const POOL: usize = 64;
+
+/// Where [`BatchArgs`] keeps the values of one argument: a short row (at most
+/// [`COPY_MAX`] values: a state, an input, a robot's configuration) copied into the
+/// call's pool while the GIL is held, as rust-numpy's own `to_vec` reads, which costs less
+/// than the bookkeeping of a borrow; anything longer (or beyond the pool) read in place
+/// under rust-numpy's shared borrow. The pool lives on the stack on purpose (boxing it
+/// would be the allocation it saves), and the variants are small so that moving the
+/// parsed arguments stays cheap.
 enum ArgValues<'py> {
     Copied {
         shape: [usize; 1],
-        values: [f64; COPY_MAX],
+        /// The first value's index in the pool.
+        at: usize,
         /// The addresses the values were read from (`[start, end)`), for [`write`]'s
         /// aliasing check (the borrow that would have caught it is not taken).
         source: (usize, usize),
@@ -259,39 +265,11 @@ enum ArgValues<'py> {
     Borrowed(PyReadonlyArrayDyn<'py, f64>),
 }
 
-impl<'py> ArgValues<'py> {
-    fn new(py: Python<'py>, obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
-        if let Some(a) = direct(obj) {
-            let n = a.len();
-            if a.ndim() == 1 && n <= COPY_MAX {
-                let mut values = [0.0; COPY_MAX];
-                // SAFETY: a C-contiguous aligned float64 array of `n` values, read while the
-                // GIL is held, into a copy (what `PyArrayMethods::to_vec` does); the copy
-                // is all the call reads afterwards.
-                values[..n].copy_from_slice(unsafe { a.as_slice() }?);
-                let start = a.data() as usize;
-                let source = (start, start + n * std::mem::size_of::<f64>());
-                return Ok(Self::Copied {
-                    shape: [n],
-                    values,
-                    source,
-                });
-            }
-        }
-        f64_array(py, obj, name).map(Self::Borrowed)
-    }
-
+impl ArgValues<'_> {
     fn shape(&self) -> &[usize] {
         match self {
             Self::Copied { shape, .. } => shape,
             Self::Borrowed(a) => a.shape(),
-        }
-    }
-
-    fn as_slice(&self) -> PyResult<&[f64]> {
-        match self {
-            Self::Copied { shape, values, .. } => Ok(&values[..shape[0]]),
-            Self::Borrowed(a) => Ok(a.as_slice()?),
         }
     }
 }
@@ -355,6 +333,9 @@ pub fn f64_array<'py>(
 /// ([`crate::batch`]) runs them.
 pub struct BatchArgs<'py> {
     arrays: [Option<ArgValues<'py>>; MAX_ARGS],
+    /// The copied arguments' values ([`ArgValues::Copied`]), `used` of them.
+    pool: [f64; POOL],
+    used: usize,
     len: usize,
     /// `Some(N)` for a batch of `N` rows.
     pub rows: Option<usize>,
@@ -367,42 +348,84 @@ const MAX_ARGS: usize = 6;
 pub type RowArgs<'py> = BatchArgs<'py>;
 
 impl<'py> BatchArgs<'py> {
+    #[inline(always)]
+    fn empty(len: usize) -> Self {
+        assert!(len <= MAX_ARGS, "BatchArgs: at most {MAX_ARGS} arguments");
+        Self {
+            arrays: Default::default(),
+            pool: [0.0; POOL],
+            used: 0,
+            len,
+            rows: None,
+        }
+    }
+
+    /// Argument `k` read from `obj` ([`ArgValues`]: copied into the pool when short, else
+    /// converted by [`f64_array`] and borrowed).
+    #[inline(always)]
+    fn read(
+        &mut self,
+        py: Python<'py>,
+        k: usize,
+        obj: &Bound<'py, PyAny>,
+        name: &str,
+    ) -> PyResult<()> {
+        if let Some(a) = direct(obj) {
+            let n = a.len();
+            let at = self.used;
+            if a.ndim() == 1 && n <= COPY_MAX && at + n <= POOL {
+                // SAFETY: a C-contiguous aligned float64 array of `n` values, read while the
+                // GIL is held, into a copy (what `PyArrayMethods::to_vec` does); the copy
+                // is all the call reads afterwards.
+                self.pool[at..at + n].copy_from_slice(unsafe { a.as_slice() }?);
+                self.used += n;
+                let start = a.data() as usize;
+                let source = (start, start + n * std::mem::size_of::<f64>());
+                self.arrays[k] = Some(ArgValues::Copied {
+                    shape: [n],
+                    at,
+                    source,
+                });
+                return Ok(());
+            }
+        }
+        self.arrays[k] = Some(ArgValues::Borrowed(f64_array(py, obj, name)?));
+        Ok(())
+    }
+
+    /// The shape of present argument `k`.
+    fn shape_of(&self, k: usize) -> &[usize] {
+        self.arrays[k].as_ref().map_or(&[], |a| a.shape())
+    }
+
     /// The first argument leads (see the type's docs); `args` are `(name, object, row
     /// length)`.
+    #[inline(always)]
     pub fn parse(py: Python<'py>, args: &[(&str, &Bound<'py, PyAny>, usize)]) -> PyResult<Self> {
-        assert!(
-            args.len() <= MAX_ARGS,
-            "BatchArgs: at most {MAX_ARGS} arguments"
-        );
-        let mut arrays: [Option<ArgValues<'py>>; MAX_ARGS] = Default::default();
-        let mut rows = None;
+        let mut this = Self::empty(args.len());
         for (k, &(name, obj, len)) in args.iter().enumerate() {
-            let a = ArgValues::new(py, obj, name)?;
+            this.read(py, k, obj, name)?;
             let first = args[0].0;
-            let r = match (a.shape(), k, rows) {
+            let rows = this.rows;
+            let r = match (this.shape_of(k), k, rows) {
                 ([l], _, _) if *l == len => None,
                 ([m, l], 0, _) if *l == len => Some(*m),
                 ([m, l], _, Some(r)) if *l == len && *m == r => Some(r),
-                _ => {
+                (got, _, _) => {
                     let exp = match rows {
                         _ if k == 0 => format!("({len},) or (N, {len})"),
                         Some(r) => format!("({len},) or ({r}, {len}) like {first}"),
                         None => format!("({len},) like {first}"),
                     };
-                    return Err(shape_err(name, &exp, a.shape()));
+                    return Err(shape_err(name, &exp, got));
                 }
             };
             if k == 0 {
-                rows = r;
+                this.rows = r;
             }
-            crate::error::check_finite(name, a.as_slice()?).map_err(to_py)?;
-            arrays[k] = Some(a);
+            crate::error::check_finite(name, this.slice(k)?).map_err(to_py)?;
         }
-        Ok(Self {
-            arrays,
-            len: args.len(),
-            rows,
-        })
+        Ok(this)
     }
 
     /// Any argument may be batched (see the type's docs); `None` objects are absent
@@ -413,18 +436,14 @@ impl<'py> BatchArgs<'py> {
         args: &[(&str, Option<&Bound<'py, PyAny>>, usize)],
         n: Option<usize>,
     ) -> PyResult<Self> {
-        assert!(
-            args.len() <= MAX_ARGS,
-            "BatchArgs: at most {MAX_ARGS} arguments"
-        );
-        let mut arrays: [Option<ArgValues<'py>>; MAX_ARGS] = Default::default();
+        let mut this = Self::empty(args.len());
         let mut rows: Option<(usize, &str)> = None;
         for (k, &(name, obj, len)) in args.iter().enumerate() {
             let Some(obj) = obj.filter(|o| !o.is_none()) else {
                 continue;
             };
-            let a = ArgValues::new(py, obj, name)?;
-            match a.shape() {
+            this.read(py, k, obj, name)?;
+            match this.shape_of(k) {
                 [l] if *l == len => {}
                 [m, l] if *l == len => match rows {
                     None => rows = Some((*m, name)),
@@ -437,10 +456,9 @@ impl<'py> BatchArgs<'py> {
                 },
                 s => return Err(shape_err(name, &format!("({len},) or (N, {len})"), s)),
             }
-            crate::error::check_finite(name, a.as_slice()?).map_err(to_py)?;
-            arrays[k] = Some(a);
+            crate::error::check_finite(name, this.slice(k)?).map_err(to_py)?;
         }
-        let rows = match (rows, n) {
+        this.rows = match (rows, n) {
             (Some((r, name)), Some(nn)) if nn != r => {
                 return Err(value_err(format!(
                     "n: {name} has {r} rows but n = {nn}; give n only with unbatched arguments"
@@ -449,11 +467,7 @@ impl<'py> BatchArgs<'py> {
             (Some((r, _)), _) | (None, Some(r)) => Some(r),
             (None, None) => None,
         };
-        Ok(Self {
-            arrays,
-            len: args.len(),
-            rows,
-        })
+        Ok(this)
     }
 
     /// Whether `out` shares memory with an argument that was copied (a borrowed one is
@@ -474,19 +488,22 @@ impl<'py> BatchArgs<'py> {
 
     /// Argument `k` as [`Rows`]: shared when it is one row, else per row; `None` when
     /// the (optional) argument is absent.
+    #[inline(always)]
     pub fn rows(&self, k: usize) -> PyResult<Option<Rows<'_>>> {
         match &self.arrays[k] {
             None => Ok(None),
-            Some(a) if a.shape().len() == 1 => Ok(Some(Rows::Shared(a.as_slice()?))),
-            Some(a) => Ok(Some(Rows::PerRow(a.as_slice()?))),
+            Some(a) if a.shape().len() == 1 => Ok(Some(Rows::Shared(self.slice(k)?))),
+            Some(_) => Ok(Some(Rows::PerRow(self.slice(k)?))),
         }
     }
 
     /// The values of argument `k` (empty when absent).
+    #[inline(always)]
     pub fn slice(&self, k: usize) -> PyResult<&[f64]> {
         match &self.arrays[k] {
             None => Ok(&[]),
-            Some(a) => Ok(a.as_slice()?),
+            Some(ArgValues::Copied { shape, at, .. }) => Ok(&self.pool[*at..*at + shape[0]]),
+            Some(ArgValues::Borrowed(a)) => Ok(a.as_slice()?),
         }
     }
 

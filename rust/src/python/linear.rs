@@ -5,7 +5,7 @@ use super::convert::{
     detached, f64_array, guard, out_array, shape_err, slice_mut, to_py, type_msg_err, value_err,
 };
 use crate::integrate::dopri5::{self, Options};
-use crate::linear::{self, discretize::Method, LinearSystem};
+use crate::linear::{self, discretize::Method};
 use crate::model::Model;
 use nalgebra::DMatrix;
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
@@ -230,76 +230,4 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(discretize_py, m)?)?;
     m.add_function(wrap_pyfunction!(van_loan_py, m)?)?;
     Ok(())
-}
-
-/// The `linear_system` model from its parameters `A`, `B`, optional `G`, `dt`,
-/// `discrete` (bool) and `method`:
-/// - `discrete = false`, no `method`: continuous `xdot = A x + B u + G e` (no `dt`);
-/// - `discrete = true`: `A`, `B`, `G` are already discrete, with sample period `dt`;
-/// - `method` given: the continuous `(A, B, G)` discretized over `dt` by `method`.
-pub fn build_linear_system<'py>(
-    get: &mut dyn FnMut(&str) -> PyResult<Option<Bound<'py, PyAny>>>,
-) -> PyResult<LinearSystem> {
-    let kind = "linear_system";
-    let need = |v: Option<Bound<'py, PyAny>>, k: &str| {
-        v.ok_or_else(|| value_err(format!("{kind}: parameter {k} is required")))
-    };
-    // Neither A nor B: the defaults of `LinearSystemConfig`, the integrator xdot = u.
-    let one = |v: f64| DMatrix::from_element(1, 1, v);
-    let (a, b) = match (get("A")?, get("B")?) {
-        (None, None) => (one(0.0), one(1.0)),
-        (a_obj, b_obj) => {
-            let a_obj = need(a_obj, "A")?;
-            let b_obj = need(b_obj, "B")?;
-            (
-                matrix(a_obj.py(), &a_obj, &format!("{kind}: A"))?,
-                matrix(b_obj.py(), &b_obj, &format!("{kind}: B"))?,
-            )
-        }
-    };
-    let g = get("G")?
-        .map(|g| matrix(g.py(), &g, &format!("{kind}: G")))
-        .transpose()?;
-    let dt = get("dt")?
-        .map(|v| {
-            v.extract::<f64>()
-                .map_err(|_| type_msg_err(format!("{kind}: parameter dt: expected a number")))
-        })
-        .transpose()?;
-    let discrete = get("discrete")?
-        .map(|v| {
-            v.extract::<bool>()
-                .map_err(|_| type_msg_err(format!("{kind}: parameter discrete: expected a bool")))
-        })
-        .transpose()?
-        .unwrap_or(false);
-    let method = get("method")?
-        .map(|v| {
-            v.extract::<String>()
-                .map_err(|_| type_msg_err(format!("{kind}: parameter method: expected a string")))
-        })
-        .transpose()?;
-    let err = |e: crate::error::Error| value_err(format!("{kind}: {e}"));
-    match (discrete, method, dt) {
-        (true, Some(_), _) => Err(value_err(format!(
-            "{kind}: give discrete = true (A, B already discrete) or a method (to discretize), not both"
-        ))),
-        (true, None, Some(dt)) => LinearSystem::discrete(&a, &b, g.as_ref(), dt).map_err(err),
-        (true, None, None) => Err(value_err(format!(
-            "{kind}: dt (the sample period) is required when discrete = true"
-        ))),
-        (false, Some(m), Some(dt)) => {
-            let method = Method::from_name(&m).map_err(err)?;
-            LinearSystem::continuous(&a, &b, g.as_ref())
-                .and_then(|s| s.discretized(dt, method))
-                .map_err(err)
-        }
-        (false, Some(_), None) => Err(value_err(format!(
-            "{kind}: dt is required with method (the step to discretize over)"
-        ))),
-        (false, None, Some(_)) => Err(value_err(format!(
-            "{kind}: dt is only used with discrete = true or a method; a continuous system takes dt at each step"
-        ))),
-        (false, None, None) => LinearSystem::continuous(&a, &b, g.as_ref()).map_err(err),
-    }
 }

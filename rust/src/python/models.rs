@@ -23,7 +23,6 @@ use crate::rollout::{
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use std::collections::BTreeSet;
 
 /// Every model reachable from Python.
 #[derive(Clone, Debug)]
@@ -80,41 +79,6 @@ macro_rules! with_model {
 }
 pub(super) use with_model;
 
-/// Keyword parameters of `linear_system` (the one kind not yet built from a parameter set
-/// of `crate::models::params`), with unknown keys rejected.
-struct Params<'a, 'py> {
-    kind: &'a str,
-    dict: Option<&'a Bound<'py, PyDict>>,
-    used: BTreeSet<String>,
-}
-
-impl<'a, 'py> Params<'a, 'py> {
-    fn get(&mut self, name: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
-        self.used.insert(name.to_string());
-        match self.dict {
-            Some(d) => match d.get_item(name)? {
-                Some(v) if !v.is_none() => Ok(Some(v)),
-                _ => Ok(None),
-            },
-            None => Ok(None),
-        }
-    }
-    fn finish(self) -> PyResult<()> {
-        if let Some(d) = self.dict {
-            for k in d.keys() {
-                let k: String = k.extract()?;
-                if !self.used.contains(&k) {
-                    return Err(value_err(format!(
-                        "{}: unknown parameter {k:?}; expected some of {:?}",
-                        self.kind, self.used
-                    )));
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
 /// The model kinds, each with its parameters (for `motioncore models`).
 pub const KINDS: &[&str] = &[
     "unicycle",
@@ -159,7 +123,7 @@ fn param_value(kind: &str, name: &str, v: &Bound<'_, PyAny>) -> PyResult<Option<
         return Ok(Some(Value::List(x)));
     }
     if let Ok(x) = v.extract::<Vec<Vec<f64>>>() {
-        return Ok(Some(Value::List(x.concat())));
+        return Ok(Some(Value::Rows(x)));
     }
     Err(to_py(Error::Type {
         arg: name.to_string(),
@@ -225,6 +189,7 @@ param_models! {
     "omni3" => Omni3(Omni3),
     "mecanum" => Mecanum(Mecanum),
     "pendulum" => Pendulum(Pendulum),
+    "linear_system" => LinearSystem(LinearSystem),
     "auv" => Auv(Auv),
     "rigid_body" => RigidBody(RigidBody),
     "quadrotor" => Quadrotor(Quadrotor),
@@ -242,22 +207,12 @@ fn build(kind: &str, dict: Option<&Bound<'_, PyDict>>) -> PyResult<AnyModel> {
     if kind == "robot" {
         return Ok(AnyModel::Robot(robot_dynamics(dict)?));
     }
-    if kind != "linear_system" {
-        let given = given(kind, dict, &[])?;
-        return build_params(kind, given).unwrap_or_else(|| {
-            Err(value_err(format!(
-                "kind: unknown model {kind:?}; expected one of {KINDS:?}"
-            )))
-        });
-    }
-    let mut p = Params {
-        kind,
-        dict,
-        used: BTreeSet::new(),
-    };
-    let m = AnyModel::LinearSystem(super::linear::build_linear_system(&mut |k| p.get(k))?);
-    p.finish()?;
-    Ok(m)
+    let given = given(kind, dict, &[])?;
+    build_params(kind, given).unwrap_or_else(|| {
+        Err(value_err(format!(
+            "kind: unknown model {kind:?}; expected one of {KINDS:?}"
+        )))
+    })
 }
 
 /// A [`Value`] as a Python object.
@@ -268,12 +223,12 @@ fn value_py<'py>(py: Python<'py>, v: &Option<Value>) -> PyResult<Bound<'py, PyAn
         Some(Value::Flag(b)) => pyo3::types::PyBool::new(py, *b).to_owned().into_any(),
         Some(Value::Name(s)) => s.into_pyobject(py)?.into_any(),
         Some(Value::List(x)) => pyo3::types::PyList::new(py, x)?.into_any(),
+        Some(Value::Rows(r)) => pyo3::types::PyList::new(py, r)?.into_any(),
     })
 }
 
 /// `model_params(kind)`: `{name: default}` of the model's parameters, in order; `None`
 /// for an optional parameter without a default (and for `robot`'s robot, required).
-/// `linear_system`, not yet built from a parameter set, gives its names with `None`.
 #[pyfunction]
 fn model_params<'py>(py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -288,11 +243,6 @@ fn model_params<'py>(py: Python<'py>, kind: &str) -> PyResult<Bound<'py, PyDict>
             for (n, v) in params::defaults::<crate::multibody::motion_model::RobotDynamicsParams>()
             {
                 d.set_item(n, value_py(py, &v)?)?;
-            }
-        }
-        None if kind == "linear_system" => {
-            for n in ["A", "B", "G", "dt", "discrete", "method"] {
-                d.set_item(n, py.None())?;
             }
         }
         None => {
@@ -340,6 +290,7 @@ impl PyModel {
 
     /// The arguments `(x, u, e)` of a step, right-hand side or Jacobian call, parsed
     /// once: `x` leads (`(nx,)` or `(N, nx)`), `u` and `e` shared or per row.
+    #[inline(always)]
     fn xue<'py>(
         &self,
         py: Python<'py>,

@@ -32,6 +32,17 @@ use std::sync::{Mutex, MutexGuard, RwLock, RwLockReadGuard};
 pub struct PyRobot {
     model: RwLock<Model>,
     data: Mutex<Workspace>,
+    /// The tree's sizes, which never change (read without the lock).
+    sizes: Sizes,
+}
+
+/// `(nq, nv, number of bodies, on a free-flying base)` of a tree.
+#[derive(Clone, Copy)]
+struct Sizes {
+    nq: usize,
+    nv: usize,
+    nb: usize,
+    floating: bool,
 }
 
 /// The workspace: the shared one if free, else a fresh one (another thread holds it).
@@ -232,9 +243,16 @@ fn gravity_arg(g: Option<[f64; 3]>) -> PyResult<Option<Vector3<f64>>> {
 impl PyRobot {
     fn from_model(model: Model) -> Self {
         let data = Workspace::new(&model);
+        let sizes = Sizes {
+            nq: model.nq(),
+            nv: model.nv(),
+            nb: model.nb(),
+            floating: model.is_floating(),
+        };
         Self {
             model: RwLock::new(model),
             data: Mutex::new(data),
+            sizes,
         }
     }
     fn model(&self) -> RwLockReadGuard<'_, Model> {
@@ -252,8 +270,7 @@ impl PyRobot {
         }
     }
     fn dims(&self) -> (usize, usize) {
-        let m = self.model();
-        (m.nq(), m.nv())
+        (self.sizes.nq, self.sizes.nv)
     }
 
     /// The one driver of every array method: `args` are `(name, object, row length)`;
@@ -325,13 +342,13 @@ impl PyRobot {
         q: &Bound<'py, PyAny>,
         f_ext: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Option<PyReadonlyArrayDyn<'py, f64>>> {
-        let m = self.model();
-        let what = if m.is_floating() {
+        let z = &self.sizes;
+        let what = if z.floating {
             "body_names, base first"
         } else {
             "body_names"
         };
-        fext_arg(py, f_ext, q, m.nq(), m.nb(), what)
+        fext_arg(py, f_ext, q, z.nq, z.nb, what)
     }
 
     /// `f_ext` checked by [`Self::fext`] and seen as rows of `6 nb` values (`(6 nb,)`
@@ -346,7 +363,7 @@ impl PyRobot {
         let Some(a) = self.fext(py, q, f_ext)? else {
             return Ok(None);
         };
-        let len = 6 * self.model().nb();
+        let len = 6 * self.sizes.nb;
         let shape: &[usize] = match a.shape() {
             [r, _, _] => &[*r, len],
             _ => &[len],
@@ -414,7 +431,7 @@ impl PyRobot {
         args: [RowArg<'a, 'py>; 3],
         fe: &'a Option<Bound<'py, PyAny>>,
     ) -> ([RowArg<'a, 'py>; 4], usize) {
-        let len = 6 * self.model().nb();
+        let len = 6 * self.sizes.nb;
         match fe {
             Some(f) => ([args[0], args[1], args[2], ("f_ext", f, len)], 4),
             None => ([args[0], args[1], args[2], args[2]], 3),
@@ -636,7 +653,7 @@ impl PyRobot {
     /// Whether the root joint is a free flyer.
     #[getter]
     fn floating_base(&self) -> bool {
-        self.model().is_floating()
+        self.sizes.floating
     }
     /// Name of the base link (the free-flyer body), or `None` on a fixed base.
     #[getter]
@@ -647,17 +664,17 @@ impl PyRobot {
     /// Dimension of `q`.
     #[getter]
     fn nq(&self) -> usize {
-        self.model().nq()
+        self.sizes.nq
     }
     /// Dimension of `v`, `a`, `tau`.
     #[getter]
     fn nv(&self) -> usize {
-        self.model().nv()
+        self.sizes.nv
     }
     /// Number of joints (the free-flyer root included).
     #[getter]
     fn n_joints(&self) -> usize {
-        self.model().nb()
+        self.sizes.nb
     }
     /// Number of frames.
     #[getter]
