@@ -5,9 +5,18 @@
 //! a pool of a given size for every later call, at any time, which a process needs when
 //! it shares the machine with others: each Dask worker of a `LocalCluster` limits its
 //! batches to its own threads, so that two workers do not run four threads on two cores.
+//!
+//! The workspaces of the batched calls stay with the threads between calls ([`Cached`]):
+//! a pool thread keeps the last few it used, so that a batch does not make (and the
+//! kernel fault in) a workspace per task on every call. A lane workspace of a large robot
+//! is megabytes (the 8-lane derivatives workspace of Talos on a free flyer takes longer to
+//! make than a few hundred of its rows take to compute).
 
 use crate::error::{Error, Result};
 use rayon::ThreadPool;
+use std::any::{Any, TypeId};
+use std::cell::RefCell;
+use std::ops::{Deref, DerefMut};
 use std::sync::{Arc, RwLock};
 
 static POOL: RwLock<Option<Arc<ThreadPool>>> = RwLock::new(None);
@@ -47,10 +56,117 @@ pub fn install<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     }
 }
 
+/// One kept workspace: its key, its type and itself.
+type Kept = (u64, TypeId, Box<dyn Any>);
+
+thread_local! {
+    static KEPT: RefCell<Vec<Kept>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Workspaces kept per thread (the least recently used is dropped first).
+const KEPT_PER_THREAD: usize = 16;
+
+/// A workspace of type `W` taken from this thread's cache under a key, given back as the
+/// most recently used when dropped: the workspaces of batched calls outlive the calls.
+/// The key says which workspaces may be reused for which work (a model's identity, or
+/// `0` when the taker checks the workspace's fit itself). A nested take of the same key
+/// and type finds none (it is taken) and makes its own.
+pub struct Cached<W: 'static> {
+    key: u64,
+    w: Option<Box<W>>,
+}
+
+impl<W: 'static> Cached<W> {
+    /// The workspace kept under `key`, or `make()` when this thread keeps none (then it
+    /// is kept from the drop on).
+    #[inline(always)]
+    pub fn take_or(key: u64, make: impl FnOnce() -> W) -> Self {
+        let tid = TypeId::of::<W>();
+        let found = KEPT.with(|cell| {
+            let mut kept = cell.borrow_mut();
+            let k = kept.iter().rposition(|(k, t, _)| *k == key && *t == tid)?;
+            kept.remove(k).2.downcast::<W>().ok()
+        });
+        Self {
+            key,
+            w: Some(found.unwrap_or_else(|| Box::new(make()))),
+        }
+    }
+}
+
+impl<W: 'static> Deref for Cached<W> {
+    type Target = W;
+    #[inline(always)]
+    fn deref(&self) -> &W {
+        self.w.as_deref().expect("a cached workspace until dropped")
+    }
+}
+
+impl<W: 'static> DerefMut for Cached<W> {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut W {
+        self.w
+            .as_deref_mut()
+            .expect("a cached workspace until dropped")
+    }
+}
+
+impl<W: 'static> Drop for Cached<W> {
+    fn drop(&mut self) {
+        if let Some(w) = self.w.take() {
+            let entry: Kept = (self.key, TypeId::of::<W>(), w);
+            // a thread being torn down keeps nothing
+            let _ = KEPT.try_with(|cell| {
+                let mut kept = cell.borrow_mut();
+                if kept.len() >= KEPT_PER_THREAD {
+                    kept.remove(0);
+                }
+                kept.push(entry);
+            });
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rayon::prelude::*;
+
+    #[test]
+    fn a_cached_workspace_comes_back_under_its_key_and_type() {
+        let made = std::cell::Cell::new(0);
+        let make = || {
+            made.set(made.get() + 1);
+            vec![0.0f64; 4]
+        };
+        {
+            let mut w = Cached::take_or(7001, make);
+            w[0] = 3.0;
+            // nested: the first is taken, so the second is made
+            let w2 = Cached::take_or(7001, make);
+            assert_eq!(w2[0], 0.0);
+        }
+        assert_eq!(made.get(), 2);
+        let w = Cached::take_or(7001, make);
+        assert_eq!(made.get(), 2);
+        // the most recently given back: the outer one, dropped last
+        assert_eq!(w[0], 3.0);
+        // another key or another type is another workspace
+        let other = Cached::take_or(7002, make);
+        assert_eq!((made.get(), other[0]), (3, 0.0));
+        let typed = Cached::take_or(7001, || vec![1u8]);
+        assert_eq!(typed[0], 1);
+        drop((w, other, typed));
+        // at most KEPT_PER_THREAD are kept: the oldest goes first
+        for k in 0..KEPT_PER_THREAD as u64 + 4 {
+            drop(Cached::take_or(8000 + k, Vec::<f64>::new));
+        }
+        let n = KEPT.with(|c| c.borrow().len());
+        assert_eq!(n, KEPT_PER_THREAD);
+        made.set(0);
+        drop(Cached::take_or(7001, make));
+        assert_eq!(made.get(), 1, "the oldest key was dropped from the cache");
+    }
 
     #[test]
     fn pool_size_is_honoured_and_reset() {

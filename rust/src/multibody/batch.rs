@@ -32,6 +32,7 @@ use crate::batch::{self, work, Rows};
 use crate::error::Result;
 use crate::lanes::{F64x8, LANES};
 use crate::simd_dispatch::{self, LaneKernel};
+use crate::threads::Cached;
 
 type L = F64x8;
 
@@ -157,12 +158,38 @@ type RowFn<'a> =
     dyn Fn(&Model<f64>, &mut Workspace, &[&[f64]], &mut [f64]) -> Result<()> + Sync + 'a;
 
 /// The workspace of one task: the lanes' (the derivatives' workspace holds the
-/// algorithms' [`Data`]) and the rows' for a failing group.
+/// algorithms' [`Data`]) and, made on a group's failure, the rows'. Kept by the pool's
+/// threads between calls ([`Cached`], refitted to the model of each call).
 struct LaneWs {
     dl: DerivativesData<L>,
-    d: Workspace,
+    d: Option<Workspace>,
     ins: Vec<Vec<L>>,
     out: Vec<L>,
+}
+
+impl LaneWs {
+    /// This thread's lane workspace for `ml`: the kept one when it has the model's sizes
+    /// (its tree refitted: [`DerivativesData::refit`]), else a new one. Nothing of an
+    /// earlier call is read: the kernels write what they read, the result buffer is made
+    /// zero again (the RNEA derivatives leave the tree's zeros alone), the rows'
+    /// workspace is made anew when needed.
+    fn take(ml: &Model<L>, n_ins: usize) -> Cached<LaneWs> {
+        // kept per size, so that batches of robots of other sizes do not drop it
+        let key = (ml.nb() as u64) << 42 ^ (ml.nv() as u64) << 21 ^ ml.frames().len() as u64;
+        let mut w = Cached::take_or(key, || LaneWs {
+            dl: DerivativesData::new(ml),
+            d: None,
+            ins: vec![],
+            out: vec![],
+        });
+        if !w.dl.refit(ml) {
+            w.dl = DerivativesData::new(ml);
+        }
+        w.d = None;
+        w.ins.resize_with(n_ins, Vec::new);
+        w.out.clear();
+        w
+    }
 }
 
 /// Run `alg` on `n` rows 8 per vector: `ins` are `(name, values, row length)` (each a
@@ -183,20 +210,15 @@ fn lanes_batch(
     }
     let rs = &rs[..ins.len()];
     let ml: Model<L> = model.cast();
-    let make = || LaneWs {
-        dl: DerivativesData::new(&ml),
-        d: Workspace::new(model),
-        ins: vec![vec![]; rs.len()],
-        out: vec![],
-    };
     batch::for_each_group(
         &work::MULTIBODY,
         n,
         out,
         out_len,
         LANES,
-        make,
+        || LaneWs::take(&ml, rs.len()),
         |w, k0, o| {
+            let w = &mut **w;
             let cnt = o.len() / out_len;
             for (dst, &(src, len)) in w.ins.iter_mut().zip(rs) {
                 batch::gather_lanes(src, len, k0, cnt, dst);
@@ -214,13 +236,14 @@ fn lanes_batch(
                 batch::scatter_lanes(&w.out, cnt, o);
                 return Ok(());
             }
+            let d = w.d.get_or_insert_with(|| Workspace::new(model));
             for (j, r) in o.chunks_mut(out_len).enumerate() {
                 let k = k0 + j;
                 let mut one: [&[f64]; 4] = [&[]; 4];
                 for (t, &(src, len)) in rs.iter().enumerate() {
                     one[t] = src.row(k, len);
                 }
-                row_fn(model, &mut w.d, &one[..rs.len()], r).map_err(|e| e.at_batch_row(k))?;
+                row_fn(model, d, &one[..rs.len()], r).map_err(|e| e.at_batch_row(k))?;
             }
             Ok(())
         },

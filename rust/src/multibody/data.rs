@@ -174,18 +174,8 @@ impl<T: Num> DerivativesData<T> {
     /// A workspace sized for `model`.
     pub fn new(model: &Model<T>) -> Self {
         let (nb, nv) = (model.nb(), model.nv());
-        let mut dof_parent = vec![NO_PARENT; nv];
-        for i in 0..nb {
-            let iv = model.idx_v(i);
-            dof_parent[iv] = model
-                .parent(i)
-                .map_or(NO_PARENT, |p| model.idx_v(p) + model.nv_joint(p) - 1);
-            for k in iv + 1..iv + model.nv_joint(i) {
-                dof_parent[k] = k - 1;
-            }
-        }
-        let mut dof_last = vec![0; nv];
-        super::ltdl::subtree_last(&dof_parent, &mut dof_last);
+        let (mut dof_parent, mut dof_last) = (vec![NO_PARENT; nv], vec![0; nv]);
+        dof_tree(model, &mut dof_parent, &mut dof_last);
         let m = Motion::zero();
         Self {
             o_m_i: vec![Se3::identity(); nb],
@@ -213,6 +203,17 @@ impl<T: Num> DerivativesData<T> {
         self.v.len() == model.nb() && self.s.len() == model.nv() && self.data.fits(model)
     }
 
+    /// Make this workspace one for `model` if it fits its sizes ([`Self::fits`]): the
+    /// tree's velocity parents are `model`'s (a workspace reused for another model of the
+    /// same sizes). `false` (and nothing changed) if it does not fit.
+    pub fn refit(&mut self, model: &Model<T>) -> bool {
+        if !self.fits(model) {
+            return false;
+        }
+        dof_tree(model, &mut self.dof_parent, &mut self.dof_last);
+        true
+    }
+
     /// Error if this workspace was made for another model.
     #[inline]
     pub(crate) fn check(&self, model: &Model<T>) -> crate::error::Result<()> {
@@ -230,4 +231,20 @@ impl<T: Num> DerivativesData<T> {
         }
         Ok(())
     }
+}
+
+/// The velocity parent of each velocity (the preceding velocity of its joint, or the last
+/// velocity of the parent joint; [`NO_PARENT`] at the root) and the largest velocity index
+/// of each velocity's subtree, into slices of `nv` values.
+fn dof_tree<T: Num>(model: &Model<T>, dof_parent: &mut [usize], dof_last: &mut [usize]) {
+    for i in 0..model.nb() {
+        let iv = model.idx_v(i);
+        dof_parent[iv] = model
+            .parent(i)
+            .map_or(NO_PARENT, |p| model.idx_v(p) + model.nv_joint(p) - 1);
+        for k in iv + 1..iv + model.nv_joint(i) {
+            dof_parent[k] = k - 1;
+        }
+    }
+    super::ltdl::subtree_last(dof_parent, dof_last);
 }

@@ -41,8 +41,7 @@ use crate::lanes::{retype, retype_mut, F64x8};
 use crate::model::Model;
 use crate::scalar::Real;
 use crate::simd_dispatch::LaneKernel;
-use std::any::{Any, TypeId};
-use std::cell::RefCell;
+use crate::threads::Cached;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
@@ -156,16 +155,6 @@ struct Work<T: Num> {
     /// commanded accelerations (`nv`)
     acc: Vec<T>,
 }
-
-/// One cached workspace: the model's id, the scalar's type and the [`Work`] itself.
-type Cached = (u64, TypeId, Box<dyn Any>);
-
-thread_local! {
-    static WORK: RefCell<Vec<Cached>> = const { RefCell::new(Vec::new()) };
-}
-
-/// Workspaces kept per thread (the least recently used is dropped first).
-const CACHED: usize = 16;
 
 /// How the dynamics call RNEA and ABA: [`Inlined`] compiles their bodies into the caller (the
 /// lane dynamics, so that the SIMD-dispatch clones get them with their vector instructions),
@@ -339,57 +328,26 @@ impl RobotDynamics {
         &self.controller
     }
 
-    /// Run `f` on this thread's workspace for scalar `T` (made on first use). Always
-    /// inlined with `f`, so that a lane rollout compiles the dynamics into its SIMD-dispatch
-    /// clone: the workspace is taken out of the thread's cache ([`Self::work_index`]) and
-    /// `f` runs here, not in a closure of `LocalKey::with` (a function of its own, compiled
-    /// for the baseline instructions); then the workspace goes back, as the most recently
-    /// used. (A nested call for the same model and scalar makes a workspace of its own.)
+    /// Run `f` on this thread's workspace for scalar `T` (made on first use, then kept
+    /// by the thread: [`crate::threads::Cached`], under this model's id). Always inlined
+    /// with `f`, so that a lane rollout compiles the dynamics into its SIMD-dispatch
+    /// clone: `f` runs here, not in a closure of `LocalKey::with` (a function of its own,
+    /// compiled for the baseline instructions). (A nested call for the same model and
+    /// scalar makes a workspace of its own.)
     #[inline(always)]
     fn with_work<T: Num + 'static, R>(&self, f: impl FnOnce(&mut Work<T>) -> R) -> R {
-        let mut entry = WORK.with(|cell| {
-            let mut cache = cell.borrow_mut();
-            let k = self.work_index::<T>(&mut cache);
-            cache.remove(k)
-        });
-        let r = f(entry
-            .2
-            .downcast_mut::<Work<T>>()
-            .expect("workspace of its type"));
-        WORK.with(|cell| {
-            let mut cache = cell.borrow_mut();
-            if cache.len() >= CACHED {
-                cache.remove(0);
+        let mut w = Cached::take_or(self.id, || {
+            let tree = self.tree.cast::<T>();
+            let data = Data::new(&tree);
+            let nv = tree.nv();
+            Work {
+                tree,
+                data,
+                tau: vec![T::zero(); nv],
+                acc: vec![T::zero(); nv],
             }
-            cache.push(entry);
         });
-        r
-    }
-
-    /// The index of this model's workspace for scalar `T` in this thread's `cache`, made
-    /// on first use (the least recently used dropped when the cache is full).
-    fn work_index<T: Num + 'static>(&self, cache: &mut Vec<Cached>) -> usize {
-        let tid = TypeId::of::<T>();
-        if let Some(k) = cache
-            .iter()
-            .position(|(id, t, _)| *id == self.id && *t == tid)
-        {
-            return k;
-        }
-        if cache.len() >= CACHED {
-            cache.remove(0);
-        }
-        let tree = self.tree.cast::<T>();
-        let data = Data::new(&tree);
-        let nv = tree.nv();
-        let w = Work {
-            tree,
-            data,
-            tau: vec![T::zero(); nv],
-            acc: vec![T::zero(); nv],
-        };
-        cache.push((self.id, tid, Box::new(w)));
-        cache.len() - 1
+        f(&mut *w)
     }
 
     /// `qdot` of the joints from `(q, v)` (the tangent map at `dt = 0` of

@@ -49,8 +49,6 @@ impl Rng {
 
 /// A branching tree with general axes, prismatic joints and merged fixed bodies.
 pub(super) fn random_tree(seed: u64) -> Model {
-    let mut r = Rng(seed);
-    let mut b = ModelBuilder::new("random");
     let parents: [Option<usize>; 8] = [
         None,
         Some(0),
@@ -61,6 +59,15 @@ pub(super) fn random_tree(seed: u64) -> Model {
         Some(5),
         Some(2),
     ];
+    tree_of(seed, &parents)
+}
+
+/// A tree of revolute, continuous and prismatic joints with random axes, placements and
+/// inertias, joint `i` on the body of `parents[i]` (at least five joints: joint 4 carries
+/// a fixed body and a frame).
+pub(super) fn tree_of(seed: u64, parents: &[Option<usize>]) -> Model {
+    let mut r = Rng(seed);
+    let mut b = ModelBuilder::new("random");
     for (i, p) in parents.iter().enumerate() {
         let kind = match i % 3 {
             0 => JointType::Revolute,

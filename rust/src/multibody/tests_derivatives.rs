@@ -457,3 +457,76 @@ fn batch_rows_equal_single_calls() {
         }
     }
 }
+
+/// The lane workspaces that the pool's threads keep between batches serve a later batch
+/// of another model of the same sizes and another tree: after a batch of a branched tree,
+/// the forward-dynamics derivatives of a chain (whose mass matrix factor has no zeros)
+/// equal its single calls; after those (which write every entry of the result buffer),
+/// the RNEA derivatives of the branched tree (which write only the entries of its
+/// sparsity) equal its single calls; RNEA and ABA too; serially (8 rows) and on the pool
+/// (4,000 rows).
+#[test]
+fn kept_lane_workspaces_serve_another_tree_of_the_same_sizes() {
+    use super::batch::{aba_batch, aba_derivatives_batch, rnea_batch, rnea_derivatives_batch};
+    use super::derivatives::{aba_derivatives_flat, rnea_derivatives_flat};
+    use super::tests::tree_of;
+    let branched = tree_of(
+        3,
+        &[None, Some(0), Some(0), Some(1), Some(1), Some(2), Some(2)],
+    );
+    let chain = tree_of(
+        4,
+        &[None, Some(0), Some(1), Some(2), Some(3), Some(4), Some(5)],
+    );
+    let (nq, nv) = (chain.nq(), chain.nv());
+    assert_eq!(
+        (branched.nq(), branched.nv(), branched.nb()),
+        (nq, nv, chain.nb())
+    );
+    assert_eq!(branched.frames().len(), chain.frames().len());
+    let per = 3 * nv * nv;
+    for n in [8, 4000] {
+        let (mut q, mut v, mut x) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            let (qk, vk, xk) = random_state(&chain, 7000 + k as u64);
+            q.extend(qk);
+            v.extend(vk);
+            x.extend(xk);
+        }
+        let (mut out_c, mut out_b) = (vec![0.0; n * per], vec![0.0; n * per]);
+        aba_derivatives_batch(&branched, n, &q, &v, &x, None, &mut out_b).unwrap();
+        aba_derivatives_batch(&chain, n, &q, &v, &x, None, &mut out_c).unwrap();
+        rnea_derivatives_batch(&branched, n, &q, &v, &x, None, &mut out_b).unwrap();
+        let (mut tau, mut acc) = (vec![0.0; n * nv], vec![0.0; n * nv]);
+        rnea_batch(&branched, n, &q, &v, &x, None, &mut tau).unwrap();
+        rnea_batch(&chain, n, &q, &v, &x, None, &mut tau).unwrap();
+        aba_batch(&branched, n, &q, &v, &x, None, &mut acc).unwrap();
+        aba_batch(&chain, n, &q, &v, &x, None, &mut acc).unwrap();
+        let (mut wc, mut wb) = (
+            DerivativesData::new(&chain),
+            DerivativesData::new(&branched),
+        );
+        let mut d = Data::new(&chain);
+        let (mut one, mut t1, mut a1) = (vec![0.0; per], vec![0.0; nv], vec![0.0; nv]);
+        for k in (0..n).step_by(7) {
+            let (qk, vk, xk) = (
+                &q[k * nq..(k + 1) * nq],
+                &v[k * nv..(k + 1) * nv],
+                &x[k * nv..(k + 1) * nv],
+            );
+            let rows = |o: &[f64]| o[k * per..(k + 1) * per].to_vec();
+            let (d0, rest) = one.split_at_mut(nv * nv);
+            let (d1, d2) = rest.split_at_mut(nv * nv);
+            aba_derivatives_flat(&chain, &mut wc, qk, vk, xk, None, d0, d1, d2).unwrap();
+            assert_eq!(rows(&out_c), one, "aba derivatives, row {k} of {n}");
+            let (d0, rest) = one.split_at_mut(nv * nv);
+            let (d1, d2) = rest.split_at_mut(nv * nv);
+            rnea_derivatives_flat(&branched, &mut wb, qk, vk, xk, None, d0, d1, d2).unwrap();
+            assert_eq!(rows(&out_b), one, "rnea derivatives, row {k} of {n}");
+            super::rnea::rnea(&chain, &mut d, qk, vk, xk, None, &mut t1).unwrap();
+            assert_eq!(&tau[k * nv..(k + 1) * nv], &t1[..], "rnea row {k} of {n}");
+            super::aba::aba(&chain, &mut d, qk, vk, xk, None, &mut a1).unwrap();
+            assert_eq!(&acc[k * nv..(k + 1) * nv], &a1[..], "aba row {k} of {n}");
+        }
+    }
+}
