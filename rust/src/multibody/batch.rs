@@ -2,7 +2,9 @@
 //! ([`crate::batch`]): every input is a [`Rows`] (a full batch of `N * len` values, or one
 //! row of `len` values shared by every row of the batch), the rows run on the shared
 //! driver with the thresholds of [`work::MULTIBODY`], one workspace per task (never per
-//! row), and an error of a row names it (`row k of the batch`, [`crate::Error::at_batch_row`]).
+//! row; the lane workspaces are kept by the pool's threads between calls,
+//! [`crate::threads::Cached`]), and an error of a row names it (`row k of the batch`,
+//! [`crate::Error::at_batch_row`]).
 //!
 //! RNEA, gravity, nonlinear effects, ABA and the derivatives of RNEA and ABA run 8 rows
 //! per vector: each group of
@@ -167,6 +169,12 @@ struct LaneWs {
     out: Vec<L>,
 }
 
+#[cfg(test)]
+thread_local! {
+    /// The lane workspaces this thread made so far (tests: a kept one is not made again).
+    pub(super) static LANE_WS_MADE: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
 impl LaneWs {
     /// This thread's lane workspace for `ml`: the kept one when it has the model's sizes
     /// (its tree refitted: [`DerivativesData::refit`]), else a new one. Nothing of an
@@ -176,13 +184,19 @@ impl LaneWs {
     fn take(ml: &Model<L>, n_ins: usize) -> Cached<LaneWs> {
         // kept per size, so that batches of robots of other sizes do not drop it
         let key = (ml.nb() as u64) << 42 ^ (ml.nv() as u64) << 21 ^ ml.frames().len() as u64;
-        let mut w = Cached::take_or(key, || LaneWs {
-            dl: DerivativesData::new(ml),
-            d: None,
-            ins: vec![],
-            out: vec![],
+        let mut w = Cached::take_or(key, || {
+            #[cfg(test)]
+            LANE_WS_MADE.with(|c| c.set(c.get() + 1));
+            LaneWs {
+                dl: DerivativesData::new(ml),
+                d: None,
+                ins: vec![],
+                out: vec![],
+            }
         });
         if !w.dl.refit(ml) {
+            #[cfg(test)]
+            LANE_WS_MADE.with(|c| c.set(c.get() + 1));
             w.dl = DerivativesData::new(ml);
         }
         w.d = None;

@@ -485,6 +485,24 @@ fn kept_lane_workspaces_serve_another_tree_of_the_same_sizes() {
     );
     assert_eq!(branched.frames().len(), chain.frames().len());
     let per = 3 * nv * nv;
+    // 8 rows run on this thread: its workspace is made once, then kept
+    {
+        use super::batch::LANE_WS_MADE;
+        let (q, v, x) = random_state(&chain, 1);
+        let (q, v, x) = (q.repeat(8), v.repeat(8), x.repeat(8));
+        let mut out = vec![0.0; 8 * per];
+        rnea_derivatives_batch(&chain, 8, &q, &v, &x, None, &mut out).unwrap();
+        let made = LANE_WS_MADE.with(|c| c.get());
+        for _ in 0..3 {
+            rnea_derivatives_batch(&chain, 8, &q, &v, &x, None, &mut out).unwrap();
+            aba_derivatives_batch(&branched, 8, &q, &v, &x, None, &mut out).unwrap();
+        }
+        let again = LANE_WS_MADE.with(|c| c.get()) - made;
+        assert!(
+            again == 0,
+            "{again} lane workspaces made again on this thread"
+        );
+    }
     for n in [8, 4000] {
         let (mut q, mut v, mut x) = (Vec::new(), Vec::new(), Vec::new());
         for k in 0..n {
