@@ -625,7 +625,8 @@ const FALLIBLE_MIN: usize = 1 << 20;
 
 /// A new, uninitialized float64 array of `shape` for a result whose size is set by
 /// `arg`: the size is checked against the address space and large arrays are
-/// allocated fallibly, so a huge request is a `TooLargeError` naming `arg`. The caller
+/// allocated fallibly, so a huge request is a `TooLargeError` naming `arg`; one of at
+/// least 32 MiB reuses the memory of an earlier one ([`super::buffers`]). The caller
 /// writes every element.
 pub fn out_array<'py>(
     py: Python<'py>,
@@ -635,6 +636,10 @@ pub fn out_array<'py>(
     let len = validate::alloc_len(arg, shape, 8).map_err(to_py)?;
     if len < FALLIBLE_MIN {
         return Ok(new_array(py, shape));
+    }
+    if len * 8 >= super::buffers::POOL_MIN_BYTES {
+        return super::buffers::pooled_array(py, shape, len)?
+            .ok_or_else(|| to_py(validate::alloc_failed(arg, shape, 8)));
     }
     let np = py.import("numpy")?;
     match np.call_method1("empty", (shape.to_vec(), "float64")) {

@@ -2,6 +2,7 @@
 //!
 //! The module is `motioncore._core`; the public Python API lives in `python/motioncore`.
 
+mod buffers;
 mod convert;
 mod linear;
 mod models;
@@ -26,6 +27,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(get_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
+    m.add_function(wrap_pyfunction!(buffers::_result_pool, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     Ok(())
 }
