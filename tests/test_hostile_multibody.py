@@ -186,6 +186,32 @@ def test_rnea_reports_the_overflow_of_1e200_velocities(robot):
         robot.nonlinear_effects(q, v)
 
 
+@pytest.mark.parametrize("method", ["rnea", "nonlinear_effects", "forward_dynamics",
+                                    "rnea_derivatives", "forward_dynamics_derivatives"])
+def test_a_batch_names_an_overflow_as_its_single_row_does(robot, method):
+    # the lane batches check their own result, block by block: the same error, named
+    # after the method, and for the first bad value of the batch
+    q, v = robot.neutral(), np.full(robot.nv, 1e200)
+    x = np.zeros(robot.nv)
+    call = getattr(robot, method)
+    args = (q, v) if method == "nonlinear_effects" else (q, v, x)
+    try:
+        call(*args)
+    except errors.NonFiniteError as e:
+        single = str(e)
+    else:
+        pytest.skip("no overflow in one row")
+    batch = [np.stack([a * 0 + (a if k == 5 else 0) for k in range(9)]) for a in args]
+    batch[0] = np.tile(q, (9, 1))
+    with pytest.raises(errors.NonFiniteError) as e:
+        call(*batch)
+    assert str(e.value).split(":")[0] == single.split(":")[0]
+    assert "from finite inputs" in str(e.value)
+    per = robot.nv * (1 if "derivatives" not in method else 3 * robot.nv)
+    index = int(str(e.value).split("flat index ")[1].split()[0])
+    assert 5 * per <= index < 6 * per, str(e.value)
+
+
 @pytest.mark.parametrize("method", list(METHODS))
 def test_non_unit_base_quaternion(method):
     r = ROBOTS["floating"]()

@@ -145,6 +145,12 @@ pub fn check_rows<F: Fn(&[f64]) -> Result<()>>(
 /// A result computed from finite inputs must be finite: otherwise it overflowed (or hit
 /// a singularity) and is reported like a non-finite input, naming `what`.
 pub fn check_result(what: &str, v: &[f64]) -> Result<()> {
+    check_result_from(what, v, 0)
+}
+
+/// [`check_result`] of the part `v` of a result that starts at flat index `offset` (a
+/// batch checks each block of rows it wrote, while it is in the cache).
+pub fn check_result_from(what: &str, v: &[f64], offset: usize) -> Result<()> {
     if all_finite(v) {
         return Ok(());
     }
@@ -152,8 +158,8 @@ pub fn check_result(what: &str, v: &[f64]) -> Result<()> {
         .iter()
         .enumerate()
         .find(|(_, x)| !x.is_finite())
-        .map(|(i, x)| (i, *x))
-        .unwrap_or((0, f64::NAN));
+        .map(|(i, x)| (offset + i, *x))
+        .unwrap_or((offset, f64::NAN));
     Err(Error::NonFinite {
         arg: what.to_string(),
         got: format!(

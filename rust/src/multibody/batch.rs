@@ -14,7 +14,10 @@
 //! equals its single row bit for bit), compiled for the CPU's widest vector instructions
 //! ([`crate::simd_dispatch`], one dispatch per group). A group whose lanes fail (a singular joint, a zero
 //! quaternion, NaN) is redone row by row over `f64`, which reports the error of a single
-//! call with the row named.
+//! call with the row named. These batches check their result: a value that is not finite
+//! (from finite inputs: an overflow) is [`crate::Error::NonFinite`] named after the
+//! algorithm's Python method (`"rnea: expected finite values, got inf at flat index ..."`),
+//! as [`crate::validate::check_result`] reports it.
 
 use super::aba::{aba_flat, aba_kernel};
 use super::coriolis::coriolis_matrix;
@@ -35,6 +38,7 @@ use crate::error::Result;
 use crate::lanes::{F64x8, LANES};
 use crate::simd_dispatch::{self, LaneKernel};
 use crate::threads::Cached;
+use crate::validate::check_result_from;
 
 type L = F64x8;
 
@@ -57,6 +61,21 @@ enum LaneAlg {
     Aba,
     RneaDerivatives,
     AbaDerivatives,
+}
+
+impl LaneAlg {
+    /// The name of the result in its error (the Python method's name): a non-finite
+    /// result from finite inputs is `"{name}: expected finite values, got ..."`.
+    fn result_name(self) -> &'static str {
+        match self {
+            LaneAlg::Rnea => "rnea",
+            LaneAlg::Gravity => "gravity",
+            LaneAlg::NonlinearEffects => "nonlinear_effects",
+            LaneAlg::Aba => "forward_dynamics",
+            LaneAlg::RneaDerivatives => "rnea_derivatives",
+            LaneAlg::AbaDerivatives => "aba_derivatives",
+        }
+    }
 }
 
 /// One group of [`LANES`] rows, run through [`simd_dispatch::run_lanes`]: one out-of-line
@@ -248,18 +267,20 @@ fn lanes_batch(
             };
             if simd_dispatch::run_lanes(group).is_ok() {
                 batch::scatter_lanes(&w.out, cnt, o);
-                return Ok(());
-            }
-            let d = w.d.get_or_insert_with(|| Workspace::new(model));
-            for (j, r) in o.chunks_mut(out_len).enumerate() {
-                let k = k0 + j;
-                let mut one: [&[f64]; 4] = [&[]; 4];
-                for (t, &(src, len)) in rs.iter().enumerate() {
-                    one[t] = src.row(k, len);
+            } else {
+                let d = w.d.get_or_insert_with(|| Workspace::new(model));
+                for (j, r) in o.chunks_mut(out_len).enumerate() {
+                    let k = k0 + j;
+                    let mut one: [&[f64]; 4] = [&[]; 4];
+                    for (t, &(src, len)) in rs.iter().enumerate() {
+                        one[t] = src.row(k, len);
+                    }
+                    row_fn(model, d, &one[..rs.len()], r).map_err(|e| e.at_batch_row(k))?;
                 }
-                row_fn(model, d, &one[..rs.len()], r).map_err(|e| e.at_batch_row(k))?;
             }
-            Ok(())
+            // the group's rows, while they are in the cache (a separate pass over a long
+            // result would read it back from memory)
+            check_result_from(alg.result_name(), o, k0 * out_len)
         },
     )
 }

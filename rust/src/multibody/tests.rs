@@ -611,3 +611,69 @@ fn lane_batch_errors_are_the_single_row_errors() {
     );
     assert!(e.to_string().contains("joint \"b\""), "{e}");
 }
+
+/// A lane batch checks its result: an overflow (finite inputs, velocities of 1e200 in one
+/// row) is the error that a check of the whole result reports, named after the
+/// algorithm, with the flat index of the first value that is not finite; the rows before
+/// it are the single calls'.
+#[test]
+fn lane_batches_report_an_overflowing_result() {
+    use crate::validate::check_result;
+    let m = random_tree(7);
+    let (nq, nv) = (m.nq(), m.nv());
+    let rows = 21;
+    let mut r = Rng(9);
+    let q = r.vec(rows * nq);
+    let mut v = r.vec(rows * nv);
+    let a = r.vec(rows * nv);
+    v[13 * nv..14 * nv].iter_mut().for_each(|x| *x = 1e200);
+    let mut d = Data::new(&m);
+    let mut want = vec![0.0; rows * nv];
+    for k in 0..rows {
+        let s = |x: &[f64], n: usize| x[k * n..(k + 1) * n].to_vec();
+        rnea(
+            &m,
+            &mut d,
+            &s(&q, nq),
+            &s(&v, nv),
+            &s(&a, nv),
+            None,
+            &mut want[k * nv..(k + 1) * nv],
+        )
+        .unwrap();
+    }
+    let expected = check_result("rnea", &want).unwrap_err().to_string();
+    assert!(
+        expected.contains(&format!("flat index {}", 13 * nv)),
+        "{expected}"
+    );
+    let mut tau = vec![0.0; rows * nv];
+    let e = batch::rnea_batch(&m, rows, &q, &v, &a, None, &mut tau).unwrap_err();
+    assert_eq!(e.to_string(), expected);
+    assert_eq!(&tau[..13 * nv], &want[..13 * nv]);
+    let mut out = vec![0.0; rows * 3 * nv * nv];
+    let e = batch::rnea_derivatives_batch(&m, rows, &q, &v, &a, None, &mut out).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("rnea_derivatives: expected finite values, got "),
+        "{e}"
+    );
+    let e = batch::aba_derivatives_batch(&m, rows, &q, &v, &a, None, &mut out).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("aba_derivatives: expected finite values, got "),
+        "{e}"
+    );
+    let e = batch::aba_batch(&m, rows, &q, &v, &a, None, &mut tau).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("forward_dynamics: expected finite values"),
+        "{e}"
+    );
+    let e = batch::nonlinear_effects_batch(&m, rows, &q, &v, &mut tau).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("nonlinear_effects: expected finite values"),
+        "{e}"
+    );
+}

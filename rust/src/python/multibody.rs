@@ -275,8 +275,10 @@ impl PyRobot {
 
     /// The one driver of every array method: `args` are `(name, object, row length)`;
     /// `tail` is the shape of one result row. One row runs `single` on the shared
-    /// workspace with the GIL held; a batch releases the GIL and runs `batched`, or
-    /// `single` on every row in parallel ([`batch::map_rows`]) when `batched` is `None`.
+    /// workspace with the GIL held; a batch releases the GIL and runs `batched` (one of
+    /// the lane batches of [`batch`], which check their own result, named `what` too),
+    /// or `single` on every row in parallel ([`batch::map_rows`]) when `batched` is
+    /// `None`.
     ///
     /// The same checks for every method: the arguments by [`RowArgs::parse`]; a new
     /// result allocated by [`out_array`] (its size checked first, a huge batch is a
@@ -317,7 +319,10 @@ impl PyRobot {
                         let mut ws = self.ws(&m);
                         single(&m, &mut ws, slices, o).map_err(to_py)?
                     }
-                    (Some(n), Some(b)) => detached(py, || b(&self.model(), n, slices, o))?,
+                    // the lane batches check their result block by block themselves
+                    (Some(n), Some(b)) => {
+                        return detached(py, || b(&self.model(), n, slices, o));
+                    }
                     (Some(n), None) => detached(py, || {
                         let m = self.model();
                         let mut ins: [(&str, &[f64], usize); 4] = [("", &[], 0); 4];
