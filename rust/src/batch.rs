@@ -115,18 +115,26 @@ pub fn gather_lanes(rows: Rows, len: usize, k0: usize, cnt: usize, dst: &mut Vec
 }
 
 /// Write the first `cnt` lanes of `src` as rows of `out` (rows of `src.len()` values): the
-/// scatter that follows [`gather_lanes`].
-pub fn scatter_lanes(src: &[F64x8], cnt: usize, out: &mut [f64]) {
+/// scatter that follows [`gather_lanes`]. Whether every value written is finite.
+pub fn scatter_lanes(src: &[F64x8], cnt: usize, out: &mut [f64]) -> bool {
     let len = src.len();
     let cnt = cnt.min(LANES).min(out.len() / len.max(1));
     // One pass over `src` (a long row of lanes, e.g. the three `nv x nv` blocks of the
     // dynamics derivatives, does not stay in the first-level cache for a pass per lane),
-    // writing `cnt` rows at once.
-    for (j, s) in src.iter().enumerate() {
-        for (l, x) in s.0.iter().take(cnt).enumerate() {
-            out[l * len + j] = *x;
+    // in blocks of 8 values: each of the `cnt` rows gets 8 consecutive values (a cache
+    // line) at once. The values are checked on the way (no second pass over the rows).
+    let mut bad = false;
+    for (b, blk) in src.chunks(LANES).enumerate() {
+        let j0 = b * LANES;
+        for (l, row) in out.chunks_exact_mut(len).take(cnt).enumerate() {
+            for (x, s) in row[j0..j0 + blk.len()].iter_mut().zip(blk) {
+                let v = s.0[l];
+                bad |= !v.is_finite();
+                *x = v;
+            }
         }
     }
+    !bad
 }
 
 /// [`crate::validate::check_result`] of a result of a batch, the long ones checked in
@@ -561,8 +569,19 @@ mod tests {
         assert_eq!(v[2].0, [2.0; LANES]);
         let mut out = vec![-1.0; 3 * LANES];
         gather_lanes(Rows::PerRow(&a), 3, 0, 5, &mut v);
-        scatter_lanes(&v, 5, &mut out);
+        assert!(scatter_lanes(&v, 5, &mut out));
         assert_eq!(&out[..15], &a[..15]);
         assert!(out[15..].iter().all(|&x| x == -1.0));
+        // rows longer than a block of 8 values, and not a multiple of it
+        let b: Vec<f64> = (0..19 * 8).map(f64::from).collect();
+        gather_lanes(Rows::PerRow(&b), 19, 0, 8, &mut v);
+        let mut out = vec![0.0; 19 * 8];
+        assert!(scatter_lanes(&v, 8, &mut out));
+        assert_eq!(out, b);
+        // a value that is not finite: reported in a written lane, not in one left out
+        v[17].0[6] = f64::INFINITY;
+        assert!(scatter_lanes(&v, 6, &mut out));
+        assert!(!scatter_lanes(&v, 7, &mut out));
+        assert_eq!(out[6 * 19 + 17], f64::INFINITY);
     }
 }

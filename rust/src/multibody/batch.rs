@@ -266,7 +266,9 @@ fn lanes_batch(
                 out: &mut w.out,
             };
             if simd_dispatch::run_lanes(group).is_ok() {
-                batch::scatter_lanes(&w.out, cnt, o);
+                if batch::scatter_lanes(&w.out, cnt, o) {
+                    return Ok(());
+                }
             } else {
                 let d = w.d.get_or_insert_with(|| Workspace::new(model));
                 for (j, r) in o.chunks_mut(out_len).enumerate() {
@@ -279,7 +281,7 @@ fn lanes_batch(
                 }
             }
             // the group's rows, while they are in the cache (a separate pass over a long
-            // result would read it back from memory)
+            // result would read it back from memory); the scatter checked the lanes'
             check_result_from(alg.result_name(), o, k0 * out_len)
         },
     )
