@@ -69,8 +69,9 @@ const KEPT_PER_THREAD: usize = 16;
 /// A workspace of type `W` taken from this thread's cache under a key, given back as the
 /// most recently used when dropped: the workspaces of batched calls outlive the calls.
 /// The key says which workspaces may be reused for which work (a model's identity, or
-/// `0` when the taker checks the workspace's fit itself). A nested take of the same key
-/// and type finds none (it is taken) and makes its own.
+/// its sizes when the taker checks the workspace's fit itself). A nested take of the same
+/// key and type finds none (it is taken) and makes its own; a workspace dropped by a
+/// panic is not kept.
 pub struct Cached<W: 'static> {
     key: u64,
     w: Option<Box<W>>,
@@ -113,6 +114,10 @@ impl<W: 'static> DerefMut for Cached<W> {
 
 impl<W: 'static> Drop for Cached<W> {
     fn drop(&mut self) {
+        // a workspace left by a panic may be half-written: it is not kept
+        if std::thread::panicking() {
+            return;
+        }
         if let Some(w) = self.w.take() {
             let entry: Kept = (self.key, TypeId::of::<W>(), w);
             // a thread being torn down keeps nothing
@@ -166,6 +171,15 @@ mod tests {
         made.set(0);
         drop(Cached::take_or(7001, make));
         assert_eq!(made.get(), 1, "the oldest key was dropped from the cache");
+        // a panic while a workspace is taken: it is not given back
+        let r = std::panic::catch_unwind(|| {
+            let _w = Cached::take_or(7001, Vec::<f64>::new);
+            panic!("in a kernel");
+        });
+        assert!(r.is_err());
+        made.set(0);
+        drop(Cached::take_or(7001, make));
+        assert_eq!(made.get(), 1, "the workspace of the panic was kept");
     }
 
     #[test]
