@@ -85,3 +85,29 @@ def test_pooled_dynamics_derivatives_equal_their_out_call():
         np.testing.assert_array_equal(m, out[:, 2])
         del dq, dv, m
         q = q[::-1].copy()
+
+
+def test_threads_never_share_a_pooled_buffer():
+    # batches release the GIL: results made at once by several threads each get their own
+    # memory, and each holds its own call's values
+    from concurrent.futures import ThreadPoolExecutor
+
+    m = Unicycle()
+    n = 32 * MIB // (8 * 3) + 500
+    rng = np.random.default_rng(2)
+    xs = rng.normal(size=(4, n, 3))
+    u = rng.normal(size=(n, 2))
+    want = [_chunked(lambda x, u: m.step(x, u, 0.05), n, x, u) for x in xs]
+
+    def run(k: int) -> bool:
+        ok = True
+        for _ in range(3):
+            r = m.step(xs[k], u, 0.05)
+            ok &= bool(np.array_equal(r, want[k]))
+            del r
+        return ok
+
+    with ThreadPoolExecutor(4) as ex:
+        assert all(ex.map(run, range(4)))
+    kept, kept_bytes = _core._result_pool()
+    assert kept <= 2 and kept_bytes <= 256 * MIB
