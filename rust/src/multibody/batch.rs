@@ -256,7 +256,8 @@ fn lanes_batch(
             for (dst, &(src, len)) in w.ins.iter_mut().zip(rs) {
                 batch::gather_lanes(src, len, k0, cnt, dst);
             }
-            // every kernel writes its whole result: the buffer is made once per task
+            // every kernel writes its whole result: the buffer is made (zero) once per
+            // task, by `LaneWs::take`
             w.out.resize(out_len, L::splat(0.0));
             let group = LaneGroup {
                 alg,

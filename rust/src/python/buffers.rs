@@ -4,7 +4,7 @@
 //! systems) with fresh pages from the kernel every time, and gives them back on `free`:
 //! each such result is faulted in and zeroed by the kernel page by page while the batch
 //! writes it (the 1,000-row dynamics derivatives of a 38-velocity robot are 35 MB; the
-//! faults cost about a third of such a call). Below the threshold, freed memory is reused
+//! faults cost about a quarter of such a call). Below the threshold, freed memory is reused
 //! by the allocator itself. So a result of at least [`POOL_MIN_BYTES`] is a NumPy array
 //! over a buffer owned by a [`ResultBuffer`] (the array's `base`): when the last array or
 //! view of it is gone, the buffer goes back to a small pool, and the next result of the
