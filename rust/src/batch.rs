@@ -121,20 +121,55 @@ pub fn scatter_lanes(src: &[F64x8], cnt: usize, out: &mut [f64]) -> bool {
     let cnt = cnt.min(LANES).min(out.len() / len.max(1));
     // One pass over `src` (a long row of lanes, e.g. the three `nv x nv` blocks of the
     // dynamics derivatives, does not stay in the first-level cache for a pass per lane),
-    // in blocks of 8 values: each of the `cnt` rows gets 8 consecutive values (a cache
-    // line) at once. The values are checked on the way (no second pass over the rows).
-    let mut bad = false;
-    for (b, blk) in src.chunks(LANES).enumerate() {
-        let j0 = b * LANES;
-        for (l, row) in out.chunks_exact_mut(len).take(cnt).enumerate() {
-            for (x, s) in row[j0..j0 + blk.len()].iter_mut().zip(blk) {
-                let v = s.0[l];
-                bad |= !v.is_finite();
-                *x = v;
+    // two values at a time: each row gets a pair of consecutive values, which the
+    // compiler moves as one 2-value vector (a transpose of 2 x 2 blocks, about twice as
+    // fast as value by value). The values are checked on the way, each lane summing
+    // [`zero_if_finite`] of its values: no second pass over the rows.
+    let mut acc = [0.0; LANES];
+    let (pairs, tail) = src.split_at(len / 2 * 2);
+    if cnt == LANES {
+        // the rows as separate slices, so that the stores need no bounds checks
+        let mut rows: [&mut [f64]; LANES] = Default::default();
+        let mut rest = &mut out[..LANES * len];
+        for r in rows.iter_mut() {
+            let (a, b) = std::mem::take(&mut rest).split_at_mut(len);
+            *r = a;
+            rest = b;
+        }
+        for (p, xy) in pairs.chunks_exact(2).enumerate() {
+            let (x, y) = (&xy[0].0, &xy[1].0);
+            for (l, row) in rows.iter_mut().enumerate() {
+                acc[l] += zero_if_finite(x[l]) + zero_if_finite(y[l]);
+                row[2 * p] = x[l];
+                row[2 * p + 1] = y[l];
+            }
+        }
+    } else {
+        for (p, xy) in pairs.chunks_exact(2).enumerate() {
+            for (l, row) in out.chunks_exact_mut(len).take(cnt).enumerate() {
+                let (x, y) = (xy[0].0[l], xy[1].0[l]);
+                acc[l] += zero_if_finite(x) + zero_if_finite(y);
+                row[2 * p] = x;
+                row[2 * p + 1] = y;
             }
         }
     }
-    !bad
+    for (t, s) in tail.iter().enumerate() {
+        for (l, row) in out.chunks_exact_mut(len).take(cnt).enumerate() {
+            let x = s.0[l];
+            acc[l] += zero_if_finite(x);
+            row[pairs.len() + t] = x;
+        }
+    }
+    acc[..cnt].iter().all(|&x| x == 0.0)
+}
+
+/// `x - x`: zero when `x` is finite, NaN when it is infinite or NaN (a sum of them is zero
+/// exactly when every term's `x` was finite; no branch per value).
+#[inline(always)]
+#[allow(clippy::eq_op)]
+fn zero_if_finite(x: f64) -> f64 {
+    x - x
 }
 
 /// [`crate::validate::check_result`] of a result of a batch, the long ones checked in
@@ -583,5 +618,18 @@ mod tests {
         assert!(scatter_lanes(&v, 6, &mut out));
         assert!(!scatter_lanes(&v, 7, &mut out));
         assert_eq!(out[6 * 19 + 17], f64::INFINITY);
+        // in a full group: the first and the second of a pair, and the odd last value
+        for (j, l, x) in [
+            (4, 0, f64::NAN),
+            (9, 7, f64::NEG_INFINITY),
+            (18, 3, f64::NAN),
+        ] {
+            gather_lanes(Rows::PerRow(&b), 19, 0, 8, &mut v);
+            assert!(scatter_lanes(&v, 8, &mut out));
+            v[j].0[l] = x;
+            assert!(!scatter_lanes(&v, 8, &mut out), "lane {l} value {j}");
+            assert_eq!(out[l * 19 + j].to_bits(), x.to_bits());
+            assert_eq!(out.iter().filter(|y| !y.is_finite()).count(), 1);
+        }
     }
 }

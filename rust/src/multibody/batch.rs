@@ -25,7 +25,7 @@ use super::crba::crba;
 use super::data::Data;
 use super::derivatives::{
     aba_derivatives_flat, aba_derivatives_kernel, rnea_derivatives_flat, rnea_derivatives_kernel,
-    DerivativesData,
+    DerivativesData, Zero,
 };
 use super::energy::{kinetic_energy, potential_energy};
 use super::kinematics::frame_poses;
@@ -124,7 +124,18 @@ impl LaneKernel for LaneGroup<'_> {
                     Ok(()) => {
                         // the buffer is zero where the tree's sparsity puts zeros (made
                         // zero once per task; every group writes the same entries)
-                        rnea_derivatives_kernel(m, ws, &s[0], &s[1], &s[2], fe, false, d0, d1, d2);
+                        rnea_derivatives_kernel(
+                            m,
+                            ws,
+                            &s[0],
+                            &s[1],
+                            &s[2],
+                            fe,
+                            Zero::None,
+                            d0,
+                            d1,
+                            d2,
+                        );
                         Ok(())
                     }
                 }

@@ -102,7 +102,7 @@ pub fn rnea_derivatives_ext<T: Num>(
     model.check_rows_nv("dtau_dq", nv, dtau_dq)?;
     model.check_rows_nv("dtau_dv", nv, dtau_dv)?;
     model.check_rows_nv("M", nv, m)?;
-    rnea_derivatives_kernel(model, ws, q, v, a, f_ext, true, dtau_dq, dtau_dv, m);
+    rnea_derivatives_kernel(model, ws, q, v, a, f_ext, Zero::All, dtau_dq, dtau_dv, m);
     Ok(())
 }
 
@@ -150,6 +150,18 @@ fn with_fext<T: Num>(
     res
 }
 
+/// Which blocks of its result [`rnea_derivatives_kernel`] makes zero before it writes the
+/// tree's entries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Zero {
+    /// None (a buffer zero off the tree already, e.g. one only this kernel writes).
+    None,
+    /// `dtau/dq` and `dtau/dv`, not `M` (whose tree entries are all that is read after).
+    Derivatives,
+    /// All three.
+    All,
+}
+
 /// `2 B x` for the factor `2 B = [p 0; -[b]x 0]` (see the module docs): a pure moment.
 #[inline(always)]
 fn b2_mul<T: Num>(p: &Matrix3<T>, b: &Vector3<T>, x: &Motion<T>) -> Force<T> {
@@ -167,8 +179,8 @@ fn b2t_mul<T: Num>(p: &Matrix3<T>, b: &Vector3<T>, x: &Motion<T>) -> Vector3<T> 
 /// always inlined in release builds: the lane batches ([`super::batch`]) compile it into their
 /// SIMD-dispatch clones. The passes write the entries `(r, c)` and `(c, r)` of the three
 /// blocks for every velocity `c` and every `r` of its own joint or of an ancestor joint
-/// (the tree's sparsity), and only those: `zero: false` leaves the other entries as they
-/// are (zero in a buffer that only this kernel writes).
+/// (the tree's sparsity), and only those: the other entries of the blocks that `zero`
+/// does not name are left as they are (zero in a buffer that only this kernel writes).
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline)]
 #[allow(clippy::too_many_arguments)]
@@ -179,7 +191,7 @@ pub(crate) fn rnea_derivatives_kernel<T: Num>(
     v: &[T],
     a: &[T],
     f_ext: Option<&[Force<T>]>,
-    zero: bool,
+    zero: Zero,
     dq: &mut [T],
     dv: &mut [T],
     m: &mut [T],
@@ -232,11 +244,15 @@ pub(crate) fn rnea_derivatives_kernel<T: Num>(
         ws.v[i] = vi;
         ws.a[i] = ai;
     }
-    if zero {
-        for x in [&mut *dq, &mut *dv, &mut *m] {
-            for e in x.iter_mut() {
-                *e = T::zero();
-            }
+    let blocks: [&mut [T]; 3] = [&mut *dq, &mut *dv, &mut *m];
+    let zeroed = match zero {
+        Zero::None => 0,
+        Zero::Derivatives => 2,
+        Zero::All => 3,
+    };
+    for x in blocks.into_iter().take(zeroed) {
+        for e in x.iter_mut() {
+            *e = T::zero();
         }
     }
     // 2-3. Backward pass: the composites of body i are complete when i is reached.
@@ -351,28 +367,42 @@ pub(crate) fn aba_derivatives_kernel<T: Num>(
     minv: &mut [T],
 ) -> Result<()> {
     let nv = model.nv();
-    let mut qdd = std::mem::take(&mut ws.qdd);
+    let (mut qdd, mut fac) = (std::mem::take(&mut ws.qdd), std::mem::take(&mut ws.fac));
     let r = aba_kernel(model, &mut ws.data, q, v, tau, f_ext, &mut qdd);
     if r.is_ok() {
-        // dtau/dq, dtau/dv at a = aba(q, v, tau), M into minv
-        rnea_derivatives_kernel(model, ws, q, v, &qdd, f_ext, true, da_dq, da_dv, minv);
+        // dtau/dq, dtau/dv at a = aba(q, v, tau) (zero off the tree, as the solves
+        // need), M into the factor's buffer (its tree entries, all the factor reads)
+        rnea_derivatives_kernel(
+            model,
+            ws,
+            q,
+            v,
+            &qdd,
+            f_ext,
+            Zero::Derivatives,
+            da_dq,
+            da_dv,
+            &mut fac,
+        );
     }
     ws.qdd = qdd;
-    r?;
-    ws.fac.copy_from_slice(minv);
-    if let Err(k) = ltdl::factor(&ws.dof_parent, &mut ws.fac, nv) {
-        return Err(singular_pivot(model, k));
-    }
-    let parent = &ws.dof_parent;
-    // No closures here (see `crate::simd_dispatch`): plain loops.
-    for x in [&mut *da_dq, &mut *da_dv] {
-        for e in x.iter_mut() {
-            *e = -*e;
+    // No closures here (see `crate::simd_dispatch`): matches and plain loops.
+    let r = match r {
+        Ok(()) => match ltdl::factor(&ws.dof_parent, &mut fac, nv) {
+            Ok(()) => Ok(()),
+            Err(k) => Err(singular_pivot(model, k)),
+        },
+        Err(e) => Err(e),
+    };
+    if r.is_ok() {
+        let (parent, last) = (&ws.dof_parent, &ws.dof_last);
+        for x in [&mut *da_dq, &mut *da_dv] {
+            ltdl::solve_neg_branches(parent, last, &fac, nv, x);
         }
-        ltdl::solve(parent, &ws.fac, nv, x, nv);
+        ltdl::inverse(parent, last, &fac, nv, minv);
     }
-    ltdl::inverse(parent, &ws.dof_last, &ws.fac, nv, minv);
-    Ok(())
+    ws.fac = fac;
+    r
 }
 
 /// The error of a mass matrix whose `L^T D L` pivot of velocity `k` is not positive.

@@ -48,25 +48,48 @@ pub fn factor<T: Num>(parent: &[usize], h: &mut [T], n: usize) -> std::result::R
     Ok(())
 }
 
-/// `x <- M^-1 x` for the block `x` of right-hand sides (row-major `n x ncols`, one row
-/// per velocity), with `fac` from [`factor`].
+/// `x <- -M^-1 x` for an `n x n` block `x` (row-major, one row per velocity) whose column
+/// `c` is zero outside the branch of velocity `c` (its ancestors, itself and its
+/// descendants), as the derivatives of RNEA with respect to `q` and `v` are; `fac` from
+/// [`factor`], `last` from [`subtree_last`].
+///
+/// Table 6.4's substitutions: `L^-T` from the leaves, `-D^-1`, `L^-1` from the root, each
+/// step one row update. In the first, row `i` is still zero outside the branch of `i`
+/// when it is used (only its descendants have updated it, and their branches lie in
+/// `i`'s), so only the columns of that branch are updated: the subtree's `i..=last[i]`
+/// (in a numbering that is not depth-first, with a few zeros more) and the ancestors'.
+/// On a floating base most rows are far from the root, and this pass does about a third
+/// of the work of a dense one. The sign rides on the diagonal step.
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline)]
-pub fn solve<T: Num>(parent: &[usize], fac: &[T], n: usize, x: &mut [T], ncols: usize) {
+pub fn solve_neg_branches<T: Num>(
+    parent: &[usize],
+    last: &[usize],
+    fac: &[T],
+    n: usize,
+    x: &mut [T],
+) {
     // L^-T: from the leaves, row_j -= L_ij row_i for the ancestors j of i.
     for i in (0..n).rev() {
+        let (c0, c1) = (i, last[i] + 1);
         let mut j = parent[i];
         while j != NO_PARENT {
-            let l = fac[i * n + j];
-            let (lo, hi) = x.split_at_mut(i * ncols);
-            axpy(&mut lo[j * ncols..(j + 1) * ncols], -l, &hi[..ncols]);
+            let l = -fac[i * n + j];
+            let (lo, hi) = x.split_at_mut(i * n);
+            let (yj, xi) = (&mut lo[j * n..(j + 1) * n], &hi[..n]);
+            axpy(&mut yj[c0..c1], l, &xi[c0..c1]);
+            let mut k = parent[i];
+            while k != NO_PARENT {
+                yj[k] += l * xi[k];
+                k = parent[k];
+            }
             j = parent[j];
         }
     }
-    // D^-1
+    // -D^-1
     for i in 0..n {
-        let d = T::one() / fac[i * n + i];
-        for e in &mut x[i * ncols..(i + 1) * ncols] {
+        let d = -(T::one() / fac[i * n + i]);
+        for e in &mut x[i * n..(i + 1) * n] {
             *e *= d;
         }
     }
@@ -75,8 +98,8 @@ pub fn solve<T: Num>(parent: &[usize], fac: &[T], n: usize, x: &mut [T], ncols: 
         let mut j = parent[i];
         while j != NO_PARENT {
             let l = fac[i * n + j];
-            let (lo, hi) = x.split_at_mut(i * ncols);
-            axpy(&mut hi[..ncols], -l, &lo[j * ncols..(j + 1) * ncols]);
+            let (lo, hi) = x.split_at_mut(i * n);
+            axpy(&mut hi[..n], -l, &lo[j * n..(j + 1) * n]);
             j = parent[j];
         }
     }
@@ -84,18 +107,20 @@ pub fn solve<T: Num>(parent: &[usize], fac: &[T], n: usize, x: &mut [T], ncols: 
 
 /// `M^-1` into `out` (row-major `n x n`, both triangles) with `fac` from [`factor`];
 /// `last[k]` is the largest velocity index in the subtree of `k` (`k` itself for a leaf).
-/// The substitutions of [`solve`] on the identity, skipping what stays zero:
+/// The substitutions of [`solve_neg_branches`] (without its sign) on the identity,
+/// skipping what stays zero:
 /// `L^-T e_k` is nonzero only at `k` and its ancestors, so row `i` of `L^-T` is nonzero only
 /// in the columns `i..=last[i]`; and the upper triangle of `L^-1 (D^-1 L^-T)` needs only
 /// the upper triangles of the ancestors' rows, so only it is computed, then mirrored.
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline)]
 pub fn inverse<T: Num>(parent: &[usize], last: &[usize], fac: &[T], n: usize, out: &mut [T]) {
-    for e in out.iter_mut() {
-        *e = T::zero();
-    }
+    // the upper triangle starts as the identity's (the lower one is mirrored at the end)
     for i in 0..n {
         out[i * n + i] = T::one();
+        for e in &mut out[i * n + i + 1..(i + 1) * n] {
+            *e = T::zero();
+        }
     }
     for i in (0..n).rev() {
         let (c0, c1) = (i, last[i] + 1);
@@ -181,38 +206,101 @@ mod tests {
                 assert!((f[r * n + c] - l[r][c]).abs() < 1e-14, "{r} {c}");
             }
         }
-        // M^-1 M = 1, two right-hand-side columns at a time
-        let mut x = vec![0.0; n * 2];
-        for c0 in [0, 2] {
-            for r in 0..n {
-                x[r * 2] = m[r * n + c0];
-                x[r * 2 + 1] = m[r * n + c0 + 1];
-            }
-            solve(&parent, &f, n, &mut x, 2);
-            for r in 0..n {
-                for k in 0..2 {
-                    let want = if r == c0 + k { 1.0 } else { 0.0 };
-                    assert!((x[r * 2 + k] - want).abs() < 1e-13);
-                }
-            }
-        }
-        // the inverse equals the solves on the identity
         let mut last = [0; 4];
         subtree_last(&parent, &mut last);
         assert_eq!(last, [3, 3, 2, 3]);
+        // -M^-1 M = -1 (M is zero off the branches, as the solve needs)
+        let mut x = m.clone();
+        solve_neg_branches(&parent, &last, &f, n, &mut x);
+        for r in 0..n {
+            for c in 0..n {
+                let want = if r == c { -1.0 } else { 0.0 };
+                assert!((x[r * n + c] - want).abs() < 1e-13, "{r} {c}");
+            }
+        }
+        // the inverse: M^-1 M = 1
         let mut inv = vec![0.0; n * n];
         inverse(&parent, &last, &f, n, &mut inv);
-        let mut id = vec![0.0; n * n];
         for r in 0..n {
-            id[r * n + r] = 1.0;
-        }
-        solve(&parent, &f, n, &mut id, n);
-        for (a, b) in inv.iter().zip(&id) {
-            assert!((a - b).abs() < 1e-13);
+            for c in 0..n {
+                let p: f64 = (0..n).map(|k| inv[r * n + k] * m[k * n + c]).sum();
+                let want = if r == c { 1.0 } else { 0.0 };
+                assert!((p - want).abs() < 1e-13, "{r} {c}");
+            }
         }
         // not positive definite: the pivot is named
         let mut bad = m.clone();
         bad[3 * n + 3] = -1.0;
         assert_eq!(factor(&parent, &mut bad, n), Err(3));
+    }
+
+    /// A tree whose numbering is not depth-first (velocity 2 hangs from 0, 3 from 1: the
+    /// subtree of 1 is {1, 3}, not contiguous), a dense-looking M on its sparsity, and a
+    /// right-hand side zero off the branches: the solve equals `-M^-1 x` computed densely.
+    #[test]
+    fn the_branch_solve_equals_a_dense_one_in_any_numbering() {
+        let parent = [NO_PARENT, 0, 0, 1, 3];
+        let n = parent.len();
+        let anc = |mut k: usize, a: usize| loop {
+            if k == a {
+                break true;
+            }
+            if parent[k] == NO_PARENT {
+                break false;
+            }
+            k = parent[k];
+        };
+        let branch = |r: usize, c: usize| anc(r, c) || anc(c, r);
+        // M = L^T D L with L on the tree's sparsity
+        let mut l = vec![0.0f64; n * n];
+        for k in 0..n {
+            l[k * n + k] = 1.0;
+            let mut j = parent[k];
+            while j != NO_PARENT {
+                l[k * n + j] = 0.3 - 0.17 * (k + 2 * j) as f64 % 0.5;
+                j = parent[j];
+            }
+        }
+        let d = [2.0, 1.1, 0.8, 3.0, 1.7];
+        let mut m = vec![0.0; n * n];
+        for r in 0..n {
+            for c in 0..n {
+                m[r * n + c] = (0..n).map(|k| l[k * n + r] * d[k] * l[k * n + c]).sum();
+                if !branch(r, c) {
+                    assert!(m[r * n + c].abs() < 1e-15);
+                    m[r * n + c] = 0.0;
+                }
+            }
+        }
+        let mut f = m.clone();
+        factor(&parent, &mut f, n).unwrap();
+        let mut last = [0; 5];
+        subtree_last(&parent, &mut last);
+        assert_eq!(last, [4, 4, 2, 4, 4]);
+        let mut inv = vec![0.0; n * n];
+        inverse(&parent, &last, &f, n, &mut inv);
+        let mut x = vec![0.0; n * n];
+        for r in 0..n {
+            for c in 0..n {
+                if branch(r, c) {
+                    x[r * n + c] = 1.0 + (3 * r + 5 * c) as f64 % 7.0 - 3.5;
+                }
+            }
+        }
+        let mut got = x.clone();
+        solve_neg_branches(&parent, &last, &f, n, &mut got);
+        for r in 0..n {
+            for c in 0..n {
+                let want: f64 = -(0..n).map(|k| inv[r * n + k] * x[k * n + c]).sum::<f64>();
+                assert!((got[r * n + c] - want).abs() < 1e-12, "{r} {c}");
+            }
+        }
+        // and M^-1 M = 1 for the inverse of this numbering
+        for r in 0..n {
+            for c in 0..n {
+                let p: f64 = (0..n).map(|k| inv[r * n + k] * m[k * n + c]).sum();
+                assert!((p - if r == c { 1.0 } else { 0.0 }).abs() < 1e-13);
+            }
+        }
     }
 }
