@@ -159,8 +159,8 @@ class DiffDriveConfig(ModelConfig):
     def __post_init__(self) -> None:
         _core_check(self)
         if self.half_track is None and self.track is None:
-            # the core's track when neither is given (asserted equal by the tests)
-            object.__setattr__(self, "track", 0.160)
+            # the core's track when neither is given
+            object.__setattr__(self, "track", _core.DIFF_DRIVE_DEFAULT_TRACK)
 
     @property
     def effective_half_track(self) -> float:

@@ -56,10 +56,11 @@ pub fn factor<T: Num>(parent: &[usize], h: &mut [T], n: usize) -> std::result::R
 /// Table 6.4's substitutions: `L^-T` from the leaves, `-D^-1`, `L^-1` from the root, each
 /// step one row update. In the first, row `i` is still zero outside the branch of `i`
 /// when it is used (only its descendants have updated it, and their branches lie in
-/// `i`'s), so only the columns of that branch are updated: the subtree's `i..=last[i]`
-/// (in a numbering that is not depth-first, with a few zeros more) and the ancestors'.
-/// On a floating base most rows are far from the root, and this pass does about a third
-/// of the work of a dense one. The sign rides on the diagonal step.
+/// `i`'s); the branch lies in the columns `0..=last[i]` (the ancestors have smaller
+/// indices, the subtree ends at `last[i]`), so only those are updated. On a floating base
+/// with several limbs this pass does about 70 % of the work of a dense one, with
+/// no per-value indexing (a walk over each row's ancestors for the exact branch was
+/// slower over `f64`). The sign rides on the diagonal step.
 #[cfg_attr(not(debug_assertions), inline(always))]
 #[cfg_attr(debug_assertions, inline)]
 pub fn solve_neg_branches<T: Num>(
@@ -71,18 +72,12 @@ pub fn solve_neg_branches<T: Num>(
 ) {
     // L^-T: from the leaves, row_j -= L_ij row_i for the ancestors j of i.
     for i in (0..n).rev() {
-        let (c0, c1) = (i, last[i] + 1);
+        let c1 = last[i] + 1;
         let mut j = parent[i];
         while j != NO_PARENT {
             let l = -fac[i * n + j];
             let (lo, hi) = x.split_at_mut(i * n);
-            let (yj, xi) = (&mut lo[j * n..(j + 1) * n], &hi[..n]);
-            axpy(&mut yj[c0..c1], l, &xi[c0..c1]);
-            let mut k = parent[i];
-            while k != NO_PARENT {
-                yj[k] += l * xi[k];
-                k = parent[k];
-            }
+            axpy(&mut lo[j * n..j * n + c1], l, &hi[..c1]);
             j = parent[j];
         }
     }

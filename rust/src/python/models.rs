@@ -714,6 +714,12 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model_kinds, m)?)?;
     m.add_function(wrap_pyfunction!(model_params, m)?)?;
     m.add_function(wrap_pyfunction!(model_preset, m)?)?;
+    // the one default that the schema cannot state as a field's (`track` and `half_track`
+    // are alternatives, both `None` by default)
+    m.add(
+        "DIFF_DRIVE_DEFAULT_TRACK",
+        crate::models::planar::diff_drive::DiffDriveParams::DEFAULT_TRACK,
+    )?;
     Ok(())
 }
 
