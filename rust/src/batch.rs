@@ -464,30 +464,36 @@ thread_local! {
         const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Run `f` on a scratch buffer of `len` zeros kept by the calling thread: the workspace of a
-/// single-row call, which then allocates nothing but its result (a nested call gets a
-/// fresh buffer).
+/// Run `f` on a scratch buffer of `len` values kept by the calling thread: the workspace
+/// of a single-row call, which then allocates nothing but its result (a nested call gets a
+/// fresh buffer). The buffer is not made zero again (a new one is zero): the kernels write
+/// what they read, as a batch task's workspace serves its rows one after the other.
 pub fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
-    SCRATCH_F64.with(|c| match c.try_borrow_mut() {
-        Ok(mut v) => {
-            v.clear();
-            v.resize(len, 0.0);
-            f(&mut v)
-        }
-        Err(_) => f(&mut vec![0.0; len]),
-    })
+    with_kept(&SCRATCH_F64, len, 0.0, f)
 }
 
 /// [`with_scratch`] for a buffer of dual numbers (the workspace of exact Jacobians).
 pub fn with_dual_scratch<R>(len: usize, f: impl FnOnce(&mut [crate::scalar::Dual8]) -> R) -> R {
-    use crate::scalar::Dual8;
-    SCRATCH_DUAL.with(|c| match c.try_borrow_mut() {
+    with_kept(&SCRATCH_DUAL, len, crate::scalar::Dual8::from(0.0), f)
+}
+
+/// `f` on the first `len` values of this thread's `buf` (grown with `fill`), or on a fresh
+/// buffer while `buf` is in use.
+#[inline(always)]
+fn with_kept<T: Clone + 'static, R>(
+    buf: &'static std::thread::LocalKey<std::cell::RefCell<Vec<T>>>,
+    len: usize,
+    fill: T,
+    f: impl FnOnce(&mut [T]) -> R,
+) -> R {
+    buf.with(|c| match c.try_borrow_mut() {
         Ok(mut v) => {
-            v.clear();
-            v.resize(len, Dual8::from(0.0));
-            f(&mut v)
+            if v.len() < len {
+                v.resize(len, fill);
+            }
+            f(&mut v[..len])
         }
-        Err(_) => f(&mut vec![Dual8::from(0.0); len]),
+        Err(_) => f(&mut vec![fill; len]),
     })
 }
 

@@ -608,6 +608,44 @@ mod tests {
         }
     }
 
+    /// The single-row calls keep their scratch between calls without zeroing it: filled
+    /// with NaN (what an earlier call could leave), it changes no result of any
+    /// integrator, for two models (each with its disturbances).
+    #[test]
+    fn single_rows_read_nothing_an_earlier_call_left_in_the_scratch() {
+        use crate::scalar::Dual8;
+        fn run<M: Model>(m: &M, x: &[f64], u: &[f64]) -> Vec<f64> {
+            let (nx, nu, ne) = (m.nx(), m.nu(), m.ne());
+            let mut got = vec![];
+            for (_, integ) in Integrator::ALL {
+                let mut o = vec![0.0; nx];
+                step_batch(m, integ, x, Rows::Shared(u), None, 0.1, &mut o).unwrap();
+                let (mut a, mut b, mut c) =
+                    (vec![0.0; nx * nx], vec![0.0; nx * nu], vec![0.0; nx * ne]);
+                for t in [Target::Step(integ), Target::Rhs] {
+                    jacobians_batch(m, t, x, Rows::Shared(u), None, 0.1, &mut a, &mut b, &mut c)
+                        .unwrap();
+                    got.extend(a.iter().chain(&b).chain(&c));
+                }
+                got.extend(o);
+            }
+            got
+        }
+        let poison = || {
+            batch::with_scratch(4096, |w| w.fill(f64::NAN));
+            batch::with_dual_scratch(4096, |w| w.fill(Dual8::from(f64::NAN)));
+        };
+        let (uni, pen) = (Unicycle, Pendulum::new(1.2, 0.8, 9.81, 0.1).unwrap());
+        let (xu, uu, xp, up) = ([0.1, -0.2, 0.3], [1.0, 0.4], [0.7, -0.1], [0.3]);
+        let fresh = (run(&uni, &xu, &uu), run(&pen, &xp, &up));
+        assert!(fresh.0.iter().chain(&fresh.1).all(|v| v.is_finite()));
+        poison();
+        let a = run(&uni, &xu, &uu);
+        poison();
+        let b = run(&pen, &xp, &up);
+        assert_eq!((a, b), fresh);
+    }
+
     #[test]
     fn same_numbers_for_any_thread_count_and_chunking() {
         let (n, t) = (5000, 20);
