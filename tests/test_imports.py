@@ -289,3 +289,40 @@ def test_cycle_finder(tmp_path, files, cycle):
     """The graph and the search see the cycles that an import order can hide (and no cycle
     in a package that imports downwards)."""
     assert find_cycle(import_graph(_write(tmp_path, files))) == cycle
+
+
+def _sibling_uses(path: Path, siblings: set[str]) -> set[str]:
+    """The sibling modules a Rust module names (``super::x``, ``super::{x, y}``,
+    ``crate::multibody::x``), outside comments and its ``#[cfg(test)] mod tests``."""
+    src = path.read_text()
+    cut = src.find("#[cfg(test)]\nmod tests")
+    if cut >= 0:
+        src = src[:cut]
+    src = "\n".join(line.split("//")[0] for line in src.splitlines())
+    names = set(re.findall(r"super::(\w+)", src)) | set(re.findall(r"crate::multibody::(\w+)", src))
+    for group in re.findall(r"super::\{([^}]*)\}", src, re.S):
+        names |= set(re.findall(r"\w+", group))
+    return (names & siblings) - {path.stem}
+
+
+def test_no_module_of_multibody_imports_one_that_imports_it_back():
+    """The Rust multibody modules import downwards: the graph of their uses has no cycle
+    (test modules left out)."""
+    d = ROOT / "rust" / "src" / "multibody"
+    if not d.is_dir():
+        pytest.skip("no Rust sources beside the tests")
+    files = [p for p in d.glob("*.rs") if p.stem != "mod" and "tests" not in p.stem]
+    siblings = {p.stem for p in files}
+    graph = {p.stem: _sibling_uses(p, siblings) for p in files}
+    assert graph["derivatives"] >= {"rnea", "aba", "ltdl"}  # the scan sees real imports
+
+    def reach(a: str) -> set[str]:
+        seen, todo = set(), [a]
+        while todo:
+            for b in graph[todo.pop()] - seen:
+                seen.add(b)
+                todo.append(b)
+        return seen
+
+    cycles = sorted({tuple(sorted((a, b))) for a in graph for b in graph[a] if a in reach(b)})
+    assert not cycles, f"modules that import each other (directly or not): {cycles}"

@@ -5,6 +5,7 @@
 //! made for (same number of bodies and frames); it holds the results of the last call
 //! (placements, velocities, forces), which later calls may read.
 
+pub use super::ltdl::NO_PARENT;
 use super::model::Model;
 use super::num::Num;
 use super::spatial::{ArtInertia, Force, Inertia, Motion, Se3};
@@ -118,9 +119,6 @@ impl<T: Num> Data<T> {
         Ok(())
     }
 }
-
-/// "No parent": the velocity parent of the root's first velocity ([`super::ltdl`]).
-pub const NO_PARENT: usize = usize::MAX;
 
 /// Workspace of the analytical dynamics derivatives ([`super::derivatives`]): world-frame
 /// kinematics of the last call, per body and per velocity, the composite quantities of the

@@ -17,8 +17,10 @@
 //! ([`super::batch`]) compile them into their SIMD-dispatch clones
 //! ([`crate::simd_dispatch`]).
 
-pub use super::data::NO_PARENT;
 use super::num::Num;
+
+/// "No parent": the velocity parent of the root's first velocity.
+pub const NO_PARENT: usize = usize::MAX;
 
 /// Factor the symmetric positive definite `h` (row-major `n x n`, only its lower triangle
 /// and diagonal read) in place: afterwards its strict lower triangle holds `L` and its
