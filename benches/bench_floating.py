@@ -99,8 +99,11 @@ def bench(label: str, path: Path, number: int, repeat: int, nbatch: int) -> None
         print(f"  aba:  motioncore {mc_aba_ms:.2f} ms, Python loop over pin {pin_aba_ms:.2f} ms,"
               f" ratio {pin_aba_ms / mc_aba_ms:.1f}x")
         nd = min(nbatch, 1000)
-        mc_d = once_ms(lambda: robot.rnea_derivatives(Q[:nd], V[:nd], A[:nd]))
-        mc_fd = once_ms(lambda: robot.forward_dynamics_derivatives(Q[:nd], V[:nd], T[:nd]))
+        # a median of 21 calls: one of 5 could land in a slow minute of a shared machine
+        mc_d = once_ms(lambda: robot.rnea_derivatives(Q[:nd], V[:nd], A[:nd]), repeat=21)
+        mc_fd = once_ms(
+            lambda: robot.forward_dynamics_derivatives(Q[:nd], V[:nd], T[:nd]), repeat=21
+        )
 
         def loop_d():
             for k in range(nd):

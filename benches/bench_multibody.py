@@ -103,8 +103,11 @@ def bench(label: str, robot: motioncore.Robot, pm, number: int, repeat: int, nba
             f"ratio {pin_aba_ms / mc_aba_ms:.1f}x"
         )
         nd = min(nbatch, 1000)
-        mc_d = once_ms(lambda: robot.rnea_derivatives(Q[:nd], QD[:nd], QDD[:nd]))
-        mc_fd = once_ms(lambda: robot.forward_dynamics_derivatives(Q[:nd], QD[:nd], out[:nd]))
+        # a median of 21 calls: one of 5 could land in a slow minute of a shared machine
+        mc_d = once_ms(lambda: robot.rnea_derivatives(Q[:nd], QD[:nd], QDD[:nd]), repeat=21)
+        mc_fd = once_ms(
+            lambda: robot.forward_dynamics_derivatives(Q[:nd], QD[:nd], out[:nd]), repeat=21
+        )
 
         def loop_d():
             for k in range(nd):
