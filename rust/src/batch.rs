@@ -128,7 +128,9 @@ pub fn scatter_lanes(src: &[F64x8], cnt: usize, out: &mut [f64]) -> bool {
     let mut acc = [0.0; LANES];
     let (pairs, tail) = src.split_at(len / 2 * 2);
     if cnt == LANES {
-        // the rows as separate slices, so that the stores need no bounds checks
+        // a full group, the rows as separate slices: with the count of rows known at
+        // compile time the lane loop unrolls and the stores need no bounds checks (the
+        // same loop over a run-time count, as below for the last group, is half as fast)
         let mut rows: [&mut [f64]; LANES] = Default::default();
         let mut rest = &mut out[..LANES * len];
         for r in rows.iter_mut() {

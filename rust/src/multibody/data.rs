@@ -5,7 +5,7 @@
 //! made for (same number of bodies and frames); it holds the results of the last call
 //! (placements, velocities, forces), which later calls may read.
 
-pub use super::ltdl::NO_PARENT;
+use super::ltdl::NO_PARENT;
 use super::model::Model;
 use super::num::Num;
 use super::spatial::{ArtInertia, Force, Inertia, Motion, Se3};
